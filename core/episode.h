@@ -1,0 +1,61 @@
+// Episode runner: flies a policy on generated scenarios and aggregates the paper's figures
+// (SPEC §9). The decide step is a callback so the same loop runs with an in-process policy
+// (trainer eval, the main job) and with a remote service (the simulated-traffic client).
+#ifndef UAVCR_CORE_EPISODE_H_
+#define UAVCR_CORE_EPISODE_H_
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/policy.h"
+#include "core/scenario.h"
+#include "core/simulator.h"
+
+namespace uavcr {
+
+// One decision for the simulator's current traffic. `graph` is built with the simulator's
+// separation parameters.
+using DecideFn = std::function<Decision(const ConflictGraph& graph, const Traffic& traffic)>;
+
+// What happened at one decision step, for pictures and traces.
+struct DecisionRecord {
+  double time_s = 0.0;
+  Traffic traffic;  // before applying the decision
+  Decision decision;
+  std::vector<Conflict> conflicts;
+};
+
+struct EpisodeResult {
+  EpisodeStats stats;
+  std::vector<DecisionRecord> trace;  // filled when requested
+  Traffic final_traffic;
+};
+
+// Flies `initial` for one episode: at every decision time build the conflict graph, decide,
+// apply, and step to the next decision.
+EpisodeResult RunEpisode(const Traffic& initial, const DecideFn& decide,
+                         const SimOptions& options = {}, bool keep_trace = false);
+EpisodeResult RunEpisode(const Traffic& initial, const Policy& policy,
+                         const SimOptions& options = {}, bool keep_trace = false);
+
+struct Summary {
+  int episodes = 0;
+  double solved_rate = 0.0;  // share of episodes with no LoS
+  int solved = 0;
+  double los_per_episode = 0.0;
+  double los_steps_per_episode = 0.0;
+  int nmac_episodes = 0;
+  int nmac_events = 0;
+  double mean_abs_deviation_deg = 0.0;
+  double min_separation_m = 0.0;                       // smallest over the episodes
+  std::array<double, kNumActions> action_frequency{};  // shares of advised actions
+  long total_actions = 0;
+};
+
+Summary Summarize(const std::vector<EpisodeStats>& episodes);
+
+}  // namespace uavcr
+
+#endif  // UAVCR_CORE_EPISODE_H_

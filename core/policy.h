@@ -1,0 +1,60 @@
+// The Policy interface (ARCHITECTURE.md): one decision for every UAV of a snapshot, from the
+// conflict graph. Implementations: none, mvp, mvp_continuous (core/mvp.h) and the DGN
+// (core/dgn_eigen.h). The service, the trainer's evaluation and the simulated-traffic client
+// all call the same implementations.
+#ifndef UAVCR_CORE_POLICY_H_
+#define UAVCR_CORE_POLICY_H_
+
+#include <array>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/conflict_graph.h"
+#include "core/traffic.h"
+
+namespace uavcr {
+
+// Paper §4.3.2. The numeric values index Q-value vectors and model outputs: keep them.
+enum class Action : int { kLeft = 0, kNone = 1, kRight = 2 };
+inline constexpr int kNumActions = 3;
+
+// -15, 0, +15 (left = counter-clockwise = decreasing track).
+double ActionDeltaDeg(Action action);
+std::string_view ActionName(Action action);  // "LEFT", "NONE", "RIGHT"
+
+struct UavDecision {
+  // True for a cooperative UAV with at least one conflict: it gets an advisory.
+  bool advised = false;
+  Action action = Action::kNone;
+  // Track to fly (local grid); track + ActionDeltaDeg(action) for discrete policies, any
+  // value for continuous ones. Equals the current track when not advised.
+  double target_track_deg = 0.0;
+  // Scores behind the choice, indexed by Action (Q values for the DGN, minus the distance
+  // to the resolver's heading for mvp). Zeros when not advised.
+  std::array<float, kNumActions> scores{};
+};
+
+struct Decision {
+  std::vector<UavDecision> uavs;  // one per traffic index
+};
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  // "none", "mvp", "mvp_continuous", "dgn".
+  virtual std::string Name() const = 0;
+  // `graph` must be built from `traffic`. Thread-safe: const and free of shared mutable state.
+  virtual Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const = 0;
+};
+
+// A decision with every UAV unadvised and holding its track.
+Decision HoldAll(const Traffic& traffic);
+// Marks cooperative UAVs with a conflict as advised; the others keep kNone (SPEC §3: UAVs
+// with no edge, and non-cooperative traffic, get "no change").
+std::vector<bool> AdvisedMask(const ConflictGraph& graph, const Traffic& traffic);
+
+}  // namespace uavcr
+
+#endif  // UAVCR_CORE_POLICY_H_

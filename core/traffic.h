@@ -1,0 +1,39 @@
+// UAV states in a local frame: what every stage of the pipeline consumes.
+#ifndef UAVCR_CORE_TRAFFIC_H_
+#define UAVCR_CORE_TRAFFIC_H_
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "core/geodesy.h"
+
+namespace uavcr {
+
+struct UavState {
+  std::string id;
+  double east_m = 0.0;   // local frame
+  double north_m = 0.0;  // local frame
+  double alt_m = 0.0;
+  double track_deg = 0.0;           // grid track of the local frame, clockwise from grid north
+  double speed_mps = 0.0;           // ground speed, >= 0
+  double vertical_speed_mps = 0.0;  // positive up
+  double intended_track_deg = 0.0;  // flight-plan track in the same grid (deviation term)
+  bool cooperative = true;          // non-cooperative traffic holds its track and gets no advisory
+
+  Eigen::Vector2d position() const { return {east_m, north_m}; }
+  Eigen::Vector2d velocity() const;  // east, north m/s
+};
+
+// A snapshot: UAVs in the local frame around `origin`. Index i identifies a UAV in every
+// structure derived from it (graph nodes, decisions).
+struct Traffic {
+  GeoPoint origin{};
+  std::vector<UavState> uavs;
+
+  int size() const { return static_cast<int>(uavs.size()); }
+};
+
+}  // namespace uavcr
+
+#endif  // UAVCR_CORE_TRAFFIC_H_

@@ -1,0 +1,12 @@
+# One benchmark binary, <build>/bin/uavcr-bench; each component adds a *_bench.cc here.
+file(GLOB UAVCR_BENCH_CORE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core_*_bench.cc)
+file(GLOB UAVCR_BENCH_DGN CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dgn_*_bench.cc)
+set(UAVCR_BENCH_SOURCES ${UAVCR_BENCH_CORE})
+set(UAVCR_BENCH_LIBS uavcr::core)
+if(TARGET uavcr::dgn)
+  list(APPEND UAVCR_BENCH_SOURCES ${UAVCR_BENCH_DGN})
+  list(APPEND UAVCR_BENCH_LIBS uavcr::dgn)
+endif()
+add_executable(uavcr-bench ${UAVCR_BENCH_SOURCES})
+target_link_libraries(uavcr-bench PRIVATE ${UAVCR_BENCH_LIBS} benchmark::benchmark benchmark::benchmark_main uavcr_warnings)
+set_target_properties(uavcr-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
