@@ -20,6 +20,11 @@ struct CityParams {
   GeoPoint origin{41.4, 2.15, 0.0};
 };
 
+// `params.uavs` UAVs with ids "C00001", "C00002", ...: position uniform in the square
+// [-side/2, side/2)^2 of the local frame around `params.origin`, grid track uniform in
+// [0, 360), speed and altitude uniform in their ranges, level (vertical speed 0),
+// cooperative, intended track = track. The same (params, seed) gives the same traffic on
+// every platform (std::mt19937_64 with a fixed mapping to doubles).
 Traffic GenerateCityTraffic(const CityParams& params, uint64_t seed);
 
 }  // namespace uavcr

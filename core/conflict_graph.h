@@ -12,7 +12,8 @@ namespace uavcr {
 class ConflictGraph {
  public:
   ConflictGraph() = default;
-  // `edges` must have a < b < num_nodes and no duplicates; they are kept in the given order.
+  // `edges` must have 0 <= a < b < num_nodes (std::invalid_argument otherwise) and no
+  // duplicates; they are kept in the given order.
   ConflictGraph(int num_nodes, std::vector<Conflict> edges);
 
   int num_nodes() const { return num_nodes_; }
@@ -47,7 +48,9 @@ struct CompoundConflict {
 // windows, clipped to start no earlier than now (t >= 0), overlap by more than
 // `min_overlap_fraction` of the shorter clipped window (SPEC §3; Koca et al.). The relation
 // is closed transitively. A lone conflict is a compound conflict of two UAVs.
-// Ordered by smallest UAV index.
+// Ordered by smallest UAV index (ties, when one UAV has conflicts at separate times: by the
+// whole `uavs` list, then `edges`, lexicographically). Cost O(sum over nodes of deg log deg
+// + the pairs of a node's conflicts that overlap in time).
 std::vector<CompoundConflict> FindCompoundConflicts(
     const ConflictGraph& graph, double min_overlap_fraction = kCompoundOverlapFraction);
 

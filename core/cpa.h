@@ -31,8 +31,37 @@ struct PairGeometry {
   bool nmac = false;      // distance < R_nmac and gap < NMAC half-height
 };
 
-// Pure and symmetric: ComputePair(a, b) equals ComputePair(b, a).
+// Pure and symmetric: ComputePair(a, b) equals ComputePair(b, a), bit for bit.
+//
+// Rules (BlueSky statebased.py): with relative position d and velocity v, |v|^2 floored at
+// kMinRelSpeedSq, t_cpa = -(d.v)/|v|^2, d_cpa^2 = max(0, |d|^2 - t_cpa^2 |v|^2), horizontal
+// window t_cpa -+ sqrt(R^2 - d_cpa^2)/|v| when d_cpa < R; vertical window from the times the
+// altitude gap crosses -+half-height (all time when the gap is inside and the vertical rates
+// differ by less than kMinRelVerticalSpeedMps, never when outside). Windows that do not end
+// are represented by -+kUnboundedWindowS, never by inf or NaN; with no window,
+// t_in_s = +kUnboundedWindowS and t_out_s = -kUnboundedWindowS. A pair in LoS is a conflict
+// (SPEC §2) and its window contains t = 0.
+// Non-finite inputs give non-finite fields and no conflict.
 PairGeometry ComputePair(const UavState& a, const UavState& b, const SeparationParams& params);
+
+inline constexpr double kMinRelSpeedSq = 1e-6;           // m^2/s^2, BlueSky's floor
+inline constexpr double kMinRelVerticalSpeedMps = 1e-6;  // below: vertical gap held
+inline constexpr double kUnboundedWindowS = 1e9;         // stands for +-infinity in windows
+
+// Straight-line kinematics of one UAV in the local frame: what ComputePair reads from a
+// UavState. Detection precomputes these once per UAV.
+struct Kinematics {
+  double east_m = 0.0;
+  double north_m = 0.0;
+  double alt_m = 0.0;
+  double v_east_mps = 0.0;
+  double v_north_mps = 0.0;
+  double vertical_speed_mps = 0.0;
+};
+Kinematics KinematicsOf(const UavState& uav);
+// The same computation on precomputed kinematics:
+// ComputePair(a, b, p) == ComputePair(KinematicsOf(a), KinematicsOf(b), p) exactly.
+PairGeometry ComputePair(const Kinematics& a, const Kinematics& b, const SeparationParams& params);
 
 }  // namespace uavcr
 

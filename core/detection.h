@@ -25,6 +25,18 @@ std::vector<Conflict> DetectConflicts(const Traffic& traffic, const SeparationPa
 // Pairs currently in loss of separation (PairGeometry::los), sorted by (a, b); broad phase
 // with zero look-ahead. Every LoS pair is also a conflict.
 std::vector<Conflict> DetectLos(const Traffic& traffic, const SeparationParams& params);
+// The O(N^2) reference for DetectLos.
+std::vector<Conflict> DetectLosAllPairs(const Traffic& traffic, const SeparationParams& params);
+
+// Broad phase (both Detect* functions above): every UAV's straight path over
+// [0, look-ahead] as a box inflated by R/2 (plus a rounding margin) in a uniform grid whose
+// cell is as large as the largest box, so each box covers at most 2 x 2 cells; a pair whose
+// boxes overlap is tested once, in the lowest cell the two boxes share. Cost is about
+// O(N + candidate pairs). The grid is bounded (at most 2^16 cells per axis, cells grow to fit
+// any extent), so huge extents cost time, never memory. UAVs with non-finite kinematics
+// never conflict (see ComputePair) and are left out; a non-finite box extent (e.g. infinite
+// look-ahead) falls back to all-pairs. Scratch buffers are thread-local and reused, so
+// calls from different threads are safe and repeated calls do not allocate once warm.
 
 }  // namespace uavcr
 

@@ -5,17 +5,29 @@
 //   h_{k+1} = relation_k(h_k, adj)             multi-head dot-product attention over B+i
 //   Q = head([h0, h1, ..., hL])                per agent, num_actions values
 //
+// encoder: Linear(obs_dim, encoder_hidden_dim) + ReLU, Linear(encoder_hidden_dim, hidden_dim)
+//   + ReLU (encoder_hidden_dim = 0: one Linear(obs_dim, hidden_dim) + ReLU).
+// relation_k: per head, q = ReLU(Wq h), k = ReLU(Wk h), v = ReLU(Wv h) (heads * head_dim
+//   wide, head m is columns [m * head_dim, (m + 1) * head_dim)), as in PKU-RL/DGN and
+//   pytorch_DGN; a_ij = softmax_j over adjacency(i, j) != 0 of q_i . k_j / sqrt(head_dim);
+//   out_i = ReLU(Wo concat_m(sum_j a_ij v_j) + bo).
+// head: Linear((1 + relation_layers) * hidden_dim, num_actions), no activation.
+// A row with no non-zero adjacency entry attends uniformly to all agents (the torch forward
+// does the same); such a row is never a real agent, which always has its self loop.
+//
 // Thread safety: DgnEigen and DgnPolicy are immutable after construction; Forward is const
 // and allocates only its own temporaries.
 #ifndef UAVCR_CORE_DGN_EIGEN_H_
 #define UAVCR_CORE_DGN_EIGEN_H_
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "core/conflict_graph.h"
 #include "core/cpa.h"
 #include "core/features.h"
 #include "core/policy.h"
@@ -36,8 +48,26 @@ struct DgnConfig {
 // weights file. Names are defined in core/dgn_eigen.cc and shared with core/dgn/network.cc.
 using NamedTensors = std::map<std::string, FeatureMatrix>;
 
-// The tensor names and shapes a config needs, in a fixed order.
+// The tensor names and shapes a config needs, in a fixed order:
+//   encoder_0.weight/.bias [, encoder_1.weight/.bias],
+//   relation_<k>_query / _key / _value / _out .weight/.bias for k = 0..relation_layers-1,
+//   q_head.weight/.bias.
+// The names are also the torch parameter names of core/dgn/network.h.
 std::vector<std::pair<std::string, std::pair<int, int>>> DgnTensorShapes(const DgnConfig& config);
+
+// Empty when the config is usable, else what is wrong (e.g. "heads=0 must be positive").
+std::string ValidateDgnConfig(const DgnConfig& config);
+
+// Deterministic random weights for `config` (uniform +-1/sqrt(fan_in), as torch's Linear
+// default), for tests, benchmarks and golden inputs.
+NamedTensors RandomDgnTensors(const DgnConfig& config, uint64_t seed);
+
+// N x N adjacency of `nodes` (traffic indices; row/column r is nodes[r]): 1 on the diagonal
+// and for each edge of `graph` joining two of them, 0 elsewhere.
+FeatureMatrix AdjacencyWithSelfLoops(const ConflictGraph& graph, const std::vector<int>& nodes);
+
+// Index of the largest of q[0..n); ties go to the lowest index (Action::kLeft first).
+int ArgmaxAction(const float* q, int n);
 
 class DgnEigen {
  public:
@@ -46,26 +76,41 @@ class DgnEigen {
                                           std::string* error);
 
   const DgnConfig& config() const { return config_; }
-  // obs: N x obs_dim; adjacency: N x N, 1 where j is in B+i (self loops included).
-  // Returns N x num_actions Q values.
+  const NamedTensors& tensors() const { return tensors_; }
+  // obs: N x obs_dim; adjacency: N x N, non-zero where j is in B+i (self loops included).
+  // Returns N x num_actions Q values. N = 0 gives a 0 x num_actions result. Dimension
+  // mismatches are programming errors (checked by assertion in debug builds only).
   FeatureMatrix Forward(const FeatureMatrix& obs, const FeatureMatrix& adjacency) const;
+  // The same into *q (resized to N x num_actions): no heap allocation once the calling
+  // thread's scratch space and *q are large enough.
+  void ForwardInto(const FeatureMatrix& obs, const FeatureMatrix& adjacency,
+                   FeatureMatrix* q) const;
 
  private:
+  struct Linear;
+  struct Layers;
   DgnEigen() = default;
   DgnConfig config_;
   NamedTensors tensors_;
+  // Column-major transposed copies of the weights laid out for the forward pass.
+  std::shared_ptr<const Layers> layers_;
 };
 
 // The DGN as a Policy: for each connected component of the conflict graph, features of its
 // UAVs, adjacency from the edges plus self loops, Forward, argmax per advised UAV.
 // Non-cooperative UAVs are in the graph (their features say so) but get no advisory.
+// Scores are the component's Q values; ties go to the lowest action index; the target track
+// is WrapDeg360(track + ActionDeltaDeg(action)).
 class DgnPolicy final : public Policy {
  public:
+  // Precondition (throws std::invalid_argument otherwise): net is non-null and
+  // net->config().obs_dim == FeatureDim(features) and num_actions == kNumActions.
   DgnPolicy(std::shared_ptr<const DgnEigen> net, FeatureSet features, SeparationParams separation);
   std::string Name() const override { return "dgn"; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
   const SeparationParams& separation() const { return separation_; }
   FeatureSet features() const { return features_; }
+  const std::shared_ptr<const DgnEigen>& net() const { return net_; }
 
  private:
   std::shared_ptr<const DgnEigen> net_;

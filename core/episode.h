@@ -33,8 +33,9 @@ struct EpisodeResult {
   Traffic final_traffic;
 };
 
-// Flies `initial` for one episode: at every decision time build the conflict graph, decide,
-// apply, and step to the next decision.
+// Flies `initial` for one episode: at every decision time (t = 0, 2, ... s) build the
+// conflict graph with options.separation (broad phase), decide, apply, and step to the next
+// decision, until options.episode_length_s. `decide` must return one entry per UAV.
 EpisodeResult RunEpisode(const Traffic& initial, const DecideFn& decide,
                          const SimOptions& options = {}, bool keep_trace = false);
 EpisodeResult RunEpisode(const Traffic& initial, const Policy& policy,
@@ -54,6 +55,8 @@ struct Summary {
   long total_actions = 0;
 };
 
+// Means per episode; mean_abs_deviation_deg pools every (UAV, step) sample; action
+// frequencies pool every advised action. All zeros for no episodes.
 Summary Summarize(const std::vector<EpisodeStats>& episodes);
 
 }  // namespace uavcr

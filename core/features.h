@@ -6,8 +6,11 @@
 //   scene. Own part: speed/15, sin and cos of the deviation from the intended track,
 //   degree/4, non-cooperative flag. Then, for up to kRelativeSlots conflicts of the UAV
 //   ordered by t_cpa (ties by d_cpa, then by the intruder's relative bearing), in the
-//   ownship's own track-aligned frame: relative position / R, relative velocity / 15,
-//   t_cpa / look-ahead, d_cpa / R, LoS flag, intruder non-cooperative flag, slot-used flag.
+//   ownship's own track-aligned frame (x forward, y to the right): relative position / R,
+//   relative velocity / 15, t_cpa / look-ahead (clipped to [-2, 2]), d_cpa / R, LoS flag,
+//   intruder non-cooperative flag, slot-used flag. Unused slots are all zero. Ties are
+//   broken on values rounded to 1 ms, 1 mm and 0.001 deg (then by traffic index), so rounding
+//   noise does not reorder conflicts that are equal in exact arithmetic. 5 + 4 x 9 = 41 values.
 #ifndef UAVCR_CORE_FEATURES_H_
 #define UAVCR_CORE_FEATURES_H_
 

@@ -9,6 +9,16 @@
 // Tracks are converted with the local north at the point itself, so meridian convergence far
 // from the reference (large near the poles) is taken into account.
 //
+// ToGeo inverts ToLocal exactly (to ~1e-13 deg): it intersects the line through the local
+// point along the reference's up axis with the ellipsoid (the root nearer the tangent plane)
+// and converts that foot from ECEF by Bowring's start and a fixed-point iteration. Longitude
+// wraps naturally, so frames across the antimeridian work; results are in [-180, 180].
+// Meant for points within a few hundred km of the reference; a local point farther than the
+// tangent plane's horizon (about an Earth radius) has no foot, and the result is finite but
+// approximate.
+// At the geographic poles east and north are undefined: a frame or a track at exactly
+// +-90 deg latitude takes them from the given longitude (consistent, but arbitrary).
+//
 // Thread safety: LocalFrame is immutable after construction.
 #ifndef UAVCR_CORE_GEODESY_H_
 #define UAVCR_CORE_GEODESY_H_

@@ -1,7 +1,17 @@
 // Baseline policies: `none` (unmitigated) and a geometric resolver in the spirit of BlueSky's
 // Modified Voltage Potential (bluesky/traffic/asas/mvp.py), heading only.
-//   mvp            : the three actions; picks the one closest to the MVP track.
-//   mvp_continuous : flies the MVP track itself (any heading change).
+//   none           : every UAV holds its track; UAVs in conflict are advised NONE (so the
+//                    action frequencies count them).
+//   mvp            : the three actions; picks the one whose track is closest to the MVP
+//                    track (scores = -|angle to the MVP track| in degrees; ties: NONE, LEFT).
+//   mvp_continuous : flies the MVP track itself, the change clamped to +-90 deg per decision;
+//                    `action` and `scores` are those mvp would give (for the statistics).
+// MVP per conflict of the ownship (bluesky/traffic/asas/mvp.py): the velocity change that
+// moves the predicted CPA to the edge of the zone enlarged by zone_factor within |t_cpa|,
+// with BlueSky's head-on exception (CPA under 10 m: push perpendicular to the line of sight)
+// and its tangent correction for an intruder outside the zone; pushes summed over the
+// conflicts; the new track is the direction of the new velocity (speed kept).
+// Non-cooperative UAVs are never advised. Thread-safe (const, no shared state).
 #ifndef UAVCR_CORE_MVP_H_
 #define UAVCR_CORE_MVP_H_
 

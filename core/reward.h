@@ -24,7 +24,8 @@ double SeverityTerm(double d_cpa_m, double radius_m);
 // In {-10} U (-1, 0]: deviation = current track - intended track.
 double DeviationTerm(double deviation_deg);
 
-// One reward per traffic index (non-cooperative UAVs get 0).
+// One reward per traffic index (non-cooperative UAVs get 0). Throws std::invalid_argument
+// on a negative weight or a graph whose node count differs from the traffic's.
 std::vector<double> ComputeRewards(const ConflictGraph& graph, const Traffic& traffic,
                                    double radius_m, const RewardWeights& weights = {});
 

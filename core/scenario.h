@@ -50,15 +50,28 @@ struct Scenario {
 };
 
 // CRECONF: an intruder with track = target track + dpsi and the given speed that, flying
-// straight, loses separation R with `target` after t_loss with horizontal CPA `cpa_m`.
-// Returns nullopt when the geometry is impossible (relative speed ~ 0). Same altitude.
+// straight, loses separation R with `target` after t_loss with horizontal CPA `cpa_m`
+// (for cpa_m >= R: reaches its CPA after t_loss). It sits on the bearing of
+// v_target - v_intruder turned counter-clockwise by atan(cpa / along), as BlueSky places it.
+// Returns nullopt when the geometry is impossible (relative speed ~ 0). Same altitude, level.
 std::optional<UavState> CreConf(const UavState& target, double dpsi_deg, double cpa_m,
                                 double t_loss_s, double radius_m, double intruder_speed_mps);
 
-// Algorithm 1. Throws std::invalid_argument for target < 2 or inconsistent parameters.
+// Algorithm 1. The reference UAV sits at the frame's origin with speed U(spd_min, spd_max)
+// and track U(1, 360). Each proposal draws, in this order: a conflict angle (the algorithm's
+// list + U(-jitter, jitter)), a severity U(severity_min, severity_max), the chosen UAV
+// (uniformly among those created), and the intruder's speed U(spd_min, spd_max) (ours: the
+// paper does not say; CRECONF's default would be the target's speed). It is rejected when
+// its relative speed to the chosen UAV is below 0.5 m/s or when it is in conflict (ComputePair
+// with look-ahead `lookahead_s`, `radius_m`, the default half-height) with any UAV created so
+// far. All fly level at the reference altitude; ids are "U0".."U{N-1}"; intended track =
+// initial track.
+// Throws std::invalid_argument for target < 2 or inconsistent parameters, and
+// std::runtime_error when max_attempts proposals in a row are rejected.
 Scenario GenerateScenario(const ScenarioParams& params, uint64_t seed);
 
-// Seeds of training and evaluation never overlap: evaluation seeds have the top bit set.
+// Seeds of training and evaluation never overlap: the seed is splitmix64 of (base, index)
+// with the top bit cleared for training and set for evaluation.
 enum class SeedDomain { kTrain, kEval };
 uint64_t ScenarioSeed(SeedDomain domain, uint64_t base_seed, uint64_t episode_index);
 

@@ -19,6 +19,11 @@
 
 namespace uavcr {
 
+// Up to this many UAVs the minimum separation is exact over all vertically overlapping pairs;
+// above it (city-scale traffic) only pairs within R are looked at (broad phase), so
+// min_separation_m stays at its initial 1e300 while no pair is in LoS.
+inline constexpr int kExactMinSeparationMaxUavs = 256;
+
 struct SimOptions {
   double step_s = kSimStepS;
   double decision_interval_s = kDecisionIntervalS;
@@ -32,7 +37,9 @@ struct EpisodeStats {
   int los_events = 0;   // pairs entering LoS (a pair already in LoS at t = 0 counts once)
   int los_steps = 0;    // simulation steps that end with at least one pair in LoS
   int nmac_events = 0;  // pairs entering NMAC
-  double min_separation_m = 1e300;  // smallest horizontal distance of a vertically overlapping pair
+  // Smallest horizontal distance of a vertically overlapping pair, at t = 0 and at the end
+  // of every step (see kExactMinSeparationMaxUavs).
+  double min_separation_m = 1e300;
   std::array<int, kNumActions> action_counts{};  // advised actions, by Action
   int decisions = 0;                             // decision steps taken
   // Mean and max over cooperative UAVs and steps of |track - intended track|, degrees.
@@ -46,6 +53,8 @@ struct EpisodeStats {
 
 class Simulator {
  public:
+  // Throws std::invalid_argument on non-positive times or yaw rate, an NMAC volume not inside
+  // the LoS volume, or a negative speed. Pairs in LoS at t = 0 are counted as LoS events.
   Simulator(Traffic initial, SimOptions options = {});
 
   const Traffic& traffic() const { return traffic_; }
@@ -54,14 +63,16 @@ class Simulator {
   bool Done() const;
   const EpisodeStats& stats() const { return stats_; }
 
-  // Applies one decision: advised UAVs get their target track (counted in action_counts).
+  // Applies one decision (one entry per UAV, else std::invalid_argument): advised cooperative
+  // UAVs get their target track, counted in action_counts; everything else keeps its command.
   void Apply(const Decision& decision);
   // Commands a track directly (non-counted; e.g. scripted traffic).
   void CommandTrack(int uav, double track_deg);
   // Advances by dt (default options().step_s) and updates the figures.
   void Step(double dt_s);
   void Step() { Step(options_.step_s); }
-  // Steps until the next decision time (decision_interval_s / step_s steps).
+  // Steps until the next decision time (decision_interval_s / step_s steps), never past the
+  // end of the episode; the last step is shortened when the times do not divide.
   void StepToNextDecision();
 
  private:

@@ -15,11 +15,17 @@ function(uavcr_add_test name)
     UAVCR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     UAVCR_BINARY_DIR="${CMAKE_BINARY_DIR}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Prefixed with the binary name, so `ctest -R core_` selects a component.
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(dir support core dgn server simclient e2e bench)
+foreach(dir support core dgn trainer server simclient e2e bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# libFuzzer targets, only with -DUAVCR_FUZZ=ON (clang).
+if(UAVCR_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()

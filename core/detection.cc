@@ -1,0 +1,278 @@
+#include "core/detection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace uavcr {
+namespace {
+
+enum class Mode { kConflict, kLos };
+
+bool Accept(const PairGeometry& g, Mode mode) {
+  return mode == Mode::kConflict ? g.conflict : g.los;
+}
+
+bool Finite(const Kinematics& k) {
+  return std::isfinite(k.east_m) && std::isfinite(k.north_m) && std::isfinite(k.alt_m) &&
+         std::isfinite(k.v_east_mps) && std::isfinite(k.v_north_mps) &&
+         std::isfinite(k.vertical_speed_mps);
+}
+
+struct Box {
+  double x0, x1, y0, y1;
+  int32_t cx0, cy0;  // lowest covered cell
+};
+
+struct CellBox {
+  Box box;
+  int index;
+};
+
+// Reused scratch space, one per thread.
+struct Workspace {
+  std::vector<Kinematics> kin;
+  std::vector<int> active;                     // traffic indices with finite kinematics
+  std::vector<Box> box;                        // by traffic index
+  std::vector<uint64_t> entries, entries_tmp;  // cell << 32 | traffic index
+  std::vector<uint32_t> counts;
+  std::vector<CellBox> cell_boxes;  // the boxes of one cell, contiguous
+  std::vector<Conflict> found;      // unsorted narrow-phase hits
+  std::vector<uint32_t> order;
+};
+
+template <typename T>
+void ReleaseIfLarge(std::vector<T>& v) {
+  constexpr size_t kMaxRetainedBytes = size_t{32} << 20;
+  if (v.capacity() * sizeof(T) > kMaxRetainedBytes) std::vector<T>().swap(v);
+}
+
+Workspace& ThreadWorkspace() {
+  thread_local Workspace ws;
+  return ws;
+}
+
+void LoadKinematics(const Traffic& traffic, Workspace& ws) {
+  const int n = traffic.size();
+  ws.kin.resize(n);
+  ws.active.clear();
+  for (int i = 0; i < n; ++i) {
+    ws.kin[i] = KinematicsOf(traffic.uavs[i]);
+    if (Finite(ws.kin[i])) ws.active.push_back(i);
+  }
+}
+
+std::vector<Conflict> AllPairs(const Traffic& traffic, const SeparationParams& params, Mode mode) {
+  Workspace& ws = ThreadWorkspace();
+  LoadKinematics(traffic, ws);
+  std::vector<Conflict> out;
+  const int n = traffic.size();
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      const PairGeometry g = ComputePair(ws.kin[i], ws.kin[j], params);
+      if (Accept(g, mode)) out.push_back({i, j, g});
+    }
+  }
+  return out;
+}
+
+// All pairs of the active UAVs only (the grid's fallback).
+void ActivePairs(const Workspace& ws, const SeparationParams& params, Mode mode,
+                 std::vector<Conflict>& out) {
+  const int m = static_cast<int>(ws.active.size());
+  for (int p = 0; p < m; ++p) {
+    const int i = ws.active[p];
+    for (int q = p + 1; q < m; ++q) {
+      const int j = ws.active[q];
+      const PairGeometry g = ComputePair(ws.kin[i], ws.kin[j], params);
+      if (Accept(g, mode)) out.push_back({i, j, g});
+    }
+  }
+}
+
+// Stable LSD radix sort of `v` by bits [32, 32 + key_bits) (the cell); the traffic index in
+// the low bits stays ascending within a cell because entries are produced in index order.
+void SortByCell(std::vector<uint64_t>& v, std::vector<uint64_t>& tmp, std::vector<uint32_t>& counts,
+                int key_bits) {
+  if (key_bits <= 0) return;
+  const int passes = (key_bits + 15) / 16;
+  const int digit_bits = (key_bits + passes - 1) / passes;
+  const uint64_t mask = (uint64_t{1} << digit_bits) - 1;
+  tmp.resize(v.size());
+  for (int pass = 0; pass < passes; ++pass) {
+    const int shift = 32 + pass * digit_bits;
+    counts.assign(mask + 2, 0);
+    for (uint64_t e : v) ++counts[((e >> shift) & mask) + 1];
+    for (size_t k = 1; k < counts.size(); ++k) counts[k] += counts[k - 1];
+    for (uint64_t e : v) tmp[counts[(e >> shift) & mask]++] = e;
+    v.swap(tmp);
+  }
+}
+
+// 2^16 x 2^16 cells: the cell id fits the upper half of a 64-bit entry.
+constexpr int kMaxCellsPerAxisLog2 = 16;
+constexpr double kMaxCellsPerAxis = double{1 << kMaxCellsPerAxisLog2};
+
+std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& params,
+                           double lookahead_s, Mode mode) {
+  std::vector<Conflict> out;
+  if (traffic.size() < 2) return out;
+  Workspace& ws = ThreadWorkspace();
+  LoadKinematics(traffic, ws);
+  if (ws.active.size() < 2) return out;
+  // Windows only count from t = 0 on; a NaN or negative look-ahead still admits LoS (t = 0).
+  const double t = lookahead_s > 0.0 ? lookahead_s : 0.0;
+  const double r = std::abs(params.radius_m);
+  if (std::isnan(r)) return out;  // no comparison with a NaN radius succeeds
+
+  // Raw swept boxes and the scale of the coordinates, for the rounding margin.
+  ws.box.resize(traffic.size());
+  double scale = r, max_side = 0.0;
+  for (int i : ws.active) {
+    const Kinematics& k = ws.kin[i];
+    const double ex = k.east_m + k.v_east_mps * t;
+    const double ny = k.north_m + k.v_north_mps * t;
+    Box& b = ws.box[i];
+    b.x0 = std::min(k.east_m, ex);
+    b.x1 = std::max(k.east_m, ex);
+    b.y0 = std::min(k.north_m, ny);
+    b.y1 = std::max(k.north_m, ny);
+    scale = std::max({scale, std::abs(b.x0), std::abs(b.x1), std::abs(b.y0), std::abs(b.y1)});
+    max_side = std::max({max_side, b.x1 - b.x0, b.y1 - b.y0});
+  }
+  // Two paths that come within R of each other at some t in [0, T] have boxes within R on
+  // each axis: inflating each by R/2 makes them overlap. The margin covers rounding in the
+  // box corners and in ComputePair's window (errors of order ulp(scale), amplified by the
+  // square root near tangency to about 1e-8 scale).
+  const double inflate = 0.5 * r + 1e-6 * scale + 1e-3;
+  double gx0 = HUGE_VAL, gy0 = HUGE_VAL, gx1 = -HUGE_VAL, gy1 = -HUGE_VAL;
+  for (int i : ws.active) {
+    Box& b = ws.box[i];
+    b.x0 -= inflate;
+    b.x1 += inflate;
+    b.y0 -= inflate;
+    b.y1 += inflate;
+    gx0 = std::min(gx0, b.x0);
+    gy0 = std::min(gy0, b.y0);
+    gx1 = std::max(gx1, b.x1);
+    gy1 = std::max(gy1, b.y1);
+  }
+  // Cells as large as the largest box, so a box covers at most 2 x 2 cells (smaller cells
+  // measured slower at city density: more entries for fewer box tests).
+  double cell = max_side + 2.0 * inflate;
+  const double ext_x = gx1 - gx0, ext_y = gy1 - gy0;
+  if (!std::isfinite(cell) || !std::isfinite(ext_x) || !std::isfinite(ext_y)) {
+    ActivePairs(ws, params, mode, out);
+    return out;
+  }
+  // Bound the grid: cells grow until each axis has at most 2^16 of them.
+  cell = std::max({cell, ext_x / (kMaxCellsPerAxis - 1.0), ext_y / (kMaxCellsPerAxis - 1.0)});
+  const auto cells_on = [cell](double ext) {
+    return static_cast<int64_t>(std::min(std::floor(ext / cell), kMaxCellsPerAxis - 1.0)) + 1;
+  };
+  const int64_t nx = cells_on(ext_x), ny = cells_on(ext_y);
+  // Monotone in the coordinate, so overlapping boxes have overlapping cell ranges.
+  const auto cell_of = [cell](double v, double lo, int64_t n) {
+    const double c = std::floor((v - lo) / cell);
+    return static_cast<int32_t>(std::clamp(c, 0.0, static_cast<double>(n - 1)));
+  };
+
+  ws.entries.clear();
+  for (int i : ws.active) {
+    Box& b = ws.box[i];
+    b.cx0 = cell_of(b.x0, gx0, nx);
+    b.cy0 = cell_of(b.y0, gy0, ny);
+    const int32_t cx1 = cell_of(b.x1, gx0, nx), cy1 = cell_of(b.y1, gy0, ny);
+    for (int64_t cy = b.cy0; cy <= cy1; ++cy) {
+      for (int64_t cx = b.cx0; cx <= cx1; ++cx) {
+        const uint64_t id = static_cast<uint64_t>(cy * nx + cx);
+        ws.entries.push_back(id << 32 | static_cast<uint32_t>(i));
+      }
+    }
+  }
+  int key_bits = 0;
+  while (key_bits < 64 && (uint64_t{1} << key_bits) < static_cast<uint64_t>(nx * ny)) ++key_bits;
+  SortByCell(ws.entries, ws.entries_tmp, ws.counts, key_bits);
+
+  // Narrow phase, cell by cell, on a contiguous copy of the cell's boxes.
+  ws.found.clear();
+  const size_t m = ws.entries.size();
+  for (size_t s = 0; s < m;) {
+    const uint64_t id = ws.entries[s] >> 32;
+    size_t e = s + 1;
+    while (e < m && (ws.entries[e] >> 32) == id) ++e;
+    const auto cx = static_cast<int32_t>(id % static_cast<uint64_t>(nx));
+    const auto cy = static_cast<int32_t>(id / static_cast<uint64_t>(nx));
+    ws.cell_boxes.clear();
+    for (size_t p = s; p < e; ++p) {
+      const int i = static_cast<int>(ws.entries[p] & 0xffffffffu);
+      ws.cell_boxes.push_back({ws.box[i], i});
+    }
+    // Sweep along x within the cell: after sorting by x0, the boxes that can overlap box p
+    // follow it directly.
+    std::sort(ws.cell_boxes.begin(), ws.cell_boxes.end(),
+              [](const CellBox& u, const CellBox& v) { return u.box.x0 < v.box.x0; });
+    const CellBox* boxes = ws.cell_boxes.data();
+    const int count = static_cast<int>(e - s);
+    for (int p = 0; p < count; ++p) {
+      const Box bi = boxes[p].box;
+      for (int q = p + 1; q < count && boxes[q].box.x0 <= bi.x1; ++q) {
+        const Box& bj = boxes[q].box;
+        if (bi.y0 > bj.y1 || bj.y0 > bi.y1) continue;
+        // Test each overlapping pair only in the lowest cell both boxes cover.
+        if (std::max(bi.cx0, bj.cx0) != cx || std::max(bi.cy0, bj.cy0) != cy) continue;
+        const int i = std::min(boxes[p].index, boxes[q].index);
+        const int j = std::max(boxes[p].index, boxes[q].index);
+        const PairGeometry g = ComputePair(ws.kin[i], ws.kin[j], params);
+        if (Accept(g, mode)) ws.found.push_back({i, j, g});
+      }
+    }
+    s = e;
+  }
+
+  // Sort by (a, b): counting sort by a, then the short runs of equal a by b.
+  const int n = traffic.size();
+  ws.counts.assign(n + 1, 0);
+  for (const Conflict& c : ws.found) ++ws.counts[c.a + 1];
+  for (int k = 0; k < n; ++k) ws.counts[k + 1] += ws.counts[k];
+  ws.order.resize(ws.found.size());
+  for (size_t k = 0; k < ws.found.size(); ++k) {
+    ws.order[ws.counts[ws.found[k].a]++] = static_cast<uint32_t>(k);
+  }
+  const auto by_b = [&ws](uint32_t x, uint32_t y) { return ws.found[x].b < ws.found[y].b; };
+  for (size_t lo = 0; lo < ws.order.size();) {
+    size_t hi = lo + 1;
+    while (hi < ws.order.size() && ws.found[ws.order[hi]].a == ws.found[ws.order[lo]].a) ++hi;
+    std::sort(ws.order.begin() + lo, ws.order.begin() + hi, by_b);
+    lo = hi;
+  }
+  out.reserve(ws.found.size());
+  for (uint32_t k : ws.order) out.push_back(ws.found[k]);
+  // Keep the scratch space warm for the usual sizes, but do not let one pathological
+  // snapshot pin hundreds of megabytes to a thread for good.
+  ReleaseIfLarge(ws.found);
+  ReleaseIfLarge(ws.order);
+  ReleaseIfLarge(ws.entries);
+  ReleaseIfLarge(ws.entries_tmp);
+  return out;
+}
+
+}  // namespace
+
+std::vector<Conflict> DetectAllPairs(const Traffic& traffic, const SeparationParams& params) {
+  return AllPairs(traffic, params, Mode::kConflict);
+}
+
+std::vector<Conflict> DetectConflicts(const Traffic& traffic, const SeparationParams& params) {
+  return Grid(traffic, params, params.lookahead_s, Mode::kConflict);
+}
+
+std::vector<Conflict> DetectLos(const Traffic& traffic, const SeparationParams& params) {
+  return Grid(traffic, params, 0.0, Mode::kLos);
+}
+
+std::vector<Conflict> DetectLosAllPairs(const Traffic& traffic, const SeparationParams& params) {
+  return AllPairs(traffic, params, Mode::kLos);
+}
+
+}  // namespace uavcr

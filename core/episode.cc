@@ -1,0 +1,76 @@
+#include "core/episode.h"
+
+#include <algorithm>
+
+#include "core/conflict_graph.h"
+
+namespace uavcr {
+
+EpisodeResult RunEpisode(const Traffic& initial, const DecideFn& decide, const SimOptions& options,
+                         bool keep_trace) {
+  Simulator sim(initial, options);
+  EpisodeResult result;
+  while (!sim.Done()) {
+    const ConflictGraph graph = BuildConflictGraph(sim.traffic(), options.separation);
+    Decision decision = decide(graph, sim.traffic());
+    if (keep_trace) {
+      DecisionRecord record;
+      record.time_s = sim.time_s();
+      record.traffic = sim.traffic();
+      record.decision = decision;
+      record.conflicts = graph.edges();
+      result.trace.push_back(std::move(record));
+    }
+    sim.Apply(decision);
+    sim.StepToNextDecision();
+  }
+  result.stats = sim.stats();
+  result.final_traffic = sim.traffic();
+  return result;
+}
+
+EpisodeResult RunEpisode(const Traffic& initial, const Policy& policy, const SimOptions& options,
+                         bool keep_trace) {
+  return RunEpisode(
+      initial,
+      [&policy](const ConflictGraph& graph, const Traffic& traffic) {
+        return policy.Decide(graph, traffic);
+      },
+      options, keep_trace);
+}
+
+Summary Summarize(const std::vector<EpisodeStats>& episodes) {
+  Summary s;
+  s.episodes = static_cast<int>(episodes.size());
+  if (episodes.empty()) return s;
+  long los_events = 0;
+  long los_steps = 0;
+  double deviation_sum = 0.0;
+  long deviation_samples = 0;
+  std::array<long, kNumActions> actions{};
+  s.min_separation_m = episodes.front().min_separation_m;
+  for (const EpisodeStats& e : episodes) {
+    if (e.solved()) ++s.solved;
+    if (e.nmac_events > 0) ++s.nmac_episodes;
+    s.nmac_events += e.nmac_events;
+    los_events += e.los_events;
+    los_steps += e.los_steps;
+    deviation_sum += e.deviation_sum_deg;
+    deviation_samples += e.deviation_samples;
+    s.min_separation_m = std::min(s.min_separation_m, e.min_separation_m);
+    for (int a = 0; a < kNumActions; ++a) actions[a] += e.action_counts[a];
+  }
+  const double n = static_cast<double>(s.episodes);
+  s.solved_rate = s.solved / n;
+  s.los_per_episode = los_events / n;
+  s.los_steps_per_episode = los_steps / n;
+  s.mean_abs_deviation_deg = deviation_samples > 0 ? deviation_sum / deviation_samples : 0.0;
+  for (int a = 0; a < kNumActions; ++a) s.total_actions += actions[a];
+  for (int a = 0; a < kNumActions; ++a) {
+    s.action_frequency[a] =
+        s.total_actions > 0 ? static_cast<double>(actions[a]) / s.total_actions : 0.0;
+  }
+  return s;
+}
+
+}  // namespace uavcr
