@@ -1,7 +1,6 @@
 #include "core/dgn_eigen.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -118,38 +117,52 @@ UAVCR_DGN_CLONES UAVCR_DGN_CONTRACT void LinearKernel(const float* x, int ldx, i
   }
 }
 
-// exp(x) for x <= 0 (softmax after subtracting the maximum), within 2 ulp of std::exp down
-// to x = -87 and clamped below. Branch-free so that the compiler vectorizes the softmax: at
-// N = 64 scalar std::exp calls were a third of the forward pass. The same operations for
-// every element, so a value does not depend on its position in the row.
-inline float ExpNonPositive(float x) {
-  x = x < -87.0f ? -87.0f : x;
-  x = x > 0.0f ? 0.0f : x;
-  // Round x / ln 2 to the nearest integer with the 1.5 * 2^23 trick (no floor call).
-  const float t = x * 1.44269504088896341f;
-  const float n = (t + 12582912.0f) - 12582912.0f;
-  // Cody-Waite: r = x - n ln 2 in two parts.
-  const float r = (x - n * 0.693359375f) + n * 2.12194440e-4f;
-  // Cephes expf polynomial.
-  float p = 1.9875691500e-4f;
-  p = p * r + 1.3981999507e-3f;
-  p = p * r + 8.3334519073e-3f;
-  p = p * r + 4.1665795894e-2f;
-  p = p * r + 1.6666665459e-1f;
-  p = p * r + 5.0000001201e-1f;
-  const float y = p * r * r + r + 1.0f;
-  const int32_t bits = (static_cast<int32_t>(n) + 127) << 23;
-  return y * std::bit_cast<float>(bits);
+typedef int32_t V8i __attribute__((vector_size(32)));
+
+// s[j] = keep[j] * exp(min(s[j] - max_score, 0)) for j < n_pad (a multiple of 8), 8 at a
+// time. Cephes' expf (within 2 ulp down to -87, clamped below): at N = 64 scalar std::exp
+// calls were a third of the forward pass. Every element goes through the same vector code,
+// so a value does not depend on its position in the row; keep = 0 gives exactly 0.
+__attribute__((always_inline)) inline void MaskedExpRow(float* s, const float* keep,
+                                                        float max_score, int n_pad) {
+  for (int j = 0; j < n_pad; j += 8) {
+    V8 x, k;
+    std::memcpy(&x, s + j, sizeof(V8));
+    std::memcpy(&k, keep + j, sizeof(V8));
+    x -= max_score;
+    const V8 lo = x - x - 87.0f;  // splat without a constructor
+    const V8 zero = x - x;
+    x = x < lo ? lo : x;
+    x = x > zero ? zero : x;
+    // Round x / ln 2 to the nearest integer with the 1.5 * 2^23 trick (no floor).
+    const V8 t = x * 1.44269504088896341f;
+    const V8 n = (t + 12582912.0f) - 12582912.0f;
+    // Cody-Waite: r = x - n ln 2 in two parts.
+    const V8 r = (x - n * 0.693359375f) + n * 2.12194440e-4f;
+    V8 p = r * 1.9875691500e-4f + 1.3981999507e-3f;
+    p = p * r + 8.3334519073e-3f;
+    p = p * r + 4.1665795894e-2f;
+    p = p * r + 1.6666665459e-1f;
+    p = p * r + 5.0000001201e-1f;
+    const V8 y = p * r * r + r + 1.0f;
+    const V8i bits = (__builtin_convertvector(n, V8i) + 127) << 23;
+    V8 scale;
+    std::memcpy(&scale, &bits, sizeof(V8));
+    const V8 e = y * scale * k;
+    std::memcpy(s + j, &e, sizeof(V8));
+  }
 }
 
 // Masked multi-head dot-product attention (SPEC §8). qkv: n x 3hd rows [q | k | v] (ld
-// ldq); kt: scratch hd x n; scores, keep: scratch n each; out: n x hd. Masked scores are left out
-// of the softmax, which equals the torch forward's large negative fill (their exp is exactly 0).
+// ldq); kt: scratch hd x n; scores, keep: scratch of n rounded up to 8 each; out: n x hd. Masked
+// scores are left out of the softmax, which equals the torch forward's large negative fill (their
+// exp is exactly 0).
 UAVCR_DGN_CLONES UAVCR_DGN_CONTRACT void AttentionKernel(
     const float* __restrict qkv, int ldq, int n, const float* __restrict adjacency, int heads,
     int head_dim, float* __restrict kt, float* __restrict scores, float* __restrict keep,
     float* __restrict out) {
   const int hd = heads * head_dim;
+  const int n_pad = (n + 7) / 8 * 8;
   const float scale = 1.0f / std::sqrt(static_cast<float>(head_dim));
   for (int j = 0; j < n; ++j) {
     const float* k = qkv + static_cast<ptrdiff_t>(j) * ldq + hd;
@@ -161,10 +174,11 @@ UAVCR_DGN_CLONES UAVCR_DGN_CONTRACT void AttentionKernel(
     for (int j = 0; j < n; ++j) any |= adj[j] != 0.0f;
     // keep[j] = 1 where j is in B+i (everyone for a row without neighbours).
     for (int j = 0; j < n; ++j) keep[j] = (adj[j] != 0.0f || !any) ? 1.0f : 0.0f;
+    for (int j = n; j < n_pad; ++j) keep[j] = 0.0f;
     const float* q = qkv + static_cast<ptrdiff_t>(i) * ldq;
     float* o = out + static_cast<ptrdiff_t>(i) * hd;
     for (int m = 0; m < heads; ++m) {
-      for (int j = 0; j < n; ++j) scores[j] = 0.0f;
+      for (int j = 0; j < n_pad; ++j) scores[j] = 0.0f;
       for (int d = 0; d < head_dim; ++d) {
         const float qd = q[m * head_dim + d] * scale;
         const float* kr = kt + static_cast<ptrdiff_t>(m * head_dim + d) * n;
@@ -174,18 +188,34 @@ UAVCR_DGN_CLONES UAVCR_DGN_CONTRACT void AttentionKernel(
       for (int j = 0; j < n; ++j) {
         if (keep[j] != 0.0f) max_score = std::max(max_score, scores[j]);
       }
-      // Multiplying by keep makes masked weights exactly 0.
-      for (int j = 0; j < n; ++j) scores[j] = ExpNonPositive(scores[j] - max_score) * keep[j];
+      MaskedExpRow(scores, keep, max_score, n_pad);
       float sum = 0.0f;
       for (int j = 0; j < n; ++j) sum += scores[j];
       const float inv = 1.0f / sum;
       float* om = o + m * head_dim;
-      for (int d = 0; d < head_dim; ++d) om[d] = 0.0f;
-      for (int j = 0; j < n; ++j) {
-        if (scores[j] == 0.0f) continue;
-        const float a = scores[j] * inv;
-        const float* v = qkv + static_cast<ptrdiff_t>(j) * ldq + 2 * hd + m * head_dim;
-        for (int d = 0; d < head_dim; ++d) om[d] += a * v[d];
+      const float* vm = qkv + 2 * hd + m * head_dim;
+      int d0 = 0;
+      // Blocks of 16 with the sums in registers (the default head_dim is 16).
+      for (; d0 + 16 <= head_dim; d0 += 16) {
+        V8 acc0 = {}, acc1 = {};
+        for (int j = 0; j < n; ++j) {
+          const float a = scores[j] * inv;
+          V8 v0, v1;
+          std::memcpy(&v0, vm + static_cast<ptrdiff_t>(j) * ldq + d0, sizeof(V8));
+          std::memcpy(&v1, vm + static_cast<ptrdiff_t>(j) * ldq + d0 + 8, sizeof(V8));
+          acc0 += a * v0;
+          acc1 += a * v1;
+        }
+        std::memcpy(om + d0, &acc0, sizeof(V8));
+        std::memcpy(om + d0 + 8, &acc1, sizeof(V8));
+      }
+      for (int d = d0; d < head_dim; ++d) om[d] = 0.0f;
+      if (d0 < head_dim) {
+        for (int j = 0; j < n; ++j) {
+          const float a = scores[j] * inv;
+          const float* v = vm + static_cast<ptrdiff_t>(j) * ldq;
+          for (int d = d0; d < head_dim; ++d) om[d] += a * v[d];
+        }
       }
     }
   }
@@ -413,7 +443,8 @@ void DgnEigen::ForwardInto(const FeatureMatrix& obs, const FeatureMatrix& adjace
   const size_t qkv_size = nn * 3 * hd;
   const size_t kt_size = nn * hd;
   const size_t att_size = nn * hd;
-  const size_t total = enc_size + concat_size + qkv_size + kt_size + att_size + 2 * nn;
+  const size_t row_pad = (nn + 7) / 8 * 8;
+  const size_t total = enc_size + concat_size + qkv_size + kt_size + att_size + 2 * row_pad;
   std::vector<float>& scratch = ThreadScratch();
   if (scratch.size() < total) scratch.resize(total);
   float* enc = scratch.data();
@@ -422,7 +453,7 @@ void DgnEigen::ForwardInto(const FeatureMatrix& obs, const FeatureMatrix& adjace
   float* kt = qkv + qkv_size;
   float* att = kt + kt_size;
   float* scores = att + att_size;
-  float* keep = scores + nn;
+  float* keep = scores + row_pad;
 
   const Layers& layers = *layers_;
   if (enc_hidden > 0) {

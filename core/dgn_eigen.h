@@ -15,8 +15,9 @@
 // A row with no non-zero adjacency entry attends uniformly to all agents (the torch forward
 // does the same); such a row is never a real agent, which always has its self loop.
 //
-// Thread safety: DgnEigen and DgnPolicy are immutable after construction; Forward is const
-// and allocates only its own temporaries.
+// Thread safety: DgnEigen and DgnPolicy are immutable after construction; Forward is const.
+// Its temporaries live in per-thread scratch space that grows to the largest N the thread has
+// seen (about 4.5 KB per agent for the default config) and is then reused.
 #ifndef UAVCR_CORE_DGN_EIGEN_H_
 #define UAVCR_CORE_DGN_EIGEN_H_
 

@@ -107,6 +107,7 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
     Eigen::Vector2d a, b;
     int ia, ib;
     double t_s;
+    bool nmac;
   };
   std::vector<LosMark> los_marks;
   std::set<std::pair<int, int>> in_los;
@@ -116,7 +117,8 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
       if (!c.geometry.los || c.a >= t.size() || c.b >= t.size()) continue;
       now.emplace(c.a, c.b);
       if (in_los.count({c.a, c.b}) == 0) {
-        los_marks.push_back({t.uavs[c.a].position(), t.uavs[c.b].position(), c.a, c.b, t_s});
+        los_marks.push_back(
+            {t.uavs[c.a].position(), t.uavs[c.b].position(), c.a, c.b, t_s, c.geometry.nmac});
       }
     }
     in_los = std::move(now);
@@ -190,6 +192,15 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
     return initial.uavs[i].cooperative ? UavColour(i) : std::string("#8a8a8a");
   };
 
+  // Losses of separation, first the pale discs (solid colours: some renderers ignore
+  // opacity), then, above the routes, their outlines and the pair's line.
+  svg += "<g fill=\"#fde9e9\" stroke=\"none\">\n";
+  for (const LosMark& m : los_marks) {
+    svg += Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\"/>\n", f.X(m.a.x()), f.Y(m.a.y()),
+               radius * f.scale);
+  }
+  svg += "</g>\n";
+
   // Original routes, dashed.
   svg += "<g fill=\"none\" stroke-width=\"1.5\" stroke-dasharray=\"7 5\" opacity=\"0.7\">\n";
   for (int i = 0; i < n; ++i) {
@@ -200,18 +211,15 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
   }
   svg += "</g>\n";
 
-  // Losses of separation: the protected circle and the pair's line.
-  svg += "<g>\n";
+  svg += "<g fill=\"none\" stroke=\"#d62728\">\n";
   for (const LosMark& m : los_marks) {
     svg += Fmt(
-        "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"#d62728\" fill-opacity=\"0.08\" "
-        "stroke=\"#d62728\" stroke-width=\"1.2\"><title>LoS %s-%s at t=%.0f s</title></circle>\n",
-        f.X(m.a.x()), f.Y(m.a.y()), radius * f.scale, Escape(initial.uavs[m.ia].id).c_str(),
-        Escape(initial.uavs[m.ib].id).c_str(), m.t_s);
-    svg += Fmt(
-        "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#d62728\" "
-        "stroke-width=\"1.5\"/>\n",
-        f.X(m.a.x()), f.Y(m.a.y()), f.X(m.b.x()), f.Y(m.b.y()));
+        "<g><title>LoS %s-%s at t=%.0f s</title><circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" "
+        "stroke-width=\"1.2\"/><line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
+        "stroke-width=\"1.5\"/></g>\n",
+        Escape(initial.uavs[m.ia].id).c_str(), Escape(initial.uavs[m.ib].id).c_str(), m.t_s,
+        f.X(m.a.x()), f.Y(m.a.y()), radius * f.scale, f.X(m.a.x()), f.Y(m.a.y()), f.X(m.b.x()),
+        f.Y(m.b.y()));
   }
   svg += "</g>\n";
 
@@ -239,8 +247,8 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
       const double turn = AngleDiffDeg(d.target_track_deg, u.track_deg);
       if (std::abs(turn) < 1e-9) {
         ++advised_none;
-        svg += Fmt("<rect x=\"%.1f\" y=\"%.1f\" width=\"5\" height=\"5\" fill=\"%s\"/>\n", x - 2.5,
-                   y - 2.5, colour(i).c_str());
+        svg += Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.8\" fill=\"%s\" stroke=\"none\"/>\n", x,
+                   y, colour(i).c_str());
         continue;
       }
       const double th = u.track_deg * kDegToRad;
@@ -250,11 +258,11 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
       const double side = turn < 0.0 ? 1.0 : -1.0;  // left turn points left
       (turn < 0.0 ? advised_left : advised_right) += 1;
       svg += Fmt(
-          "<polygon points=\"%.1f,%.1f %.1f,%.1f %.1f,%.1f\" fill=\"%s\"><title>%s t=%.0f s: "
-          "%s %+.0f deg</title></polygon>\n",
-          x + side * lx * 9.0, y + side * ly * 9.0, x + fx * 4.5, y + fy * 4.5, x - fx * 4.5,
-          y - fy * 4.5, colour(i).c_str(), Escape(u.id).c_str(), r.time_s,
-          turn < 0.0 ? "L" : "R", turn);
+          "<g><title>%s t=%.0f s: %s %+.0f deg</title><polygon points=\"%.1f,%.1f %.1f,%.1f "
+          "%.1f,%.1f\" fill=\"%s\"/></g>\n",
+          Escape(u.id).c_str(), r.time_s, turn < 0.0 ? "L" : "R", turn, x + side * lx * 9.0,
+          y + side * ly * 9.0, x + fx * 4.5, y + fy * 4.5, x - fx * 4.5, y - fy * 4.5,
+          colour(i).c_str());
     }
   }
   svg += "</g>\n";
@@ -278,6 +286,15 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
     }
   }
   svg += "</g>\n";
+
+  // NMAC: a black cross between the pair.
+  for (const LosMark& m : los_marks) {
+    if (!m.nmac) continue;
+    const double x = f.X(0.5 * (m.a.x() + m.b.x())), y = f.Y(0.5 * (m.a.y() + m.b.y()));
+    svg += Fmt(
+        "<path d=\"M %.1f %.1f l 10 10 m 0 -10 l -10 10\" stroke=\"black\" stroke-width=\"2.5\"/>\n",
+        x - 5, y - 5);
+  }
 
   // North arrow and scale bar.
   svg += Fmt(
@@ -337,12 +354,13 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
       "stroke-width=\"0.6\"/><polygon points=\"26,0 17,-4.5 17,4.5\" fill=\"#999\" "
       "stroke=\"#222\" stroke-width=\"0.6\"/>",
       Fmt("advisory L / R (%d / %d)", advised_left, advised_right));
-  key("<rect x=\"6\" y=\"-2.5\" width=\"5\" height=\"5\" fill=\"#999\" stroke=\"#222\" "
-      "stroke-width=\"0.6\"/>",
+  key("<circle cx=\"13\" cy=\"0\" r=\"1.8\" fill=\"#555\"/>",
       Fmt("advised: keep heading (%d)", advised_none));
-  key("<circle cx=\"13\" cy=\"0\" r=\"7\" fill=\"#d62728\" fill-opacity=\"0.08\" "
-      "stroke=\"#d62728\"/>",
+  key("<circle cx=\"13\" cy=\"0\" r=\"7\" fill=\"#fde9e9\" stroke=\"#d62728\"/><line "
+      "x1=\"13\" y1=\"0\" x2=\"24\" y2=\"-4\" stroke=\"#d62728\" stroke-width=\"1.5\"/>",
       Fmt("loss of separation, radius R (%d drawn)", static_cast<int>(los_marks.size())));
+  key("<path d=\"M 8 -5 l 10 10 m 0 -10 l -10 10\" stroke=\"black\" stroke-width=\"2.5\"/>",
+      "NMAC");
   if (n <= 20) {
     ly += 6;
     for (int i = 0; i < n; ++i) {

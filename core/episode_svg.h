@@ -9,12 +9,14 @@
 //   - its original route dashed: the straight line of its initial state (intended track,
 //     initial speed) over the episode;
 //   - each advisory where it was given: a small triangle pointing to the side of the turn
-//     (L = left, R = right), a small square for an advised "keep heading";
+//     (L = left, R = right; its tooltip says which and when), a small dot for an advised
+//     "keep heading";
 //   - the protected circle (radius R around the first UAV of the pair) and a line joining the
 //     two, where a pair is first seen in loss of separation at a decision time or at the end
 //     (a LoS that starts and ends between two decisions, 2 s apart, is counted in the legend's
-//     figures but not drawn);
-//   - a legend with the episode's figures and a scale bar in metres.
+//     figures but not drawn); a black cross between the two when it was an NMAC;
+//   - a legend with the episode's figures and a scale bar in metres, north up.
+// Only solid colours (no opacity), so simple renderers (ImageMagick's) draw it as browsers do.
 // Pure function; thread-safe.
 #ifndef UAVCR_CORE_EPISODE_SVG_H_
 #define UAVCR_CORE_EPISODE_SVG_H_

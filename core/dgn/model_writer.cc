@@ -176,7 +176,7 @@ absl::StatusOr<fs::path> WriteModelVersion(const fs::path& root, uavcr::v1::Mode
   if (options.overwrite) fs::remove_all(target, ec);
   fs::rename(temp.path(), target, ec);
   if (ec) {
-    if (fs::exists(target)) {
+    if (std::error_code exists_ec; fs::exists(target, exists_ec)) {
       return absl::AlreadyExistsError(absl::StrCat(target.string(), ": already exists"));
     }
     return absl::UnavailableError(

@@ -39,8 +39,9 @@ class Reader {
 
   absl::Status Need(uint64_t n, std::string_view what) const {
     if (n > remaining()) {
-      return absl::DataLossError(absl::StrCat(Sv(source_), ": truncated at byte ", pos_, ": ", Sv(what),
-                                              " needs ", n, " bytes, ", remaining(), " left"));
+      return absl::DataLossError(absl::StrCat(Sv(source_), ": truncated at byte ", pos_, ": ",
+                                              Sv(what), " needs ", n, " bytes, ", remaining(),
+                                              " left"));
     }
     return absl::OkStatus();
   }
@@ -95,8 +96,8 @@ absl::StatusOr<NamedTensors> ParseWeights(std::string_view bytes, std::string_vi
   Reader in(bytes, source);
   if (absl::Status s = in.Need(kWeightsMagic.size(), "magic"); !s.ok()) return s;
   if (in.Take(kWeightsMagic.size()) != kWeightsMagic) {
-    return absl::DataLossError(
-        absl::StrCat(Sv(source), ": not a weights file (magic is not \"", Sv(kWeightsMagic), "\")"));
+    return absl::DataLossError(absl::StrCat(Sv(source), ": not a weights file (magic is not \"",
+                                            Sv(kWeightsMagic), "\")"));
   }
   absl::StatusOr<uint32_t> count = in.U32("tensor count");
   if (!count.ok()) return count.status();

@@ -1,0 +1,15 @@
+# DGN tests: the torch-free ones link uavcr::core or uavcr::dgn_store only (cheap to
+# compile); the one file that includes LibTorch covers what needs the torch network.
+function(uavcr_dgn_test name src)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    uavcr_add_test(${name} SOURCES ${src} LIBS ${ARGN})
+  endif()
+endfunction()
+uavcr_dgn_test(dgn_eigen_test dgn_eigen_test.cc uavcr::core)
+if(TARGET uavcr::dgn_store)
+  uavcr_dgn_test(dgn_weights_file_test weights_file_test.cc uavcr::dgn_store)
+  uavcr_dgn_test(dgn_model_store_test model_store_test.cc uavcr::dgn_store)
+endif()
+if(TARGET uavcr::dgn)
+  uavcr_dgn_test(dgn_equivalence_test dgn_equivalence_test.cc uavcr::dgn)
+endif()
