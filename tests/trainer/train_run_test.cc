@@ -1,0 +1,168 @@
+// Short end-to-end training runs: learning beats `none`, a run is reproducible, --resume
+// continues, and `eval` writes the JSON keys the README and scripts read.
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/dgn/model_store.h"
+#include "core/mvp.h"
+#include "gtest/gtest.h"
+#include "trainer/episode_log.h"
+#include "trainer/eval_command.h"
+#include "trainer/evaluation.h"
+#include "trainer/train.h"
+
+namespace uavcr::trainer {
+namespace {
+
+std::filesystem::path TempDir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() /
+             ("uavcr_train_test_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+TrainOptions Tiny(const std::filesystem::path& out, const std::string& curriculum) {
+  TrainOptions o;
+  o.curriculum = *ParseCurriculum(curriculum);
+  o.seed = 3;
+  o.out_dir = out;
+  o.model_root = out / "models";
+  o.env.separation.lookahead_s = 20.0;
+  o.learner.config.hidden_dim = 32;
+  o.learner.config.encoder_hidden_dim = 32;
+  o.learner.config.heads = 4;
+  o.learner.config.head_dim = 8;
+  o.learner.lr = 5e-4;
+  o.learner.seed = o.seed;
+  o.learn_start = 200;
+  o.batch = 32;
+  o.train_every = 2;
+  o.eps_decay_episodes = 100;
+  o.stage_eval_episodes = 20;
+  o.progress = false;
+  return o;
+}
+
+// Rows without the wall-clock column.
+std::vector<std::string> Rows(const std::filesystem::path& csv) {
+  auto rows = ReadEpisodeCsv(csv);
+  EXPECT_TRUE(rows.ok()) << rows.status();
+  std::vector<std::string> out;
+  for (EpisodeRow r : rows.value_or(std::vector<EpisodeRow>{})) {
+    r.wall_s = 0;
+    out.push_back(CsvRow(r));
+  }
+  return out;
+}
+
+TEST(TrainRun, ShortTrainingBeatsNoResolutionOnHeldOutScenarios) {
+  const auto dir = TempDir("improves");
+  ASSERT_TRUE(RunTraining(Tiny(dir, "3:200")).ok());
+  auto model = dgn::LoadModel(dir / "models" / "dgn" / "1");
+  ASSERT_TRUE(model.ok()) << model.status();
+  EXPECT_EQ(model->info.training().episodes(), 200);
+  EXPECT_EQ(model->info.lookahead_s(), 20.0);
+  EXPECT_EQ(model->info.feature_set(), "relative");
+  EvalSetup setup;
+  setup.agents = 3;
+  setup.episodes = 200;
+  setup.seed = 12;
+  const auto scenarios = EvalScenarios(setup);
+  SimOptions sim;
+  sim.separation.lookahead_s = 20.0;
+  const PolicyResult dgn = EvaluatePolicy(*model->policy, scenarios, sim);
+  const PolicyResult none = EvaluatePolicy(NonePolicy(), scenarios, sim);
+  EXPECT_GT(none.summary.los_per_episode, 1.0);
+  EXPECT_LT(dgn.summary.los_per_episode, 0.5 * none.summary.los_per_episode);
+  EXPECT_GT(dgn.summary.solved_rate, none.summary.solved_rate + 0.3);
+  for (const char* png : {"reward.png", "los.png", "los_steps.png", "actions.png"}) {
+    EXPECT_GT(std::filesystem::file_size(dir / png), 1000u) << png;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrainRun, SameSeedGivesTheSameEpisodes) {
+  const auto a = TempDir("repro_a");
+  const auto b = TempDir("repro_b");
+  const auto c = TempDir("repro_c");
+  ASSERT_TRUE(RunTraining(Tiny(a, "3:40")).ok());
+  ASSERT_TRUE(RunTraining(Tiny(b, "3:40")).ok());
+  TrainOptions other = Tiny(c, "3:40");
+  other.seed = 4;
+  other.learner.seed = 4;
+  ASSERT_TRUE(RunTraining(other).ok());
+  const auto ra = Rows(a / "episodes.csv");
+  ASSERT_EQ(ra.size(), 40u);
+  EXPECT_EQ(ra, Rows(b / "episodes.csv"));
+  EXPECT_NE(ra, Rows(c / "episodes.csv"));
+  // Training happened (losses recorded), so the equality covers the learner too.
+  auto rows = ReadEpisodeCsv(a / "episodes.csv");
+  EXPECT_FALSE(std::isnan(rows->back().loss));
+  for (const auto& d : {a, b, c}) std::filesystem::remove_all(d);
+}
+
+TEST(TrainRun, ResumeContinuesWhereTheCheckpointStopped) {
+  const auto dir = TempDir("resume");
+  TrainOptions first = Tiny(dir, "3:30,4:20");
+  first.max_episodes = 40;
+  ASSERT_TRUE(RunTraining(first).ok());
+  const auto before = Rows(dir / "episodes.csv");
+  ASSERT_EQ(before.size(), 40u);
+  // The 3-UAV stage finished and was published; the 4-UAV stage is half done.
+  EXPECT_TRUE(std::filesystem::exists(dir / "models" / "dgn" / "1"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "models" / "dgn" / "2"));
+  TrainOptions second = Tiny(dir, "3:30,4:20");
+  second.resume = dir;
+  ASSERT_TRUE(RunTraining(second).ok());
+  const auto after = Rows(dir / "episodes.csv");
+  ASSERT_EQ(after.size(), 50u);
+  for (size_t i = 0; i < before.size(); ++i) EXPECT_EQ(after[i], before[i]) << i;
+  auto rows = ReadEpisodeCsv(dir / "episodes.csv");
+  for (int i = 0; i < 50; ++i) EXPECT_EQ((*rows)[i].episode, i);
+  EXPECT_EQ((*rows)[45].agents, 4);
+  auto model = dgn::LoadModel(dir / "models" / "dgn" / "2");
+  ASSERT_TRUE(model.ok()) << model.status();
+  EXPECT_EQ(model->info.training().parent_version(), 1);
+  EXPECT_EQ(model->info.training().episodes(), 50);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(TrainRun, EvalWritesTheJsonKeys) {
+  const auto dir = TempDir("eval");
+  ASSERT_TRUE(RunTraining(Tiny(dir, "3:20")).ok());
+  Flags flags;
+  DefineEvalFlags(flags);
+  const std::string model = (dir / "models" / "dgn" / "1").string();
+  const std::string json = (dir / "eval.json").string();
+  const char* argv[] = {"uavcr-train", "eval", "--model", model.c_str(), "--agents", "4",
+                        "--episodes",  "30",   "--seed",  "5",           "--json",   json.c_str()};
+  ASSERT_TRUE(flags.Parse(12, argv, 2).ok());
+  ASSERT_TRUE(RunEvalCommand(flags).ok());
+  std::ifstream in(json);
+  std::stringstream text;
+  text << in.rdbuf();
+  google::protobuf::Struct doc;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(text.str(), &doc).ok()) << text.str();
+  const auto& f = doc.fields();
+  EXPECT_EQ(f.at("agents").number_value(), 4);
+  EXPECT_EQ(f.at("episodes").number_value(), 30);
+  EXPECT_EQ(f.at("seed").number_value(), 5);
+  const auto& policies = f.at("policies").struct_value().fields();
+  for (const char* p : {"dgn", "mvp", "mvp_continuous", "none"}) {
+    ASSERT_TRUE(policies.count(p)) << p;
+    const auto& m = policies.at(p).struct_value().fields();
+    for (const char* key : {"solved_rate", "los_per_episode", "los_steps_per_episode",
+                            "nmac_episodes", "mean_abs_deviation_deg"}) {
+      EXPECT_TRUE(m.count(key)) << p << "." << key;
+    }
+  }
+  EXPECT_EQ(policies.at("none").struct_value().fields().at("solved_rate").number_value(), 0.0);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uavcr::trainer

@@ -1,0 +1,47 @@
+# trainer/: evaluation reports and the baseline evaluation (core only), then the DGN trainer
+# (LibTorch) on top.
+find_package(absl CONFIG REQUIRED)
+
+# uavcr::trainer_report: table and JSON of evaluation summaries, shared by uavcr-baselines
+# and `uavcr-train eval`. No LibTorch.
+add_library(uavcr_trainer_report STATIC report.cc)
+add_library(uavcr::trainer_report ALIAS uavcr_trainer_report)
+target_compile_features(uavcr_trainer_report PUBLIC cxx_std_20)
+target_link_libraries(uavcr_trainer_report
+  PUBLIC uavcr::core absl::status
+  PRIVATE uavcr_warnings)
+
+# uavcr-baselines: none / mvp / mvp_continuous on generated scenarios (the main job for now).
+add_executable(uavcr-baselines baselines_main.cc)
+target_link_libraries(uavcr-baselines PRIVATE uavcr::trainer_report uavcr::core uavcr_warnings)
+
+# --- uavcr-train (DGN training and evaluation) ---
+# uavcr::trainer_train: everything of `uavcr-train`; only dqn_learner.cc includes torch.
+# Torch targets are imported per directory: needed here for uavcr::dgn's interface.
+find_package(Torch REQUIRED)
+add_library(uavcr_trainer_train STATIC
+  curriculum.cc
+  dqn_learner.cc
+  eigen_learner.cc
+  environment.cc
+  episode_log.cc
+  eval_command.cc
+  evaluation.cc
+  flags.cc
+  learner.cc
+  plots.cc
+  replay_buffer.cc
+  train.cc)
+add_library(uavcr::trainer_train ALIAS uavcr_trainer_train)
+target_compile_features(uavcr_trainer_train PUBLIC cxx_std_20)
+target_include_directories(uavcr_trainer_train PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(uavcr_trainer_train
+  PUBLIC uavcr::core uavcr::dgn uavcr::dgn_store uavcr::trainer_report absl::status
+         absl::statusor absl::strings absl::str_format
+  PRIVATE uavcr_warnings)
+# Only train.cc stamps the revision into model provenance, so a new commit rebuilds one file.
+set_source_files_properties(train.cc PROPERTIES
+  COMPILE_DEFINITIONS "UAVCR_GIT_REVISION=\"${UAVCR_GIT_REVISION}\"")
+
+add_executable(uavcr-train train_main.cc)
+target_link_libraries(uavcr-train PRIVATE uavcr::trainer_train uavcr_warnings)

@@ -1,0 +1,40 @@
+// The per-episode training log (episodes.csv): every figure the paper plots (SPEC §9), one
+// row per training episode, plus the unmitigated figures of the same scenario.
+#ifndef UAVCR_TRAINER_EPISODE_LOG_H_
+#define UAVCR_TRAINER_EPISODE_LOG_H_
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+namespace uavcr::trainer {
+
+struct EpisodeRow {
+  int episode = 0;  // global, from 0
+  int stage = 0;
+  int agents = 0;
+  int non_cooperative = 0;
+  double reward = 0.0;  // team reward summed over the decisions (unscaled)
+  int los_events = 0;
+  int los_steps = 0;
+  int nmac = 0;
+  std::array<int, 3> actions{};  // advised LEFT, NONE, RIGHT
+  double epsilon = 0.0;
+  double loss = 0.0;        // mean loss of the episode's updates; NaN when there were none
+  int unmitigated_los = 0;  // `none` on the same scenario
+  int unmitigated_los_steps = 0;
+  int decisions = 0;
+  double wall_s = 0.0;  // training wall time at the end of the episode
+};
+
+std::string CsvHeader();
+std::string CsvRow(const EpisodeRow& row);
+// Rows of a file written with CsvHeader/CsvRow.
+absl::StatusOr<std::vector<EpisodeRow>> ReadEpisodeCsv(const std::filesystem::path& path);
+
+}  // namespace uavcr::trainer
+
+#endif  // UAVCR_TRAINER_EPISODE_LOG_H_

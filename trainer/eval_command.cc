@@ -1,0 +1,99 @@
+#include "trainer/eval_command.h"
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/dgn/model_store.h"
+#include "core/mvp.h"
+#include "trainer/evaluation.h"
+#include "trainer/report.h"
+
+namespace uavcr::trainer {
+
+void DefineEvalFlags(Flags& f) {
+  f.Define("model", "", "model version directory (<root>/<name>/<version>)");
+  f.Define("agents", "3", "UAVs per scenario");
+  f.Define("episodes", "1000", "held-out scenarios");
+  f.Define("seed", "1", "evaluation seed (evaluation seed domain: never a training seed)");
+  f.Define("non-cooperative", "0", "UAVs of each scenario that take no advice");
+  f.Define("lookahead", "0", "look-ahead of the conflict graph, seconds (0: the model's)");
+  f.Define("baseline-lookahead", "0",
+           "also run mvp at this look-ahead, reported as mvp_la<S>s (0: no)");
+  f.Define("json", "", "write the figures as JSON to FILE");
+}
+
+absl::Status RunEvalCommand(const Flags& f) {
+  if (f.Str("model").empty()) return absl::InvalidArgumentError("--model DIR is required");
+  EvalSetup setup;
+  long long i = 0;
+  if (auto st = f.Int("agents", &i); !st.ok()) return st;
+  setup.agents = static_cast<int>(i);
+  if (auto st = f.Int("episodes", &i); !st.ok()) return st;
+  setup.episodes = static_cast<int>(i);
+  if (auto st = f.Int("seed", &i); !st.ok()) return st;
+  setup.seed = static_cast<uint64_t>(i);
+  if (auto st = f.Int("non-cooperative", &i); !st.ok()) return st;
+  setup.non_cooperative = static_cast<int>(i);
+  double lookahead = 0.0;
+  double baseline_lookahead = 0.0;
+  if (auto st = f.Double("lookahead", &lookahead); !st.ok()) return st;
+  if (auto st = f.Double("baseline-lookahead", &baseline_lookahead); !st.ok()) return st;
+  if (setup.agents < 2) {
+    return absl::InvalidArgumentError(absl::StrCat("--agents=", setup.agents, " is below 2"));
+  }
+  if (setup.episodes <= 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--episodes=", setup.episodes, " must be positive"));
+  }
+  if (setup.non_cooperative < 0 || setup.non_cooperative >= setup.agents) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--non-cooperative=", setup.non_cooperative, " must be in [0, --agents)"));
+  }
+
+  auto model = dgn::LoadModel(f.Str("model"));
+  if (!model.ok()) return model.status();
+  SimOptions sim;
+  sim.separation.radius_m = model->info.radius_m();
+  sim.separation.half_height_m = model->info.half_height_m();
+  sim.separation.lookahead_s = lookahead > 0 ? lookahead : model->info.lookahead_s();
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<Scenario> scenarios = EvalScenarios(setup);
+  std::vector<PolicyResult> results;
+  results.push_back(EvaluatePolicy(*model->policy, scenarios, sim));
+  for (const char* name : {"mvp", "mvp_continuous", "none"}) {
+    std::unique_ptr<Policy> p = MakeBaselinePolicy(name, sim.separation);
+    results.push_back(EvaluatePolicy(*p, scenarios, sim));
+  }
+  if (baseline_lookahead > 0) {
+    SimOptions b = sim;
+    b.separation.lookahead_s = baseline_lookahead;
+    for (const char* name : {"mvp", "mvp_continuous"}) {
+      std::unique_ptr<Policy> p = MakeBaselinePolicy(name, b.separation);
+      PolicyResult r = EvaluatePolicy(*p, scenarios, b);
+      r.policy = absl::StrFormat("%s_la%gs", name, baseline_lookahead);
+      results.push_back(r);
+    }
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("model %s/%lld (%s features, look-ahead %g s)\n", model->info.name().c_str(),
+              static_cast<long long>(model->info.version()), model->info.feature_set().c_str(),
+              sim.separation.lookahead_s);
+  EvalReport report;
+  report.agents = setup.agents;
+  report.episodes = setup.episodes;
+  report.seed = setup.seed;
+  report.non_cooperative = setup.non_cooperative;
+  report.policies = results;
+  std::fputs(FormatEvalTable({report}).c_str(), stdout);
+  std::printf("(%zu policies x %d episodes in %.2f s)\n", results.size(), setup.episodes, wall);
+  if (!f.Str("json").empty()) {
+    return WriteTextFile(f.Str("json"), EvalReportsJson({report}));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace uavcr::trainer

@@ -1,0 +1,20 @@
+// `uavcr-train eval`: greedy evaluation of a model directory (loaded through
+// dgn::LoadModel: the same Eigen DgnPolicy the service serves) against `mvp`,
+// `mvp_continuous` and `none` on the same held-out scenarios. Prints the table of
+// trainer/report.h; --json writes its JSON (keys agents, episodes, seed, non_cooperative,
+// policies.{dgn,mvp,mvp_continuous,none}.{solved_rate, los_per_episode,
+// los_steps_per_episode, nmac_episodes, mean_abs_deviation_deg, ...}).
+#ifndef UAVCR_TRAINER_EVAL_COMMAND_H_
+#define UAVCR_TRAINER_EVAL_COMMAND_H_
+
+#include "absl/status/status.h"
+#include "trainer/flags.h"
+
+namespace uavcr::trainer {
+
+void DefineEvalFlags(Flags& flags);
+absl::Status RunEvalCommand(const Flags& flags);
+
+}  // namespace uavcr::trainer
+
+#endif  // UAVCR_TRAINER_EVAL_COMMAND_H_

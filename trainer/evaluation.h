@@ -1,0 +1,35 @@
+// Greedy evaluation on held-out scenarios (SPEC §9): every policy flies the same scenarios
+// of the evaluation seed domain (never a training seed) through core's episode runner, the
+// same loop the service's clients use.
+#ifndef UAVCR_TRAINER_EVALUATION_H_
+#define UAVCR_TRAINER_EVALUATION_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/episode.h"
+#include "core/policy.h"
+#include "core/scenario.h"
+#include "core/simulator.h"
+#include "trainer/report.h"
+
+namespace uavcr::trainer {
+
+struct EvalSetup {
+  int agents = 3;
+  int episodes = 1000;
+  uint64_t seed = 1;
+  int non_cooperative = 0;
+};
+
+// Algorithm 1 scenarios for episode indices 0..episodes-1 of the evaluation domain.
+std::vector<Scenario> EvalScenarios(const EvalSetup& setup);
+
+// Flies `policy` on every scenario with `options` (its separation builds the graph).
+PolicyResult EvaluatePolicy(const Policy& policy, const std::vector<Scenario>& scenarios,
+                            const SimOptions& options);
+
+}  // namespace uavcr::trainer
+
+#endif  // UAVCR_TRAINER_EVALUATION_H_

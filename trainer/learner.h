@@ -1,0 +1,65 @@
+// The DQN learner interface of the trainer (SPEC §8, paper §3.3): online and target DGN,
+// Adam, the minibatch loss 1/|mask| sum (y_i - Q(O_i, C, a_i))^2 over the advised agents,
+// with y_i = r_i + gamma * (1 - done) * max_a Q'(O'_i, C)_a (the adjacency C of step t for
+// both terms), and the soft target update theta' = beta * theta + (1 - beta) * theta'.
+//
+// Two implementations compute the same thing: DqnLearner (LibTorch autograd, the reference)
+// and EigenLearner (hand-written backward pass in Eigen; its gradients are tested against
+// LibTorch's). The Eigen one is the default because this machine's LibTorch multiplies
+// matrices with the reference BLAS: an Eigen update is about seven times cheaper here.
+// Not thread-safe.
+#ifndef UAVCR_TRAINER_LEARNER_H_
+#define UAVCR_TRAINER_LEARNER_H_
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "core/dgn_eigen.h"
+#include "trainer/replay_buffer.h"
+
+namespace uavcr::trainer {
+
+struct LearnerOptions {
+  DgnConfig config;
+  double lr = 1e-4;
+  double gamma = 0.96;
+  double beta = 0.01;  // soft target rate
+  // Double DQN: the online net picks a' and the target net values it.
+  bool double_dqn = false;
+  // Bootstrap from O' for every agent (the paper), or only for agents advised at t + 1
+  // (an agent whose conflicts are over ends its sub-episode there; its future is 0).
+  bool bootstrap_unadvised = false;
+  bool huber = false;
+  double grad_clip = 10.0;  // global L2 norm; <= 0 disables
+  uint64_t seed = 1;        // initial weights
+};
+
+class Learner {
+ public:
+  virtual ~Learner() = default;
+  // One gradient step on `batch`; returns the loss before the step.
+  virtual float Update(const Batch& batch) = 0;
+  // Online weights in the weights-file / Eigen form.
+  virtual NamedTensors Export() const = 0;
+  // Sets the online and the target network.
+  virtual absl::Status Import(const NamedTensors& tensors) = 0;
+  // Online, target and optimizer state under `dir` (created).
+  virtual absl::Status SaveCheckpoint(const std::filesystem::path& dir) const = 0;
+  virtual absl::Status LoadCheckpoint(const std::filesystem::path& dir) = 0;
+  virtual const LearnerOptions& options() const = 0;
+
+  // An Eigen net from Export(): what the trainer acts with.
+  std::shared_ptr<const DgnEigen> ActingNet() const;
+};
+
+// backend: "eigen" or "torch".
+absl::StatusOr<std::unique_ptr<Learner>> CreateLearner(const std::string& backend,
+                                                       const LearnerOptions& options);
+
+}  // namespace uavcr::trainer
+
+#endif  // UAVCR_TRAINER_LEARNER_H_

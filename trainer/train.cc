@@ -1,0 +1,490 @@
+#include "trainer/train.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/dgn/model_writer.h"
+#include "core/dgn_eigen.h"
+#include "core/episode.h"
+#include "core/mvp.h"
+#include "core/params.h"
+#include "core/scenario.h"
+#include "trainer/episode_log.h"
+#include "trainer/evaluation.h"
+#include "trainer/plots.h"
+#include "trainer/replay_buffer.h"
+
+#ifndef UAVCR_GIT_REVISION
+#define UAVCR_GIT_REVISION "unknown"
+#endif
+
+namespace uavcr::trainer {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Where a run is, saved with each checkpoint so --resume continues from it.
+struct Progress {
+  int stage = 0;
+  int stage_episode = 0;
+  int global_episode = 0;
+  double wall_s = 0.0;
+  std::vector<int64_t> versions;  // published per finished stage
+  std::string rng_state;
+  long long decisions = 0;
+  long long updates = 0;
+};
+
+absl::Status SaveProgress(const std::filesystem::path& path, const Progress& p) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << "stage " << p.stage << "\nstage_episode " << p.stage_episode << "\nglobal_episode "
+      << p.global_episode << "\nwall_s " << absl::StrFormat("%.3f", p.wall_s) << "\ndecisions "
+      << p.decisions << "\nupdates " << p.updates << "\nversions";
+    for (int64_t v : p.versions) f << " " << v;
+    f << "\nrng " << p.rng_state << "\n";
+    if (!f) return absl::InternalError(absl::StrCat(tmp.string(), ": write failed"));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return absl::InternalError(absl::StrCat(path.string(), ": ", ec.message()));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<Progress> LoadProgress(const std::filesystem::path& path) {
+  std::ifstream f(path);
+  if (!f) return absl::NotFoundError(absl::StrCat(path.string(), ": cannot open"));
+  Progress p;
+  std::string line;
+  while (std::getline(f, line)) {
+    std::istringstream is(line);
+    std::string key;
+    is >> key;
+    if (key == "stage") {
+      is >> p.stage;
+    } else if (key == "stage_episode") {
+      is >> p.stage_episode;
+    } else if (key == "global_episode") {
+      is >> p.global_episode;
+    } else if (key == "wall_s") {
+      is >> p.wall_s;
+    } else if (key == "decisions") {
+      is >> p.decisions;
+    } else if (key == "updates") {
+      is >> p.updates;
+    } else if (key == "versions") {
+      int64_t v;
+      while (is >> v) p.versions.push_back(v);
+    } else if (key == "rng") {
+      std::getline(is, p.rng_state);
+    }
+  }
+  if (p.rng_state.empty()) {
+    return absl::DataLossError(absl::StrCat(path.string(), ": no generator state"));
+  }
+  return p;
+}
+
+std::string NowRfc3339() {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string FormatDuration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = static_cast<long>(s + 0.5);
+  return absl::StrFormat("%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+}
+
+double Epsilon(const TrainOptions& o, int stage, int stage_episode) {
+  const double start = stage == 0 ? o.eps_start : o.eps_start_finetune;
+  if (o.eps_decay_episodes <= 0) return o.eps_end;
+  const double f = std::min(1.0, static_cast<double>(stage_episode) / o.eps_decay_episodes);
+  return std::max(o.eps_end, start + (o.eps_end - start) * f);
+}
+
+uavcr::v1::EvaluationFigures Figures(const PolicyResult& r, const EvalSetup& setup) {
+  uavcr::v1::EvaluationFigures f;
+  f.set_policy(r.policy);
+  f.set_agents(setup.agents);
+  f.set_episodes(setup.episodes);
+  f.set_seed(setup.seed);
+  f.set_solved_rate(r.summary.solved_rate);
+  f.set_los_per_episode(r.summary.los_per_episode);
+  f.set_los_steps_per_episode(r.summary.los_steps_per_episode);
+  f.set_nmac_episodes(r.summary.nmac_episodes);
+  f.set_mean_abs_deviation_deg(r.summary.mean_abs_deviation_deg);
+  f.set_non_cooperative(setup.non_cooperative);
+  return f;
+}
+
+class Trainer {
+ public:
+  explicit Trainer(const TrainOptions& o) : o_(o), env_(o.env) {}
+
+  absl::Status Run();
+
+ private:
+  absl::Status RunEpisode(int stage_index);
+  absl::Status FinishStage(int stage_index);
+  absl::Status Checkpoint();
+  void PrintProgress(bool force);
+
+  const TrainOptions& o_;
+  TrainEnv env_;
+  std::unique_ptr<Learner> learner_;
+  std::shared_ptr<const DgnEigen> acting_;
+  std::unique_ptr<ReplayBuffer> replay_;
+  std::mt19937_64 rng_;
+  Progress p_;
+  std::vector<EpisodeRow> rows_;
+  std::ofstream csv_;
+  Batch batch_;
+  NonePolicy none_;
+  Clock::time_point start_;
+  double wall_offset_s_ = 0.0;
+  Clock::time_point last_print_{};
+  int obs_dim_ = 0;
+  // Figures of the progress line, over the last episodes.
+  double recent_reward_ = 0.0;
+  double recent_los_ = 0.0;
+  int64_t last_published_ = 0;
+  int session_first_episode_ = 0;
+  long long session_first_decisions_ = 0;
+
+  double Wall() const {
+    return wall_offset_s_ + std::chrono::duration<double>(Clock::now() - start_).count();
+  }
+};
+
+absl::Status Trainer::Run() {
+  obs_dim_ = FeatureDim(o_.env.features);
+  LearnerOptions lo = o_.learner;
+  lo.config.obs_dim = obs_dim_;
+  auto learner = CreateLearner(o_.backend, lo);
+  if (!learner.ok()) return learner.status();
+  learner_ = std::move(*learner);
+  replay_ = std::make_unique<ReplayBuffer>(o_.replay_capacity, obs_dim_);
+  rng_.seed(o_.seed ^ 0x5eed5eedULL);
+  std::filesystem::create_directories(o_.out_dir);
+  const std::filesystem::path csv_path = o_.out_dir / "episodes.csv";
+
+  if (!o_.resume.empty()) {
+    auto progress = LoadProgress(o_.resume / "checkpoint" / "state.txt");
+    if (!progress.ok()) return progress.status();
+    p_ = *progress;
+    std::istringstream rs(p_.rng_state);
+    rs >> rng_;
+    if (auto st = learner_->LoadCheckpoint(o_.resume / "checkpoint"); !st.ok()) return st;
+    auto rows = ReadEpisodeCsv(o_.resume / "episodes.csv");
+    if (!rows.ok()) return rows.status();
+    for (const EpisodeRow& r : *rows) {
+      if (r.episode < p_.global_episode) rows_.push_back(r);
+    }
+    if (static_cast<int>(rows_.size()) != p_.global_episode) {
+      return absl::DataLossError(absl::StrCat((o_.resume / "episodes.csv").string(), " has ",
+                                              rows_.size(), " episodes before ", p_.global_episode,
+                                              ", the checkpoint's position"));
+    }
+    wall_offset_s_ = p_.wall_s;
+    if (!p_.versions.empty()) last_published_ = p_.versions.back();
+    std::fprintf(stderr, "resuming %s at stage %d, episode %d (the replay buffer restarts empty)\n",
+                 o_.resume.string().c_str(), p_.stage + 1, p_.global_episode);
+  }
+  // Rewrite the log so that it holds exactly the episodes before the current position.
+  csv_.open(csv_path, std::ios::trunc);
+  csv_ << CsvHeader() << "\n";
+  for (const EpisodeRow& r : rows_) csv_ << CsvRow(r) << "\n";
+  csv_.flush();
+
+  acting_ = learner_->ActingNet();
+  start_ = Clock::now();
+  session_first_episode_ = p_.global_episode;
+  session_first_decisions_ = p_.decisions;
+  for (int s = p_.stage; s < static_cast<int>(o_.curriculum.size()); ++s) {
+    while (p_.stage_episode < o_.curriculum[s].episodes) {
+      if (o_.max_episodes > 0 && p_.global_episode - session_first_episode_ >= o_.max_episodes) {
+        if (o_.progress)
+          std::fprintf(stderr, "\nstopping after %d episodes (--max-episodes)\n", o_.max_episodes);
+        return Checkpoint();
+      }
+      if (auto st = RunEpisode(s); !st.ok()) return st;
+      if (o_.checkpoint_every > 0 && p_.global_episode % o_.checkpoint_every == 0) {
+        if (auto st = Checkpoint(); !st.ok()) return st;
+      }
+    }
+    if (o_.progress) PrintProgress(true);
+    if (o_.progress) std::fprintf(stderr, "\n");
+    if (auto st = FinishStage(s); !st.ok()) return st;
+    p_.stage = s + 1;
+    p_.stage_episode = 0;
+    if (auto st = Checkpoint(); !st.ok()) return st;
+  }
+  csv_.close();
+  const double wall = Wall();
+  const std::string speed = absl::StrFormat(
+      "trained %d episodes in %s: %.2f episodes/s, %.1f decisions/s (%.1f simulation steps/s), "
+      "%lld updates\n",
+      p_.global_episode, FormatDuration(wall), p_.global_episode / wall, p_.decisions / wall,
+      p_.decisions * (kDecisionIntervalS / kSimStepS) / wall, p_.updates);
+  std::fputs(speed.c_str(), stderr);
+  std::ofstream(o_.out_dir / "speed.txt") << speed;
+  if (auto st = WritePlots(rows_, o_.out_dir); !st.ok()) {
+    std::fprintf(stderr, "plots: %s\n", std::string(st.message()).c_str());
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::RunEpisode(int s) {
+  const Stage& stage = o_.curriculum[s];
+  const double eps = Epsilon(o_, s, p_.stage_episode);
+  ScenarioParams sp;
+  sp.target = stage.agents;
+  sp.non_cooperative = stage.non_cooperative;
+  if (stage.non_cooperative == 0 && o_.non_cooperative > 0 &&
+      UniformReal(rng_, 0.0, 1.0) < o_.non_cooperative_share) {
+    sp.non_cooperative = std::min(o_.non_cooperative, stage.agents - 1);
+  }
+  const Scenario scenario = GenerateScenario(
+      sp, ScenarioSeed(SeedDomain::kTrain, o_.seed, static_cast<uint64_t>(p_.global_episode)));
+  // The same scenario unmitigated: the reference line of the paper's LoS figure.
+  const EpisodeStats unmitigated =
+      uavcr::RunEpisode(scenario.traffic, none_, env_.sim_options()).stats;
+
+  EpisodeRow row;
+  row.episode = p_.global_episode;
+  row.stage = s;
+  row.agents = stage.agents;
+  row.non_cooperative = sp.non_cooperative;
+  row.epsilon = eps;
+  row.unmitigated_los = unmitigated.los_events;
+  row.unmitigated_los_steps = unmitigated.los_steps;
+
+  env_.Reset(scenario.traffic);
+  const int n = scenario.traffic.size();
+  std::vector<int> actions(n, static_cast<int>(Action::kNone));
+  FeatureMatrix q;
+  double loss_sum = 0.0;
+  int loss_count = 0;
+  int since_update = 0;
+  while (!env_.Done()) {
+    const Observation& obs = env_.observation();
+    bool any = false;
+    for (uint8_t a : obs.advised) any = any || a;
+    Transition t;
+    if (any) {
+      acting_->ForwardInto(obs.features, obs.adjacency, &q);
+      for (int i = 0; i < n; ++i) {
+        actions[i] = static_cast<int>(Action::kNone);
+        if (!obs.advised[i]) continue;
+        if (UniformReal(rng_, 0.0, 1.0) < eps) {
+          actions[i] = UniformIndex(rng_, kNumActions);
+        } else {
+          actions[i] = ArgmaxAction(q.row(i).data(), kNumActions);
+        }
+      }
+      t.num_agents = n;
+      t.obs.assign(obs.features.data(), obs.features.data() + obs.features.size());
+      t.adjacency.resize(static_cast<size_t>(n) * n);
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) t.adjacency[i * n + j] = obs.adjacency(i, j) != 0.0f;
+      }
+      t.actions.assign(actions.begin(), actions.end());
+      t.mask = obs.advised;
+    }
+    const std::vector<double>& rewards = env_.Step(actions);
+    ++p_.decisions;
+    ++row.decisions;
+    double team = 0.0;
+    for (double r : rewards) team += r;
+    row.reward += team / o_.env.reward_scale;
+    if (!any) continue;
+    const Observation& next = env_.observation();
+    t.next_obs.assign(next.features.data(), next.features.data() + next.features.size());
+    t.rewards.assign(rewards.begin(), rewards.end());
+    t.next_mask = next.advised;
+    t.done = env_.Done();
+    replay_->Add(std::move(t));
+    if (replay_->size() >= std::max(o_.learn_start, o_.batch) && ++since_update >= o_.train_every) {
+      since_update = 0;
+      for (int u = 0; u < o_.updates_per_step; ++u) {
+        replay_->Sample(o_.batch, rng_, &batch_);
+        loss_sum += learner_->Update(batch_);
+        ++loss_count;
+        ++p_.updates;
+      }
+      acting_ = learner_->ActingNet();
+    }
+  }
+  const EpisodeStats& st = env_.stats();
+  row.los_events = st.los_events;
+  row.los_steps = st.los_steps;
+  row.nmac = st.nmac_events;
+  for (int a = 0; a < kNumActions; ++a) row.actions[a] = st.action_counts[a];
+  row.loss = loss_count > 0 ? loss_sum / loss_count : std::nan("");
+  row.wall_s = Wall();
+  csv_ << CsvRow(row) << "\n";
+  if (p_.global_episode % 50 == 0) csv_.flush();
+  rows_.push_back(row);
+  const double k = 0.02;  // progress line: exponential average over ~50 episodes
+  recent_reward_ = rows_.size() == 1 ? row.reward : (1 - k) * recent_reward_ + k * row.reward;
+  recent_los_ = rows_.size() == 1 ? row.los_events : (1 - k) * recent_los_ + k * row.los_events;
+  ++p_.global_episode;
+  ++p_.stage_episode;
+  if (o_.progress) PrintProgress(false);
+  return absl::OkStatus();
+}
+
+void Trainer::PrintProgress(bool force) {
+  const auto now = Clock::now();
+  if (!force && now - last_print_ < std::chrono::milliseconds(250)) return;
+  last_print_ = now;
+  int total = 0;
+  for (const Stage& s : o_.curriculum) total += s.episodes;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double eps_rate =
+      elapsed > 0 ? (p_.global_episode - session_first_episode_) / elapsed : 0.0;
+  const double eta = eps_rate > 0 ? (total - p_.global_episode) / eps_rate : NAN;
+  const EpisodeRow* last = rows_.empty() ? nullptr : &rows_.back();
+  std::fprintf(stderr,
+               "\rstage %d/%zu  episode %d/%d  eps %.3f  reward %.2f  LoS %.2f  "
+               "%.1f ep/s  %.0f dec/s  elapsed %s  ETA %s   ",
+               p_.stage + 1, o_.curriculum.size(), p_.global_episode, total,
+               last ? last->epsilon : 0.0, recent_reward_, recent_los_, eps_rate,
+               (p_.decisions - session_first_decisions_) / std::max(1e-9, elapsed),
+               FormatDuration(Wall()).c_str(), FormatDuration(eta).c_str());
+  std::fflush(stderr);
+}
+
+absl::Status Trainer::Checkpoint() {
+  csv_.flush();
+  const std::filesystem::path dir = o_.out_dir / "checkpoint";
+  if (auto st = learner_->SaveCheckpoint(dir); !st.ok()) return st;
+  std::ostringstream rs;
+  rs << rng_;
+  p_.rng_state = rs.str();
+  p_.wall_s = Wall();
+  return SaveProgress(dir / "state.txt", p_);
+}
+
+absl::Status Trainer::FinishStage(int s) {
+  const Stage& stage = o_.curriculum[s];
+  // Quick greedy evaluation on held-out seeds: the same DgnPolicy the loader builds.
+  EvalSetup setup;
+  setup.agents = stage.agents;
+  setup.episodes = o_.stage_eval_episodes;
+  setup.seed = o_.eval_seed;
+  setup.non_cooperative = stage.non_cooperative;
+  SimOptions sim = env_.sim_options();
+  const std::vector<Scenario> scenarios = EvalScenarios(setup);
+  DgnPolicy dgn(acting_, o_.env.features, o_.env.separation);
+  MvpPolicy mvp(MvpOptions{false, 1.05, o_.env.separation});
+  std::vector<PolicyResult> results;
+  if (setup.episodes > 0) {
+    results.push_back(EvaluatePolicy(dgn, scenarios, sim));
+    results.push_back(EvaluatePolicy(mvp, scenarios, sim));
+    results.push_back(EvaluatePolicy(none_, scenarios, sim));
+  }
+  std::string summary =
+      absl::StrFormat("stage %d (%d UAVs, %d episodes) greedy eval on %d held-out scenarios:\n",
+                      s + 1, stage.agents, stage.episodes, setup.episodes);
+  for (const PolicyResult& r : results) {
+    absl::StrAppendFormat(&summary,
+                          "  %-5s solved %.3f  LoS/ep %.3f  LoS steps/ep %.2f  NMAC eps %d  "
+                          "|dev| %.1f deg\n",
+                          r.policy, r.summary.solved_rate, r.summary.los_per_episode,
+                          r.summary.los_steps_per_episode, r.summary.nmac_episodes,
+                          r.summary.mean_abs_deviation_deg);
+  }
+  int solved_in_training = 0;
+  for (const EpisodeRow& r : rows_) {
+    if (r.stage == s && r.los_events == 0) ++solved_in_training;
+  }
+  absl::StrAppendFormat(&summary, "  episodes without LoS during training: %d / %d\n",
+                        solved_in_training, stage.episodes);
+  std::fputs(summary.c_str(), stderr);
+  std::ofstream(o_.out_dir / absl::StrCat("stage", s + 1, "_eval.txt")) << summary;
+
+  if (o_.model_root.empty()) return absl::OkStatus();
+  uavcr::v1::ModelInfo info;
+  info.set_name(o_.name);
+  int64_t version = 0;
+  if (o_.first_version > 0) {
+    version = o_.first_version + s;
+  } else {
+    version = dgn::NextFreeVersion(o_.model_root, o_.name);
+  }
+  info.set_version(version);
+  info.set_kind("dgn");
+  const DgnConfig& c = acting_->config();
+  auto* arch = info.mutable_architecture();
+  arch->set_obs_dim(c.obs_dim);
+  arch->set_hidden_dim(c.hidden_dim);
+  arch->set_heads(c.heads);
+  arch->set_head_dim(c.head_dim);
+  arch->set_relation_layers(c.relation_layers);
+  arch->set_num_actions(c.num_actions);
+  arch->set_encoder_hidden_dim(c.encoder_hidden_dim);
+  info.set_feature_set(std::string(FeatureSetName(o_.env.features)));
+  for (Action a : {Action::kLeft, Action::kNone, Action::kRight}) {
+    info.add_actions(std::string(ActionName(a)));
+  }
+  info.set_turn_step_deg(kTurnStepDeg);
+  info.set_radius_m(o_.env.separation.radius_m);
+  info.set_half_height_m(o_.env.separation.half_height_m);
+  info.set_lookahead_s(o_.env.separation.lookahead_s);
+  auto* tr = info.mutable_training();
+  tr->set_seed(o_.seed);
+  int episodes = 0;
+  for (int k = 0; k <= s; ++k) {
+    auto* cs = tr->add_curriculum();
+    cs->set_agents(o_.curriculum[k].agents);
+    cs->set_episodes(o_.curriculum[k].episodes);
+    cs->set_non_cooperative(o_.curriculum[k].non_cooperative);
+    episodes += o_.curriculum[k].episodes;
+  }
+  tr->set_episodes(episodes);
+  tr->set_git_revision(UAVCR_GIT_REVISION);
+  tr->set_trained_at(NowRfc3339());
+  tr->set_command(o_.command_line);
+  tr->set_wall_time_s(Wall());
+  for (const std::string& h : o_.hyperparameters) tr->add_hyperparameters(h);
+  tr->set_parent_version(static_cast<int32_t>(s > 0 ? last_published_ : 0));
+  for (const PolicyResult& r : results) *info.add_evaluation() = Figures(r, setup);
+  info.set_description(absl::StrFormat(
+      "DGN trained by uavcr-train: stage %d of %d (%d UAVs), %d episodes in total; %d / %d "
+      "training episodes of this stage without LoS",
+      s + 1, o_.curriculum.size(), stage.agents, episodes, solved_in_training, stage.episodes));
+  dgn::WriteModelOptions wo;
+  wo.overwrite = o_.first_version > 0;
+  auto dir = dgn::WriteModelVersion(o_.model_root, info, learner_->Export(), wo);
+  if (!dir.ok()) return dir.status();
+  std::fprintf(stderr, "published %s\n", dir->string().c_str());
+  last_published_ = version;
+  p_.versions.push_back(version);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status RunTraining(const TrainOptions& options) {
+  if (options.curriculum.empty()) return absl::InvalidArgumentError("empty curriculum");
+  Trainer trainer(options);
+  return trainer.Run();
+}
+
+}  // namespace uavcr::trainer

@@ -1,0 +1,58 @@
+// `uavcr-train train`: DQN training of the DGN over a curriculum (SPEC §8, §9). Each stage
+// starts from the previous stage's weights and ends by publishing its model as the next
+// consecutive version under <model_root>/<name>/, after a quick greedy evaluation.
+//
+// Reproducible: the same options and seed give the same episodes (torch::manual_seed for
+// the initial weights; our own generator for epsilon-greedy and replay sampling; scenarios
+// from the training seed domain). Acting uses the Eigen forward on exported weights.
+#ifndef UAVCR_TRAINER_TRAIN_H_
+#define UAVCR_TRAINER_TRAIN_H_
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "trainer/curriculum.h"
+#include "trainer/environment.h"
+#include "trainer/learner.h"
+
+namespace uavcr::trainer {
+
+struct TrainOptions {
+  std::vector<Stage> curriculum;
+  uint64_t seed = 1;
+  std::filesystem::path out_dir = "train_out";
+  std::filesystem::path model_root;  // empty: do not publish
+  std::string name = "dgn";
+  int64_t first_version = 0;  // 0: the next free version
+  LearnerOptions learner;
+  std::string backend = "eigen";  // learner: eigen | torch
+  EnvOptions env;
+  int replay_capacity = 100000;
+  int batch = 64;
+  int learn_start = 1000;  // transitions in the replay before the first update
+  int train_every = 1;     // decisions (with an advised UAV) between update rounds
+  int updates_per_step = 1;
+  double eps_start = 1.0;
+  double eps_end = 0.05;
+  int eps_decay_episodes = 2000;    // linear, per stage
+  double eps_start_finetune = 0.3;  // stages after the first start here
+  int non_cooperative = 0;          // mixed into episodes with probability non_coop_share
+  double non_cooperative_share = 0.5;
+  int checkpoint_every = 0;      // episodes; 0: only at stage ends
+  std::filesystem::path resume;  // a previous --out dir to continue from
+  int max_episodes = 0;          // > 0: checkpoint and stop after this many episodes of this run
+  int stage_eval_episodes = 200;
+  uint64_t eval_seed = 1;
+  bool progress = true;
+  std::string command_line;
+  std::vector<std::string> hyperparameters;  // key=value, recorded in the model
+};
+
+absl::Status RunTraining(const TrainOptions& options);
+
+}  // namespace uavcr::trainer
+
+#endif  // UAVCR_TRAINER_TRAIN_H_
