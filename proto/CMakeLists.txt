@@ -7,7 +7,9 @@ set(UAVCR_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/uavcr/v1/model.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/uavcr/v1/scenario.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/uavcr/v1/advisory_service.proto
-  ${CMAKE_CURRENT_SOURCE_DIR}/uavcr/v1/admin_service.proto)
+  ${CMAKE_CURRENT_SOURCE_DIR}/uavcr/v1/admin_service.proto
+  # Client side of the standard health service (the server uses gRPC's built-in one).
+  ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto)
 set(UAVCR_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${UAVCR_PROTO_OUT})
 
@@ -15,7 +17,9 @@ get_target_property(UAVCR_GRPC_PLUGIN gRPC::grpc_cpp_plugin LOCATION)
 set(UAVCR_PROTO_SRCS)
 foreach(proto ${UAVCR_PROTOS})
   get_filename_component(stem ${proto} NAME_WE)
-  set(base ${UAVCR_PROTO_OUT}/uavcr/v1/${stem})
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${proto})
+  get_filename_component(rel_dir ${rel} DIRECTORY)
+  set(base ${UAVCR_PROTO_OUT}/${rel_dir}/${stem})
   set(outs ${base}.pb.cc ${base}.pb.h ${base}.grpc.pb.cc ${base}.grpc.pb.h)
   add_custom_command(
     OUTPUT ${outs}

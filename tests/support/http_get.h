@@ -122,8 +122,8 @@ inline absl::StatusOr<HttpResponse> HttpGet(const std::string& host, int port,
   const size_t line_end = reply.find("\r\n");
   if (!absl::StartsWith(reply, "HTTP/1.") || header_end == std::string::npos ||
       line_end == std::string::npos || line_end < 12) {
-    return absl::DataLossError(absl::StrCat(where, ": not an HTTP reply: \"",
-                                            reply.substr(0, 64), "\""));
+    return absl::DataLossError(
+        absl::StrCat(where, ": not an HTTP reply: \"", reply.substr(0, 64), "\""));
   }
   HttpResponse response;
   response.status = std::atoi(reply.c_str() + 9);

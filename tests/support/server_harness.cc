@@ -1,17 +1,31 @@
 #include "tests/support/server_harness.h"
 
 #include <chrono>
+#include <cstdlib>
 #include <limits>
 #include <thread>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
-#include "absl/strings/ascii.h"
 #include "absl/time/clock.h"
+#include "server/log.h"
 #include "tests/support/http_get.h"
 
 namespace uavcr::test_support {
+namespace {
+
+// Test output stays readable: the server logs warnings and errors only, unless
+// UAVCR_TEST_LOG_LEVEL says otherwise (e.g. info, debug).
+const bool kLogLevelSet = [] {
+  const char* env = std::getenv("UAVCR_TEST_LOG_LEVEL");
+  const auto level = server::ParseLogLevel(env != nullptr ? env : "warn");
+  server::SetLogLevel(level.value_or(server::LogLevel::kWarn));
+  return true;
+}();
+
+}  // namespace
 
 bool WaitFor(const std::function<bool()>& done, absl::Duration timeout) {
   const absl::Time deadline = absl::Now() + timeout;
@@ -138,8 +152,8 @@ uavcr::v1::GetAdvisoriesRequest FourUavRequest(const std::string& request_id) {
 uavcr::v1::GetAdvisoriesRequest QuietRequest() {
   uavcr::v1::GetAdvisoriesRequest r;
   r.set_request_id("quiet");
-  *r.mutable_snapshot() = SnapshotAround(GeoPoint{41.4, 2.15, 0.0},
-                                         {{"Q1", -2500, 0, 100, 270, 10}, {"Q2", 2500, 0, 100, 90, 10}});
+  *r.mutable_snapshot() = SnapshotAround(
+      GeoPoint{41.4, 2.15, 0.0}, {{"Q1", -2500, 0, 100, 270, 10}, {"Q2", 2500, 0, 100, 90, 10}});
   return r;
 }
 

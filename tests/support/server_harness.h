@@ -74,7 +74,8 @@ struct LocalUav {
 };
 
 // A snapshot of `uavs` placed around `origin` (WGS84 from the local frame).
-uavcr::v1::TrafficSnapshot SnapshotAround(const GeoPoint& origin, const std::vector<LocalUav>& uavs);
+uavcr::v1::TrafficSnapshot SnapshotAround(const GeoPoint& origin,
+                                          const std::vector<LocalUav>& uavs);
 
 // Two head-on pairs near Barcelona crossing at the origin: four UAVs in one compound
 // conflict (ids "A" to "D"), every pair with t_cpa within the default look-ahead.
@@ -86,7 +87,8 @@ uavcr::v1::GetAdvisoriesRequest QuietRequest();
 // The samples of a Prometheus text exposition, keyed SeriesKey(name, labels): labels sorted
 // by name, `name{a="1",b="2"}`, or `name` without labels.
 std::map<std::string, double> ParsePrometheusText(const std::string& text);
-std::string SeriesKey(const std::string& name, const std::map<std::string, std::string>& labels = {});
+std::string SeriesKey(const std::string& name,
+                      const std::map<std::string, std::string>& labels = {});
 
 // The text of http://127.0.0.1:<port>/metrics.
 absl::StatusOr<std::string> ScrapeMetrics(int port);

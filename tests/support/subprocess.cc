@@ -113,8 +113,8 @@ void ChildProcess::Signal(int sig) const {
 
 bool ChildProcess::WaitForLine(const std::function<bool(const std::string&)>& match,
                                absl::Duration timeout, std::string* line) {
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::nanoseconds(absl::ToInt64Nanoseconds(timeout));
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::nanoseconds(absl::ToInt64Nanoseconds(timeout));
   std::unique_lock<std::mutex> lock(mu_);
   size_t checked = 0;
   while (true) {

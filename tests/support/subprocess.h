@@ -1,6 +1,6 @@
 // A child process for end-to-end tests: argv exec'd directly (no shell), stdout to
-// /dev/null (or captured), stderr captured line by line on a reader thread so a test can wait for a log
-// line. The child gets SIGKILL if the test process dies first (PR_SET_PDEATHSIG).
+// /dev/null (or captured), stderr captured line by line on a reader thread so a test can wait for a
+// log line. The child gets SIGKILL if the test process dies first (PR_SET_PDEATHSIG).
 #ifndef UAVCR_TESTS_SUPPORT_SUBPROCESS_H_
 #define UAVCR_TESTS_SUPPORT_SUBPROCESS_H_
 

@@ -51,8 +51,8 @@ absl::StatusOr<std::filesystem::path> WriteRandomModel(const std::filesystem::pa
 }
 
 absl::StatusOr<std::filesystem::path> WriteCorruptModel(const std::filesystem::path& root,
-                                                        const std::string& name,
-                                                        int64_t version, uint64_t seed) {
+                                                        const std::string& name, int64_t version,
+                                                        uint64_t seed) {
   namespace fs = std::filesystem;
   const fs::path staging =
       root.parent_path() / absl::StrCat(".staging-", ::getpid(), "-", name, "-", version);
@@ -78,7 +78,8 @@ absl::StatusOr<std::filesystem::path> WriteCorruptModel(const std::filesystem::p
   fs::create_directories(root / name, ec);
   const fs::path target = root / name / std::to_string(version);
   fs::rename(*built, target, ec);
-  if (ec) return absl::InternalError(absl::StrCat("rename to ", target.string(), ": ", ec.message()));
+  if (ec)
+    return absl::InternalError(absl::StrCat("rename to ", target.string(), ": ", ec.message()));
   fs::remove_all(staging, ec);
   return target;
 }

@@ -26,8 +26,8 @@ absl::StatusOr<std::filesystem::path> WriteRandomModel(const std::filesystem::pa
 // flipped, size kept: the checksum no longer matches). Built beside `root` and renamed in,
 // so the poller sees it only complete.
 absl::StatusOr<std::filesystem::path> WriteCorruptModel(const std::filesystem::path& root,
-                                                        const std::string& name,
-                                                        int64_t version, uint64_t seed);
+                                                        const std::string& name, int64_t version,
+                                                        uint64_t seed);
 
 }  // namespace uavcr::test_support
 

@@ -81,7 +81,8 @@ absl::StatusOr<TestCertificates> MakeTestCertificates(const std::filesystem::pat
   c.other_ca_cert_pem = ReadFileOrEmpty(c.other_ca_cert);
   if (c.ca_cert_pem.empty() || c.server_cert_pem.empty() || c.server_key_pem.empty() ||
       c.client_cert_pem.empty() || c.client_key_pem.empty() || c.other_ca_cert_pem.empty()) {
-    return absl::InternalError(absl::StrCat("openssl wrote no certificate\n", ReadFileOrEmpty(log)));
+    return absl::InternalError(
+        absl::StrCat("openssl wrote no certificate\n", ReadFileOrEmpty(log)));
   }
   return c;
 }

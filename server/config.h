@@ -1,0 +1,68 @@
+// uavcr-server's configuration: flags and their environment variables (the flag wins over
+// the variable, the variable over the default). `uavcr-server --help` prints HelpText().
+#ifndef UAVCR_SERVER_CONFIG_H_
+#define UAVCR_SERVER_CONFIG_H_
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "absl/time/time.h"
+#include "server/log.h"
+#include "server/validate.h"
+
+namespace uavcr::server {
+
+// What answers a request for the active model when none is active.
+enum class FallbackPolicy { kMvp, kNone, kUnavailable };
+std::optional<FallbackPolicy> ParseFallbackPolicy(std::string_view name);
+std::string_view FallbackPolicyName(FallbackPolicy policy);  // "mvp", "none", "unavailable"
+
+struct ServerConfig {
+  // Model root (<root>/<name>/<version>); "" = serve the fallback only.
+  std::string model_dir;
+  std::string model_name;
+  std::string listen = "0.0.0.0:50051";
+  // "" disables the admin port; the metrics port likewise.
+  std::string admin_listen = "127.0.0.1:50052";
+  std::string metrics_listen = "127.0.0.1:9464";
+  absl::Duration poll_interval = absl::Seconds(2);
+  FallbackPolicy fallback = FallbackPolicy::kMvp;
+  // Worker threads for snapshots of more than inline_max_uavs UAVs (smaller ones are
+  // answered on gRPC's own threads); 0 = one per core.
+  int threads = 0;
+  int inline_max_uavs = 64;
+  int max_message_bytes = 16 << 20;
+  int max_concurrent_streams = 100;
+  ValidationLimits limits;
+  absl::Duration drain_deadline = absl::Seconds(10);
+  std::string tls_cert;
+  std::string tls_key;
+  std::string tls_client_ca;
+  std::string admin_token_file;
+  LogLevel log_level = LogLevel::kInfo;
+  std::string port_file;
+  int max_loaded_models = 3;
+
+  bool help = false;  // --help was given
+};
+
+// Reads `env` (null = the process environment) for each flag's variable, then argv[1..argc).
+// Accepts --name=value and --name value. Errors name the flag or variable and the value.
+using EnvLookup = std::function<const char*(const char* name)>;
+absl::StatusOr<ServerConfig> ParseServerConfig(int argc, const char* const* argv,
+                                               const EnvLookup& env = nullptr);
+
+std::string HelpText();
+
+// "10s", "500ms", "1m30s" (absl::ParseDuration) or a plain number of seconds; >= 0.
+absl::StatusOr<absl::Duration> ParseDurationFlag(absl::string_view text);
+
+}  // namespace uavcr::server
+
+#endif  // UAVCR_SERVER_CONFIG_H_

@@ -1,0 +1,130 @@
+// The service's Prometheus metrics (prometheus-cpp), served as text on /metrics of the
+// metrics port. Names are a contract with deploy/ (dashboards, alerts): keep them.
+//
+//   uavcr_requests_total{method,code}            counter   one per answered request; a stream
+//                                                          counts each message it answers
+//                                                          (an error answer ends the stream)
+//   uavcr_request_duration_seconds{method}       histogram server time of one request
+//   uavcr_stage_duration_seconds{stage}          histogram validate | detect | policy
+//   uavcr_snapshot_uavs                          histogram UAVs per snapshot
+//   uavcr_snapshot_conflicts                     histogram pairwise conflicts per snapshot
+//   uavcr_model_info{name,version}               gauge     1 for the active model; no series
+//                                                          when no model is active
+//   uavcr_model_swaps_total                      counter   changes of the active model
+//                                                          (the first activation included)
+//   uavcr_model_refused_loads_total              counter   versions refused at load/warm-up
+//   uavcr_fallback_decisions_total               counter   requests the fallback policy
+//                                                          decided for lack of a model
+//   uavcr_inflight_requests                      gauge     requests being processed (a stream
+//                                                          message until its answer is sent)
+//   uavcr_serving                                gauge     1 when health says SERVING
+//
+// method is GetAdvisories | StreamAdvisories | DetectConflicts; code is the canonical gRPC
+// code name (OK, INVALID_ARGUMENT, ...). No per-UAV or per-request labels. Every series of
+// requests_total and of the histograms exists from the start (at zero).
+//
+// Thread safety: every method may be called from any thread.
+#ifndef UAVCR_SERVER_METRICS_H_
+#define UAVCR_SERVER_METRICS_H_
+
+#include <grpcpp/support/status.h>
+#include <prometheus/counter.h>
+#include <prometheus/family.h>
+#include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
+#include <prometheus/registry.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+
+#include "server/status_util.h"
+
+namespace uavcr::server {
+
+inline constexpr std::string_view kMetricRequests = "uavcr_requests_total";
+inline constexpr std::string_view kMetricRequestDuration = "uavcr_request_duration_seconds";
+inline constexpr std::string_view kMetricStageDuration = "uavcr_stage_duration_seconds";
+inline constexpr std::string_view kMetricSnapshotUavs = "uavcr_snapshot_uavs";
+inline constexpr std::string_view kMetricSnapshotConflicts = "uavcr_snapshot_conflicts";
+inline constexpr std::string_view kMetricModelInfo = "uavcr_model_info";
+inline constexpr std::string_view kMetricModelSwaps = "uavcr_model_swaps_total";
+inline constexpr std::string_view kMetricRefusedLoads = "uavcr_model_refused_loads_total";
+inline constexpr std::string_view kMetricFallbackDecisions = "uavcr_fallback_decisions_total";
+inline constexpr std::string_view kMetricInflight = "uavcr_inflight_requests";
+inline constexpr std::string_view kMetricServing = "uavcr_serving";
+
+enum class Method : int { kGetAdvisories = 0, kStreamAdvisories = 1, kDetectConflicts = 2 };
+inline constexpr int kNumMethods = 3;
+std::string_view MethodName(Method method);
+
+enum class Stage : int { kValidate = 0, kDetect = 1, kPolicy = 2 };
+inline constexpr int kNumStages = 3;
+std::string_view StageName(Stage stage);
+
+class Metrics {
+ public:
+  // Registers every family in `registry` (a fresh one when null).
+  explicit Metrics(std::shared_ptr<prometheus::Registry> registry = nullptr);
+  Metrics(const Metrics&) = delete;
+  Metrics& operator=(const Metrics&) = delete;
+
+  const std::shared_ptr<prometheus::Registry>& registry() const { return registry_; }
+
+  void RecordRequest(Method method, grpc::StatusCode code, double seconds);
+  void RecordStage(Stage stage, double seconds);
+  void RecordSnapshot(int uavs, int conflicts);
+
+  // Replaces the info series: exactly one {name, version} = 1, or none after Clear.
+  void SetActiveModel(std::string_view name, int64_t version);
+  void ClearActiveModel();
+  void IncModelSwaps();
+  void IncRefusedLoads();
+  void IncFallbackDecisions();
+  void SetServing(bool serving);
+  void IncInflight() { inflight_->Increment(); }
+  void DecInflight() { inflight_->Decrement(); }
+
+  // uavcr_inflight_requests + 1 for the guard's lifetime: InflightGuard g(metrics);
+  // a null `m` counts nothing.
+  class InflightGuard {
+   public:
+    explicit InflightGuard(Metrics* m) : g_(m != nullptr ? m->inflight_ : nullptr) {
+      if (g_ != nullptr) g_->Increment();
+    }
+    ~InflightGuard() {
+      if (g_ != nullptr) g_->Decrement();
+    }
+    InflightGuard(const InflightGuard&) = delete;
+    InflightGuard& operator=(const InflightGuard&) = delete;
+
+   private:
+    prometheus::Gauge* g_;
+  };
+
+  // The Prometheus text exposition of the registry (what /metrics serves).
+  std::string TextExposition() const;
+
+ private:
+  std::shared_ptr<prometheus::Registry> registry_;
+  std::array<std::array<prometheus::Counter*, kNumStatusCodes>, kNumMethods> requests_{};
+  std::array<prometheus::Histogram*, kNumMethods> request_duration_{};
+  std::array<prometheus::Histogram*, kNumStages> stage_duration_{};
+  prometheus::Histogram* snapshot_uavs_ = nullptr;
+  prometheus::Histogram* snapshot_conflicts_ = nullptr;
+  prometheus::Family<prometheus::Gauge>* model_info_family_ = nullptr;
+  std::mutex model_info_mu_;
+  prometheus::Gauge* model_info_ = nullptr;  // guarded by model_info_mu_
+  prometheus::Counter* model_swaps_ = nullptr;
+  prometheus::Counter* refused_loads_ = nullptr;
+  prometheus::Counter* fallback_decisions_ = nullptr;
+  prometheus::Gauge* inflight_ = nullptr;
+  prometheus::Gauge* serving_ = nullptr;
+};
+
+}  // namespace uavcr::server
+
+#endif  // UAVCR_SERVER_METRICS_H_

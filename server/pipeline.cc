@@ -1,0 +1,260 @@
+#include "server/pipeline.h"
+
+#include <chrono>
+#include <exception>
+#include <new>
+#include <optional>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "core/conflict_graph.h"
+#include "core/geodesy.h"
+#include "core/mvp.h"
+#include "server/convert.h"
+#include "server/log.h"
+#include "server/proto_time.h"
+
+namespace uavcr::server {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The snapshot checked and in the local frame.
+struct Prepared {
+  LocalFrame frame;
+  Traffic traffic;
+  absl::Time snapshot_time;
+};
+
+absl::StatusOr<Prepared> Prepare(const uavcr::v1::TrafficSnapshot& snapshot,
+                                 const uavcr::v1::RequestOptions& options,
+                                 const ValidationLimits& limits, absl::Time now) {
+  if (absl::Status s = ValidateOptions(options, limits); !s.ok()) return s;
+  if (absl::Status s = ValidateSnapshot(snapshot, limits, now); !s.ok()) return s;
+  const GeoPoint origin = ResolveFrameOrigin(snapshot, options);
+  if (absl::Status s = ValidateExtent(snapshot, origin, limits); !s.ok()) return s;
+  Prepared p{LocalFrame(origin), Traffic{}, SnapshotTime(snapshot, now)};
+  absl::StatusOr<Traffic> traffic = SnapshotToTraffic(snapshot, p.frame, p.snapshot_time);
+  if (!traffic.ok()) return traffic.status();
+  p.traffic = *std::move(traffic);
+  return p;
+}
+
+absl::Status CancelledBefore(const char* stage) {
+  return absl::CancelledError(
+      absl::StrCat("request cancelled (or past its deadline) before the ", stage, " stage"));
+}
+
+// Both response types carry the standard actually applied under the same field names.
+template <typename Response>
+void SetApplied(const SeparationParams& sep, Response* r) {
+  r->set_radius_m(sep.radius_m);
+  r->set_half_height_m(sep.half_height_m);
+  r->set_lookahead_s(sep.lookahead_s);
+}
+
+bool SameSeparation(const SeparationParams& a, const SeparationParams& b) {
+  return a.radius_m == b.radius_m && a.half_height_m == b.half_height_m &&
+         a.lookahead_s == b.lookahead_s;
+}
+
+// Runs `body`, turning an exception into a status: the server never dies of one request.
+template <typename F>
+absl::Status Guarded(std::string_view method, F&& body) {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    LogError("request_failed").Kv("method", method).Kv("error", "out of memory");
+    return absl::ResourceExhaustedError("out of memory while processing the snapshot");
+  } catch (const std::exception& e) {
+    LogError("request_failed").Kv("method", method).Kv("error", e.what());
+    return absl::InternalError(absl::StrCat("internal error: ", e.what()));
+  }
+}
+
+}  // namespace
+
+absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
+                                          std::shared_ptr<const ServableModel> model,
+                                          FallbackPolicy fallback,
+                                          const BaselinePolicies& server_baselines) {
+  PolicyChoice c;
+  if (requested.empty() || requested == "dgn") {
+    if (model) {
+      c.policy = model->policy.get();
+      c.name = "dgn";
+      c.defaults = model->separation;
+      c.model = std::move(model);
+      return c;
+    }
+    if (requested == "dgn") {
+      return absl::UnavailableError("no DGN model is active (policy \"dgn\" was asked for)");
+    }
+    switch (fallback) {
+      case FallbackPolicy::kUnavailable:
+        return absl::UnavailableError(
+            "no model is active and the server's fallback policy is \"unavailable\"");
+      case FallbackPolicy::kMvp:
+        c.policy = server_baselines.mvp.get();
+        c.name = "mvp";
+        break;
+      case FallbackPolicy::kNone:
+        c.policy = server_baselines.none.get();
+        c.name = "none";
+        break;
+    }
+    c.fallback = true;
+    c.defaults = server_baselines.separation;
+    return c;
+  }
+  // A baseline by name, with the active model's separation standard when there is one.
+  const BaselinePolicies& b = model ? model->baselines : server_baselines;
+  c.policy = b.Get(requested);
+  if (c.policy == nullptr) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("unknown policy \"", std::string(requested), "\""));
+  }
+  c.name = std::string(requested);
+  c.continuous = requested == "mvp_continuous";
+  c.defaults = b.separation;
+  c.model = std::move(model);
+  return c;
+}
+
+AdvisoryPipeline::AdvisoryPipeline(Options options, const ModelRegistry* registry, Metrics* metrics)
+    : options_(std::move(options)),
+      registry_(registry),
+      metrics_(metrics),
+      server_baselines_(BaselinePolicies::Make(SeparationParams{})) {}
+
+absl::Time AdvisoryPipeline::Now() const { return options_.clock ? options_.clock() : absl::Now(); }
+
+absl::Status AdvisoryPipeline::Advise(const uavcr::v1::GetAdvisoriesRequest& request,
+                                      absl::FunctionRef<bool()> cancelled,
+                                      uavcr::v1::GetAdvisoriesResponse* response) const {
+  return Guarded("Advise", [&] { return AdviseImpl(request, cancelled, response); });
+}
+
+absl::Status AdvisoryPipeline::Detect(const uavcr::v1::DetectConflictsRequest& request,
+                                      absl::FunctionRef<bool()> cancelled,
+                                      uavcr::v1::DetectConflictsResponse* response) const {
+  return Guarded("Detect", [&] { return DetectImpl(request, cancelled, response); });
+}
+
+absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest& request,
+                                          absl::FunctionRef<bool()> cancelled,
+                                          uavcr::v1::GetAdvisoriesResponse* response) const {
+  const Clock::time_point t0 = Clock::now();
+  const uavcr::v1::RequestOptions& options = request.options();
+  absl::StatusOr<Prepared> prepared = Prepare(request.snapshot(), options, options_.limits, Now());
+  if (!prepared.ok()) return prepared.status();
+  absl::StatusOr<PolicyChoice> choice =
+      ChoosePolicy(options.policy(), registry_ != nullptr ? registry_->Active() : nullptr,
+                   options_.fallback, server_baselines_);
+  if (!choice.ok()) return choice.status();
+  const SeparationParams sep = ResolveSeparation(choice->defaults, options);
+  if (absl::Status s = ValidatePairBudget(prepared->traffic, sep, options_.limits); !s.ok()) {
+    return s;
+  }
+  const double validate_s = Since(t0);
+  if (cancelled()) return CancelledBefore("detect");
+
+  const Clock::time_point t1 = Clock::now();
+  const Traffic& traffic = prepared->traffic;
+  const ConflictGraph graph = BuildConflictGraph(traffic, sep);
+  const std::vector<CompoundConflict> compounds = FindCompoundConflicts(graph);
+  const double detect_s = Since(t1);
+  if (cancelled()) return CancelledBefore("policy");
+
+  const Clock::time_point t2 = Clock::now();
+  // A baseline resolver with an overridden standard resolves for that standard.
+  std::unique_ptr<Policy> own;
+  const Policy* policy = choice->policy;
+  if ((choice->name == "mvp" || choice->name == "mvp_continuous") &&
+      !SameSeparation(sep, choice->defaults)) {
+    own = MakeBaselinePolicy(choice->name, sep);
+    if (own != nullptr) policy = own.get();
+  }
+  const Decision decision = policy->Decide(graph, traffic);
+  const double policy_s = Since(t2);
+  if (decision.uavs.size() != traffic.uavs.size()) {
+    return absl::InternalError(absl::StrCat("policy ", choice->name, " returned ",
+                                            decision.uavs.size(), " decisions for ",
+                                            traffic.uavs.size(), " UAVs"));
+  }
+
+  const bool graph_out = !options.omit_graph();
+  response->set_request_id(request.request_id());
+  ToProtoTime(prepared->snapshot_time, response->mutable_time());
+  DecisionToProto(request.snapshot(), traffic, prepared->frame, graph, decision, choice->continuous,
+                  graph_out, response->mutable_advisories());
+  if (graph_out) {
+    ConflictsToProto(traffic, graph, response->mutable_conflicts());
+    CompoundConflictsToProto(traffic, compounds, response->mutable_compound_conflicts());
+  }
+  uavcr::v1::DecisionSource* source = response->mutable_source();
+  source->set_policy(choice->name);
+  source->set_fallback(choice->fallback);
+  if (choice->model) {
+    source->set_model_name(choice->model->id.name);
+    source->set_model_version(choice->model->id.version);
+  }
+  SetApplied(sep, response);
+  uavcr::v1::ServerTiming* timing = response->mutable_timing();
+  timing->set_validate_s(validate_s);
+  timing->set_detect_s(detect_s);
+  timing->set_policy_s(policy_s);
+  timing->set_total_s(Since(t0));
+
+  if (metrics_ != nullptr) {
+    metrics_->RecordStage(Stage::kValidate, validate_s);
+    metrics_->RecordStage(Stage::kDetect, detect_s);
+    metrics_->RecordStage(Stage::kPolicy, policy_s);
+    metrics_->RecordSnapshot(traffic.size(), static_cast<int>(graph.edges().size()));
+    if (choice->fallback) metrics_->IncFallbackDecisions();
+  }
+  return absl::OkStatus();
+}
+
+absl::Status AdvisoryPipeline::DetectImpl(const uavcr::v1::DetectConflictsRequest& request,
+                                          absl::FunctionRef<bool()> cancelled,
+                                          uavcr::v1::DetectConflictsResponse* response) const {
+  const Clock::time_point t0 = Clock::now();
+  const uavcr::v1::RequestOptions& options = request.options();
+  absl::StatusOr<Prepared> prepared = Prepare(request.snapshot(), options, options_.limits, Now());
+  if (!prepared.ok()) return prepared.status();
+  const std::shared_ptr<const ServableModel> model =
+      registry_ != nullptr ? registry_->Active() : nullptr;
+  const SeparationParams sep =
+      ResolveSeparation(model ? model->separation : server_baselines_.separation, options);
+  if (absl::Status s = ValidatePairBudget(prepared->traffic, sep, options_.limits); !s.ok()) {
+    return s;
+  }
+  const double validate_s = Since(t0);
+  if (cancelled()) return CancelledBefore("detect");
+
+  const Clock::time_point t1 = Clock::now();
+  const ConflictGraph graph = BuildConflictGraph(prepared->traffic, sep);
+  const std::vector<CompoundConflict> compounds = FindCompoundConflicts(graph);
+  const double detect_s = Since(t1);
+
+  ConflictsToProto(prepared->traffic, graph, response->mutable_conflicts());
+  CompoundConflictsToProto(prepared->traffic, compounds, response->mutable_compound_conflicts());
+  SetApplied(sep, response);
+  uavcr::v1::ServerTiming* timing = response->mutable_timing();
+  timing->set_validate_s(validate_s);
+  timing->set_detect_s(detect_s);
+  timing->set_total_s(Since(t0));
+  if (metrics_ != nullptr) {
+    metrics_->RecordStage(Stage::kValidate, validate_s);
+    metrics_->RecordStage(Stage::kDetect, detect_s);
+    metrics_->RecordSnapshot(prepared->traffic.size(), static_cast<int>(graph.edges().size()));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace uavcr::server

@@ -1,0 +1,91 @@
+// The per-request pipeline behind the three RPCs, free of gRPC types:
+//
+//   validate (options, snapshot, extent) -> local frame + projection -> pair budget
+//     -> BuildConflictGraph -> FindCompoundConflicts -> Policy::Decide -> response
+//
+// The model is read once at the start of a request (one atomic load) and held to its end.
+// Nothing is built per request except what depends on it: policies come prebuilt with the
+// servable (or with the server's baselines); only a request that overrides the separation
+// standard for mvp/mvp_continuous gets its own resolver object (a few bytes).
+//
+// Thread safety: const methods; any number of requests run concurrently.
+#ifndef UAVCR_SERVER_PIPELINE_H_
+#define UAVCR_SERVER_PIPELINE_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "absl/functional/function_ref.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "core/cpa.h"
+#include "core/policy.h"
+#include "server/config.h"
+#include "server/metrics.h"
+#include "server/model_registry.h"
+#include "server/servable.h"
+#include "server/validate.h"
+#include "uavcr/v1/advisory_service.pb.h"
+
+namespace uavcr::server {
+
+// The policy that decides one request.
+struct PolicyChoice {
+  const Policy* policy = nullptr;
+  std::string name;  // DecisionSource.policy
+  bool fallback = false;
+  bool continuous = false;  // target tracks are free (ADVISORY_ACTION_TRACK)
+  SeparationParams defaults;
+  std::shared_ptr<const ServableModel> model;  // holds the model for the request
+};
+
+// requested: "" (the model, or the fallback), "dgn" (the model only) or a baseline name.
+// UNAVAILABLE when the model is required and none is active.
+absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
+                                          std::shared_ptr<const ServableModel> model,
+                                          FallbackPolicy fallback,
+                                          const BaselinePolicies& server_baselines);
+
+class AdvisoryPipeline {
+ public:
+  struct Options {
+    ValidationLimits limits;
+    FallbackPolicy fallback = FallbackPolicy::kMvp;
+    // Server clock (injected for tests); null = absl::Now.
+    std::function<absl::Time()> clock;
+  };
+
+  // `registry` and `metrics` must outlive the pipeline; metrics may be null.
+  AdvisoryPipeline(Options options, const ModelRegistry* registry, Metrics* metrics);
+
+  // `cancelled` is polled between stages; true ends the request with CANCELLED.
+  absl::Status Advise(const uavcr::v1::GetAdvisoriesRequest& request,
+                      absl::FunctionRef<bool()> cancelled,
+                      uavcr::v1::GetAdvisoriesResponse* response) const;
+  absl::Status Detect(const uavcr::v1::DetectConflictsRequest& request,
+                      absl::FunctionRef<bool()> cancelled,
+                      uavcr::v1::DetectConflictsResponse* response) const;
+
+  const Options& options() const { return options_; }
+
+ private:
+  absl::Status AdviseImpl(const uavcr::v1::GetAdvisoriesRequest& request,
+                          absl::FunctionRef<bool()> cancelled,
+                          uavcr::v1::GetAdvisoriesResponse* response) const;
+  absl::Status DetectImpl(const uavcr::v1::DetectConflictsRequest& request,
+                          absl::FunctionRef<bool()> cancelled,
+                          uavcr::v1::DetectConflictsResponse* response) const;
+  absl::Time Now() const;
+
+  const Options options_;
+  const ModelRegistry* const registry_;
+  Metrics* const metrics_;
+  const BaselinePolicies server_baselines_;  // core defaults: the fallback
+};
+
+}  // namespace uavcr::server
+
+#endif  // UAVCR_SERVER_PIPELINE_H_

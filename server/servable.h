@@ -1,0 +1,65 @@
+// What a request runs on: a loaded model version and the baseline policies built for its
+// separation standard, or the server's baselines when no model is active. Built once (at
+// load, or at start), immutable, shared by every request that holds it: a request keeps the
+// servable it started with even when another one is activated meanwhile.
+#ifndef UAVCR_SERVER_SERVABLE_H_
+#define UAVCR_SERVER_SERVABLE_H_
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "core/cpa.h"
+#include "core/policy.h"
+#include "uavcr/v1/model.pb.h"
+
+namespace uavcr::server {
+
+// A model version's identity: <model root>/<name>/<version>.
+struct ModelVersionId {
+  std::string name;
+  int64_t version = 0;
+
+  friend bool operator==(const ModelVersionId& a, const ModelVersionId& b) {
+    return a.name == b.name && a.version == b.version;
+  }
+  friend bool operator<(const ModelVersionId& a, const ModelVersionId& b) {
+    return a.name != b.name ? a.name < b.name : a.version < b.version;
+  }
+  std::string ToString() const { return name + "/" + std::to_string(version); }
+};
+
+// A complete version found on disk (or named by an admin call).
+struct ModelVersionPath {
+  ModelVersionId id;
+  std::filesystem::path dir;
+};
+
+// none, mvp and mvp_continuous for one separation standard.
+struct BaselinePolicies {
+  SeparationParams separation;
+  std::shared_ptr<const Policy> none;
+  std::shared_ptr<const Policy> mvp;
+  std::shared_ptr<const Policy> mvp_continuous;
+
+  static BaselinePolicies Make(const SeparationParams& separation);
+  // "none", "mvp", "mvp_continuous"; nullptr for any other name.
+  const Policy* Get(std::string_view name) const;
+};
+
+struct ServableModel {
+  ModelVersionId id;
+  std::filesystem::path dir;
+  uavcr::v1::ModelInfo info;
+  // The standard the model was trained for: the defaults of requests it serves.
+  SeparationParams separation;
+  // The DGN (thread-safe, const).
+  std::shared_ptr<const Policy> policy;
+  BaselinePolicies baselines;
+};
+
+}  // namespace uavcr::server
+
+#endif  // UAVCR_SERVER_SERVABLE_H_

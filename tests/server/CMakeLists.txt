@@ -1,0 +1,27 @@
+# The service's tests: unit tests of server/ and in-process servers on 127.0.0.1:0.
+# One binary (server_test) for all of them: one link of gRPC instead of one per file.
+if(NOT TARGET uavcr::server)
+  return()
+endif()
+
+set(UAVCR_SERVER_TEST_SOURCES
+  admin_service_test.cc
+  advisory_service_test.cc
+  config_test.cc
+  convert_test.cc
+  hot_swap_test.cc
+  log_test.cc
+  metrics_test.cc
+  model_paths_test.cc
+  model_registry_test.cc
+  tls_test.cc
+  validate_test.cc)
+set(UAVCR_SERVER_TEST_LIBS uavcr::server uavcr::test_server uavcr::test_process)
+if(TARGET uavcr::test_models)
+  list(APPEND UAVCR_SERVER_TEST_LIBS uavcr::test_models)
+else()
+  # Without the model store there are no real models to swap.
+  list(REMOVE_ITEM UAVCR_SERVER_TEST_SOURCES hot_swap_test.cc admin_service_test.cc
+       metrics_test.cc)
+endif()
+uavcr_add_test(server_test SOURCES ${UAVCR_SERVER_TEST_SOURCES} LIBS ${UAVCR_SERVER_TEST_LIBS})
