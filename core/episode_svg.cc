@@ -93,6 +93,8 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
   const Traffic& initial = frames.empty() ? empty : *frames.front();
   const int n = initial.size();
   const double radius = options.separation.radius_m;
+  // Markers shrink for crowded (city) pictures.
+  const double mark = n > 40 ? 0.5 : 1.0;
 
   // Routes of the initial states.
   std::vector<Eigen::Vector2d> route_end(n);
@@ -125,12 +127,12 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
   };
   for (const DecisionRecord& r : result.trace) note_los(r.traffic, r.conflicts, r.time_s);
   if (!result.final_traffic.uavs.empty()) {
-    const double t_end = result.trace.empty()
-                             ? 0.0
-                             : result.trace.back().time_s +
-                                   (result.trace.size() > 1
-                                        ? result.trace[1].time_s - result.trace[0].time_s
-                                        : kDecisionIntervalS);
+    const double t_end =
+        result.trace.empty()
+            ? 0.0
+            : result.trace.back().time_s + (result.trace.size() > 1
+                                                ? result.trace[1].time_s - result.trace[0].time_s
+                                                : kDecisionIntervalS);
     note_los(result.final_traffic, DetectLos(result.final_traffic, options.separation), t_end);
   }
 
@@ -164,16 +166,16 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
   const int height = std::max(map_h + 2 * kMarginPx, 420 + 16 * std::min(n, 20));
 
   std::string svg;
-  svg += Fmt(
-      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"%d\" height=\"%d\" "
-      "viewBox=\"0 0 %d %d\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\">\n",
-      width, height, width, height);
+  svg +=
+      Fmt("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+          "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"%d\" height=\"%d\" "
+          "viewBox=\"0 0 %d %d\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\">\n",
+          width, height, width, height);
   svg += Fmt("<rect x=\"0\" y=\"0\" width=\"%d\" height=\"%d\" fill=\"white\"/>\n", width, height);
-  svg += Fmt(
-      "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"#fbfbf8\" stroke=\"#999\" "
-      "stroke-width=\"1\"/>\n",
-      kMarginPx, kMarginPx, map_w, map_h);
+  svg +=
+      Fmt("<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"#fbfbf8\" stroke=\"#999\" "
+          "stroke-width=\"1\"/>\n",
+          kMarginPx, kMarginPx, map_w, map_h);
 
   // Light grid at the scale bar's step.
   const double step_m = NiceLength(span / 5.0);
@@ -213,18 +215,18 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
 
   svg += "<g fill=\"none\" stroke=\"#d62728\">\n";
   for (const LosMark& m : los_marks) {
-    svg += Fmt(
-        "<g><title>LoS %s-%s at t=%.0f s</title><circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" "
-        "stroke-width=\"1.2\"/><line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
-        "stroke-width=\"1.5\"/></g>\n",
-        Escape(initial.uavs[m.ia].id).c_str(), Escape(initial.uavs[m.ib].id).c_str(), m.t_s,
-        f.X(m.a.x()), f.Y(m.a.y()), radius * f.scale, f.X(m.a.x()), f.Y(m.a.y()), f.X(m.b.x()),
-        f.Y(m.b.y()));
+    svg +=
+        Fmt("<g><title>LoS %s-%s at t=%.0f s</title><circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" "
+            "stroke-width=\"1.2\"/><line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
+            "stroke-width=\"1.5\"/></g>\n",
+            Escape(initial.uavs[m.ia].id).c_str(), Escape(initial.uavs[m.ib].id).c_str(), m.t_s,
+            f.X(m.a.x()), f.Y(m.a.y()), radius * f.scale, f.X(m.a.x()), f.Y(m.a.y()), f.X(m.b.x()),
+            f.Y(m.b.y()));
   }
   svg += "</g>\n";
 
   // Flown tracks.
-  svg += "<g fill=\"none\" stroke-width=\"2.2\" stroke-linejoin=\"round\">\n";
+  svg += Fmt("<g fill=\"none\" stroke-width=\"%.1f\" stroke-linejoin=\"round\">\n", 2.2 * mark);
   for (int i = 0; i < n; ++i) {
     std::string points;
     for (const Traffic* t : frames) {
@@ -247,8 +249,8 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
       const double turn = AngleDiffDeg(d.target_track_deg, u.track_deg);
       if (std::abs(turn) < 1e-9) {
         ++advised_none;
-        svg += Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.8\" fill=\"%s\" stroke=\"none\"/>\n", x,
-                   y, colour(i).c_str());
+        svg += Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"%s\" stroke=\"none\"/>\n", x,
+                   y, 1.8 * mark, colour(i).c_str());
         continue;
       }
       const double th = u.track_deg * kDegToRad;
@@ -256,13 +258,14 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
       const double fx = std::sin(th), fy = -std::cos(th);
       const double lx = -std::cos(th), ly = -std::sin(th);
       const double side = turn < 0.0 ? 1.0 : -1.0;  // left turn points left
+      const double tip = 9.0 * mark, half = 4.5 * mark;
       (turn < 0.0 ? advised_left : advised_right) += 1;
-      svg += Fmt(
-          "<g><title>%s t=%.0f s: %s %+.0f deg</title><polygon points=\"%.1f,%.1f %.1f,%.1f "
-          "%.1f,%.1f\" fill=\"%s\"/></g>\n",
-          Escape(u.id).c_str(), r.time_s, turn < 0.0 ? "L" : "R", turn, x + side * lx * 9.0,
-          y + side * ly * 9.0, x + fx * 4.5, y + fy * 4.5, x - fx * 4.5, y - fy * 4.5,
-          colour(i).c_str());
+      svg +=
+          Fmt("<g><title>%s t=%.0f s: %s %+.0f deg</title><polygon points=\"%.1f,%.1f %.1f,%.1f "
+              "%.1f,%.1f\" fill=\"%s\"/></g>\n",
+              Escape(u.id).c_str(), r.time_s, turn < 0.0 ? "L" : "R", turn, x + side * lx * tip,
+              y + side * ly * tip, x + fx * half, y + fy * half, x - fx * half, y - fy * half,
+              colour(i).c_str());
     }
   }
   svg += "</g>\n";
@@ -271,18 +274,19 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
   svg += "<g font-size=\"11\">\n";
   for (int i = 0; i < n; ++i) {
     const UavState& u = initial.uavs[i];
-    svg += Fmt(
-        "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"5\" fill=\"white\" stroke=\"%s\" "
-        "stroke-width=\"2\"/>\n",
-        f.X(u.east_m), f.Y(u.north_m), colour(i).c_str());
+    svg +=
+        Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"white\" stroke=\"%s\" "
+            "stroke-width=\"%.1f\"/>\n",
+            f.X(u.east_m), f.Y(u.north_m), 5.0 * mark, colour(i).c_str(), 2.0 * mark);
     if (options.label_ids) {
       svg += Fmt("<text x=\"%.1f\" y=\"%.1f\" fill=\"%s\">%s</text>\n", f.X(u.east_m) + 7,
                  f.Y(u.north_m) - 7, colour(i).c_str(), Escape(u.id).c_str());
     }
     const Traffic& last = *frames.back();
     if (i < last.size()) {
-      svg += Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2.5\" fill=\"%s\"/>\n",
-                 f.X(last.uavs[i].east_m), f.Y(last.uavs[i].north_m), colour(i).c_str());
+      svg +=
+          Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"%s\"/>\n",
+              f.X(last.uavs[i].east_m), f.Y(last.uavs[i].north_m), 2.5 * mark, colour(i).c_str());
     }
   }
   svg += "</g>\n";
@@ -291,22 +295,23 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
   for (const LosMark& m : los_marks) {
     if (!m.nmac) continue;
     const double x = f.X(0.5 * (m.a.x() + m.b.x())), y = f.Y(0.5 * (m.a.y() + m.b.y()));
-    svg += Fmt(
-        "<path d=\"M %.1f %.1f l 10 10 m 0 -10 l -10 10\" stroke=\"black\" stroke-width=\"2.5\"/>\n",
-        x - 5, y - 5);
+    svg +=
+        Fmt("<path d=\"M %.1f %.1f l 10 10 m 0 -10 l -10 10\" stroke=\"black\" "
+            "stroke-width=\"2.5\"/>\n",
+            x - 5, y - 5);
   }
 
   // North arrow and scale bar.
-  svg += Fmt(
-      "<g font-size=\"12\" fill=\"#333\"><path d=\"M %d %d l 6 16 l -6 -5 l -6 5 z\" "
-      "fill=\"#333\"/><text x=\"%d\" y=\"%d\" text-anchor=\"middle\">N</text></g>\n",
-      kMarginPx + 18, kMarginPx + 22, kMarginPx + 18, kMarginPx + 50);
+  svg +=
+      Fmt("<g font-size=\"12\" fill=\"#333\"><path d=\"M %d %d l 6 16 l -6 -5 l -6 5 z\" "
+          "fill=\"#333\"/><text x=\"%d\" y=\"%d\" text-anchor=\"middle\">N</text></g>\n",
+          kMarginPx + 18, kMarginPx + 22, kMarginPx + 18, kMarginPx + 50);
   const double bar_px = step_m * f.scale;
   const double bx = kMarginPx + 14, by = kMarginPx + map_h - 16;
-  svg += Fmt(
-      "<g stroke=\"#222\" stroke-width=\"2\" fill=\"none\"><path d=\"M %.1f %.1f v 6 h %.1f v "
-      "-6\"/></g>\n",
-      bx, by - 6, bar_px);
+  svg +=
+      Fmt("<g stroke=\"#222\" stroke-width=\"2\" fill=\"none\"><path d=\"M %.1f %.1f v 6 h %.1f v "
+          "-6\"/></g>\n",
+          bx, by - 6, bar_px);
   svg += Fmt("<text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\">%g m</text>\n",
              bx + bar_px / 2, by - 9, step_m);
 
@@ -323,7 +328,8 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
   for (const std::string& note : options.notes) line(note);
   ly += 4;
   line(s.solved() ? "solved (no loss of separation)" : "NOT solved",
-       s.solved() ? "fill=\"#2ca02c\" font-weight=\"bold\"" : "fill=\"#d62728\" font-weight=\"bold\"");
+       s.solved() ? "fill=\"#2ca02c\" font-weight=\"bold\""
+                  : "fill=\"#d62728\" font-weight=\"bold\"");
   line(Fmt("UAVs: %d   decisions: %d", n, s.decisions));
   line(Fmt("LoS events: %d   LoS steps: %d", s.los_events, s.los_steps));
   line(Fmt("NMAC events: %d", s.nmac_events));

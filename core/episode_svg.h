@@ -30,12 +30,12 @@
 namespace uavcr {
 
 struct EpisodeSvgOptions {
-  std::string title;                // first legend line, e.g. "eval seed 7 episode 3 (mvp)"
-  std::vector<std::string> notes;   // extra legend lines
-  SeparationParams separation{};    // R of the circles, LoS test at the end
+  std::string title;               // first legend line, e.g. "eval seed 7 episode 3 (mvp)"
+  std::vector<std::string> notes;  // extra legend lines
+  SeparationParams separation{};   // R of the circles, LoS test at the end
   double episode_length_s = kEpisodeLengthS;  // length of the dashed original routes
-  int width_px = 900;               // of the map; the legend adds a column
-  bool label_ids = true;            // ids at the start markers (off for city traffic)
+  int width_px = 900;                         // of the map; the legend adds a column
+  bool label_ids = true;                      // ids at the start markers (off for city traffic)
 };
 
 // `result` must hold the trace (keep_trace = true); with an empty trace the picture shows

@@ -1,0 +1,384 @@
+#include "simclient/bluesky_scn.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <optional>
+#include <unordered_map>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
+#include "core/angles.h"
+#include "core/geodesy.h"
+#include "simclient/isa.h"
+
+namespace uavcr::sim {
+namespace {
+
+std::optional<double> ToDouble(absl::string_view s) {
+  std::string str(s);
+  if (str.empty()) return std::nullopt;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(str.c_str(), &end);
+  if (errno != 0 || *end != '\0' || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+// BlueSky's txt2alt: "FL100" = 10000 ft, otherwise feet.
+std::optional<double> ParseAltFt(absl::string_view s) {
+  const std::string up = absl::AsciiStrToUpper(s);
+  if (up.size() >= 4 && up.rfind("FL", 0) == 0) {
+    auto fl = ToDouble(absl::string_view(up).substr(2));
+    if (!fl) return std::nullopt;
+    return 100.0 * *fl;
+  }
+  return ToDouble(up);
+}
+
+// BlueSky's txt2spd: "M.8" / "M80" / ".8" / "0.8" are Mach, anything else CAS in knots.
+std::optional<double> ParseSpeedTasMps(absl::string_view s, double alt_m) {
+  const std::string up = absl::AsciiStrToUpper(s);
+  if (up.empty()) return std::nullopt;
+  if (up[0] == 'M') {
+    auto m = ToDouble(absl::string_view(up).substr(1));
+    if (!m) return std::nullopt;
+    double mach = *m >= 20.0 ? *m * 0.01 : *m;
+    return MachToTas(mach, alt_m);
+  }
+  if (up[0] == '.' || up.rfind("0.", 0) == 0) {
+    auto m = ToDouble(up);
+    if (!m) return std::nullopt;
+    return MachToTas(*m, alt_m);
+  }
+  auto kts = ToDouble(up);
+  if (!kts) return std::nullopt;
+  return CasToTas(*kts * kKnotMps, alt_m);
+}
+
+std::vector<std::string> Tokens(absl::string_view text) {
+  std::vector<std::string> out;
+  for (absl::string_view t : absl::StrSplit(text, absl::ByAnyChar(", \t"), absl::SkipEmpty())) {
+    out.emplace_back(t);
+  }
+  return out;
+}
+
+double WrapLon180(double lon_deg) {
+  double w = std::fmod(lon_deg + 180.0, 360.0);
+  if (w < 0.0) w += 360.0;
+  return w - 180.0;
+}
+
+struct PendingUav {
+  std::string id;
+  GeoPoint geo;
+  double true_track_deg = 0.0;
+  double speed_mps = 0.0;
+  double vertical_speed_mps = 0.0;
+  std::optional<double> intended_true_track_deg;
+  bool cooperative = true;
+};
+
+}  // namespace
+
+std::string ScnTime(double t_s) {
+  const long long centis = std::llround(std::max(0.0, t_s) * 100.0);
+  const long long s = centis / 100;
+  return absl::StrFormat("%02d:%02d:%02d.%02d", s / 3600, (s / 60) % 60, s % 60, centis % 100);
+}
+
+absl::StatusOr<double> ParseScnTime(std::string_view text_in) {
+  const absl::string_view text(text_in.data(), text_in.size());
+  std::vector<std::string> parts =
+      absl::StrSplit(std::string(absl::StripAsciiWhitespace(text)), ':');
+  if (parts.empty() || parts.size() > 3) {
+    return absl::InvalidArgumentError(absl::StrCat("time \"", text, "\" is not HH:MM:SS.hh"));
+  }
+  const double scale[] = {3600.0, 60.0, 1.0};
+  double t = 0.0;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    auto v = ToDouble(parts[i]);
+    if (!v || *v < 0.0) {
+      return absl::InvalidArgumentError(absl::StrCat("time \"", text, "\" is not HH:MM:SS.hh"));
+    }
+    t += *v * scale[i];
+  }
+  return t;
+}
+
+std::string ScenarioToScn(const Scenario& scenario, const ScnExportOptions& options) {
+  const LocalFrame frame(scenario.traffic.origin);
+  const std::string t0 = ScnTime(0.0);
+  std::string out;
+  absl::StrAppend(&out, "# BlueSky scenario written by uavcr-sim (", scenario.traffic.size(),
+                  " UAVs). Speeds are CAS in kt from the ground speed (ISA, no wind),\n",
+                  "# altitudes in ft, headings true. `# uavcr` lines carry what BlueSky has no "
+                  "command for.\n");
+  absl::StrAppend(&out, "# uavcr name ", scenario.name, "\n");
+  absl::StrAppend(&out, "# uavcr seed ", scenario.seed, "\n");
+  const GeoPoint& o = scenario.traffic.origin;
+  absl::StrAppend(
+      &out, absl::StrFormat("# uavcr origin %.17g,%.17g,%.17g\n", o.lat_deg, o.lon_deg, o.alt_m));
+  if (options.asas) {
+    absl::StrAppend(&out, t0, ">ASAS ON\n");
+    absl::StrAppend(&out, t0,
+                    absl::StrFormat(">ZONER %.6f\n", options.separation.radius_m / kNauticalMileM));
+    absl::StrAppend(&out, t0,
+                    absl::StrFormat(">ZONEDH %.4f\n", options.separation.half_height_m / kFootM));
+    absl::StrAppend(&out, t0, absl::StrFormat(">DTLOOK %.6g\n", options.separation.lookahead_s));
+  }
+  if (!options.reso.empty()) absl::StrAppend(&out, t0, ">RESO ", options.reso, "\n");
+
+  std::string tail;
+  for (const UavState& uav : scenario.traffic.uavs) {
+    const GeoPoint geo = frame.ToGeo(LocalPoint{uav.east_m, uav.north_m, uav.alt_m});
+    const double hdg = WrapDeg360(frame.TrackToTrue(geo, uav.track_deg));
+    absl::StrAppend(
+        &out, t0,
+        absl::StrFormat(">CRE %s,%s,%.8f,%.8f,%.6f,%.4f,%.6f\n", uav.id, options.aircraft_type,
+                        geo.lat_deg, WrapLon180(geo.lon_deg), hdg, geo.alt_m / kFootM,
+                        TasToCas(uav.speed_mps, geo.alt_m) / kKnotMps));
+    if (uav.vertical_speed_mps != 0.0) {
+      const double target_m = geo.alt_m + uav.vertical_speed_mps * options.episode_length_s;
+      absl::StrAppend(&tail, t0,
+                      absl::StrFormat(">ALT %s,%.4f,%.6f\n", uav.id, target_m / kFootM,
+                                      std::abs(uav.vertical_speed_mps) / kFpmMps));
+    }
+    if (!uav.cooperative) absl::StrAppend(&tail, t0, ">RESOOFF ", uav.id, "\n");
+    const double intended = WrapDeg360(frame.TrackToTrue(geo, uav.intended_track_deg));
+    if (std::abs(AngleDiffDeg(intended, hdg)) > 1e-9) {
+      absl::StrAppend(&out, absl::StrFormat("# uavcr intended_track %s,%.17g\n", uav.id, intended));
+    }
+  }
+  out += tail;
+  for (const IntendedConflict& c : scenario.intended) {
+    const int n = scenario.traffic.size();
+    if (c.target < 0 || c.target >= n || c.intruder < 0 || c.intruder >= n) continue;
+    absl::StrAppend(&out, absl::StrFormat("# uavcr intended %s,%s,%.17g,%.17g,%.17g,%.17g\n",
+                                          scenario.traffic.uavs[c.target].id,
+                                          scenario.traffic.uavs[c.intruder].id,
+                                          c.conflict_angle_deg, c.severity, c.cpa_m, c.t_loss_s));
+  }
+  return out;
+}
+
+absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_view source_in) {
+  const absl::string_view text(text_in.data(), text_in.size());
+  const absl::string_view source(source_in.data(), source_in.size());
+  ScnImport result;
+  std::vector<PendingUav> uavs;
+  std::unordered_map<std::string, int> index;
+  std::optional<GeoPoint> origin;
+  std::map<std::string, double> intended_tracks;
+  struct PendingConflict {
+    std::string target, intruder;
+    double angle, severity, cpa, t_loss;
+    int line;
+  };
+  std::vector<PendingConflict> conflicts;
+
+  int line_no = 0;
+  for (absl::string_view raw : absl::StrSplit(text, '\n')) {
+    ++line_no;
+    const std::string where = absl::StrCat(source, ":", line_no, ": ");
+    absl::string_view line = absl::StripAsciiWhitespace(raw);
+    if (line.empty()) continue;
+    if (line[0] == '#') {
+      absl::string_view body = absl::StripAsciiWhitespace(line.substr(1));
+      if (body.rfind("uavcr ", 0) != 0) continue;
+      body.remove_prefix(6);
+      const size_t sp = body.find(' ');
+      const std::string key(body.substr(0, sp));
+      const std::string value(sp == absl::string_view::npos
+                                  ? absl::string_view()
+                                  : absl::StripAsciiWhitespace(body.substr(sp + 1)));
+      const std::vector<std::string> parts = absl::StrSplit(value, ',');
+      if (key == "name") {
+        result.scenario.name = value;
+      } else if (key == "seed") {
+        errno = 0;
+        char* end = nullptr;
+        result.scenario.seed = std::strtoull(value.c_str(), &end, 10);
+        if (value.empty() || errno != 0 || *end != '\0') {
+          return absl::InvalidArgumentError(
+              absl::StrCat(where, "seed \"", value, "\" is not an unsigned integer"));
+        }
+      } else if (key == "origin") {
+        std::optional<double> v[3];
+        if (parts.size() == 3) {
+          for (int i = 0; i < 3; ++i) v[i] = ToDouble(parts[i]);
+        }
+        if (!v[0] || !v[1] || !v[2] || std::abs(*v[0]) > 90.0) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(where, "origin \"", value, "\" is not lat,lon,alt"));
+        }
+        origin = GeoPoint{*v[0], *v[1], *v[2]};
+      } else if (key == "intended_track") {
+        std::optional<double> deg = parts.size() == 2 ? ToDouble(parts[1]) : std::nullopt;
+        if (!deg) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(where, "intended_track \"", value, "\" is not id,deg"));
+        }
+        intended_tracks[parts[0]] = *deg;
+      } else if (key == "intended") {
+        std::optional<double> v[4];
+        if (parts.size() == 6) {
+          for (int i = 0; i < 4; ++i) v[i] = ToDouble(parts[i + 2]);
+        }
+        if (!v[0] || !v[1] || !v[2] || !v[3]) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              where, "intended \"", value, "\" is not target,intruder,angle,severity,cpa,t_loss"));
+        }
+        conflicts.push_back({parts[0], parts[1], *v[0], *v[1], *v[2], *v[3], line_no});
+      }
+      continue;
+    }
+    // A '#' after the command starts a comment.
+    if (const size_t hash = line.find('#'); hash != absl::string_view::npos) {
+      line = absl::StripAsciiWhitespace(line.substr(0, hash));
+    }
+    const size_t gt = line.find('>');
+    if (gt == absl::string_view::npos) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, "\"", line, "\" has no time stamp (HH:MM:SS.hh>COMMAND)"));
+    }
+    auto t = ParseScnTime(std::string(line.substr(0, gt)));
+    if (!t.ok()) return absl::InvalidArgumentError(absl::StrCat(where, t.status().message()));
+    const std::vector<std::string> tok = Tokens(line.substr(gt + 1));
+    if (tok.empty()) continue;
+    const std::string cmd = absl::AsciiStrToUpper(tok[0]);
+    const bool at_start = *t < 0.005;
+
+    if (cmd == "CRE") {
+      if (!at_start) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, "CRE at ", ScnTime(*t),
+                         ": a scenario holds initial states, so every CRE must be at 00:00:00.00"));
+      }
+      if (tok.size() < 8) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            where, "CRE needs id,type,lat,lon,hdg,alt,spd; got ", tok.size() - 1, " arguments"));
+      }
+      PendingUav u;
+      u.id = tok[1];
+      auto lat = ToDouble(tok[3]);
+      auto lon = ToDouble(tok[4]);
+      auto hdg = ToDouble(tok[5]);
+      auto alt_ft = ParseAltFt(tok[6]);
+      if (!lat || std::abs(*lat) > 90.0) {
+        return absl::InvalidArgumentError(absl::StrCat(where, "CRE ", u.id, ": lat \"", tok[3],
+                                                       "\" is not decimal degrees in [-90, 90]"));
+      }
+      if (!lon) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, "CRE ", u.id, ": lon \"", tok[4], "\" is not decimal degrees"));
+      }
+      if (!hdg) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, "CRE ", u.id, ": hdg \"", tok[5], "\" is not degrees"));
+      }
+      if (!alt_ft) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, "CRE ", u.id, ": alt \"", tok[6], "\" is not feet or FLnnn"));
+      }
+      u.geo = GeoPoint{*lat, *lon, *alt_ft * kFootM};
+      auto spd = ParseSpeedTasMps(tok[7], u.geo.alt_m);
+      if (!spd || *spd < 0.0) {
+        return absl::InvalidArgumentError(absl::StrCat(where, "CRE ", u.id, ": spd \"", tok[7],
+                                                       "\" is not a CAS in kt or a Mach number"));
+      }
+      u.true_track_deg = WrapDeg360(*hdg);
+      u.speed_mps = *spd;
+      if (!index.emplace(u.id, static_cast<int>(uavs.size())).second) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, "CRE ", u.id, ": id already created"));
+      }
+      uavs.push_back(std::move(u));
+    } else if (cmd == "ALT" && at_start && tok.size() >= 4) {
+      auto it = index.find(tok[1]);
+      if (it == index.end()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, "ALT ", tok[1], ": no CRE before it"));
+      }
+      auto target_ft = ParseAltFt(tok[2]);
+      auto vs_fpm = ToDouble(tok[3]);
+      if (!target_ft || !vs_fpm) {
+        return absl::InvalidArgumentError(absl::StrCat(where, "ALT ", tok[1], ": needs alt,vs"));
+      }
+      PendingUav& u = uavs[it->second];
+      const double dz = *target_ft * kFootM - u.geo.alt_m;
+      u.vertical_speed_mps = dz == 0.0 ? 0.0 : std::copysign(std::abs(*vs_fpm) * kFpmMps, dz);
+    } else if (cmd == "RESOOFF" && at_start) {
+      for (size_t i = 1; i < tok.size(); ++i) {
+        auto it = index.find(tok[i]);
+        if (it == index.end()) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(where, "RESOOFF ", tok[i], ": no CRE before it"));
+        }
+        // BlueSky's RESOOFF toggles the aircraft's membership.
+        uavs[it->second].cooperative = !uavs[it->second].cooperative;
+      }
+    } else {
+      result.ignored.push_back(absl::StrCat("line ", line_no, ": ", line.substr(gt + 1)));
+    }
+  }
+
+  if (uavs.empty()) return absl::InvalidArgumentError(absl::StrCat(source, ": no CRE command"));
+  for (const auto& [id, deg] : intended_tracks) {
+    auto it = index.find(id);
+    if (it == index.end()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(source, ": intended_track for unknown uav \"", id, "\""));
+    }
+    uavs[it->second].intended_true_track_deg = deg;
+  }
+  if (!origin) {
+    // Mean of the positions (longitudes unwrapped around the first UAV's).
+    double lat = 0.0, dlon = 0.0;
+    for (const PendingUav& u : uavs) {
+      lat += u.geo.lat_deg;
+      dlon += WrapLon180(u.geo.lon_deg - uavs[0].geo.lon_deg);
+    }
+    const double n = static_cast<double>(uavs.size());
+    origin = GeoPoint{lat / n, WrapLon180(uavs[0].geo.lon_deg + dlon / n), 0.0};
+  }
+
+  Scenario& s = result.scenario;
+  s.traffic.origin = *origin;
+  const LocalFrame frame(*origin);
+  for (const PendingUav& u : uavs) {
+    const LocalPoint p = frame.ToLocal(u.geo);
+    UavState st;
+    st.id = u.id;
+    st.east_m = p.east_m;
+    st.north_m = p.north_m;
+    st.alt_m = p.alt_m;
+    st.track_deg = WrapDeg360(frame.TrackToLocal(u.geo, u.true_track_deg));
+    st.speed_mps = u.speed_mps;
+    st.vertical_speed_mps = u.vertical_speed_mps;
+    st.intended_track_deg = u.intended_true_track_deg
+                                ? WrapDeg360(frame.TrackToLocal(u.geo, *u.intended_true_track_deg))
+                                : st.track_deg;
+    st.cooperative = u.cooperative;
+    s.traffic.uavs.push_back(std::move(st));
+  }
+  for (const PendingConflict& c : conflicts) {
+    auto t = index.find(c.target);
+    auto r = index.find(c.intruder);
+    if (t == index.end() || r == index.end()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(source, ":", c.line, ": intended conflict names an unknown uav"));
+    }
+    s.intended.push_back(
+        IntendedConflict{t->second, r->second, c.angle, c.severity, c.cpa, c.t_loss});
+  }
+  return result;
+}
+
+}  // namespace uavcr::sim

@@ -1,0 +1,65 @@
+// BlueSky scenario files (.scn): `HH:MM:SS.hh>COMMAND args` lines, so that our scenarios can
+// be flown in BlueSky (TUDelft-CNS-ATM/bluesky) and BlueSky's in uavcr.
+//
+// Export writes, at 00:00:00.00:
+//   ASAS ON / ZONER <NM> / ZONEDH <ft> / DTLOOK <s>   (unless asas = false; the separation
+//       standard the scenario is meant for; ZONEDH is BlueSky's vertical threshold, our
+//       half-height)
+//   RESO <method>                                     (only when `reso` is given, e.g. MVP)
+//   CRE id,type,lat,lon,hdg,alt,spd                   one per UAV
+//   ALT id,alt_target,vs                              for a climbing or descending UAV
+//   RESOOFF id                                        for non-cooperative UAVs (they do not
+//                                                     resolve; others still avoid them)
+// Units at this edge are BlueSky's: lat/lon degrees (8 decimals, ~1 mm), hdg degrees true
+// (6 decimals; with no wind heading = track), alt in feet (4 decimals; BlueSky also reads
+// FLnnn), spd as calibrated airspeed in knots (6 decimals): BlueSky reads a plain CRE speed
+// as CAS and turns it into TAS with ISA at the given altitude, so we write
+// TasToCas(ground speed) and read CasToTas(spd) (no wind: TAS = ground speed). Mach speeds
+// (M.xx / 0.xx) are read with ISA's speed of sound. ALT's vs is in ft/min; its target is
+// where the UAV would be after `episode_length_s`.
+// What BlueSky has no command for rides in `# uavcr ...` comment lines that BlueSky skips:
+// name and seed, the frame origin, an intended track differing from the heading, and the
+// intended conflicts. Import reads them back when present; without an origin line the
+// origin is the mean of the UAVs' positions at altitude 0.
+//
+// Import accepts only commands at time 0 (a Scenario is a set of initial states); CRE,
+// ALT (its vs), RESOOFF are applied, other commands are reported in `ignored`.
+#ifndef UAVCR_SIMCLIENT_BLUESKY_SCN_H_
+#define UAVCR_SIMCLIENT_BLUESKY_SCN_H_
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/cpa.h"
+#include "core/params.h"
+#include "core/scenario.h"
+
+namespace uavcr::sim {
+
+struct ScnExportOptions {
+  std::string aircraft_type = "M600";  // BlueSky aircraft type of every CRE
+  bool asas = true;
+  std::string reso;  // "" = no RESO line
+  SeparationParams separation{};
+  double episode_length_s = kEpisodeLengthS;
+};
+
+std::string ScenarioToScn(const Scenario& scenario, const ScnExportOptions& options = {});
+
+struct ScnImport {
+  Scenario scenario;
+  std::vector<std::string> ignored;  // "line 12: HDG UAV1,90", ...
+};
+
+// `source` names the text in errors (e.g. the file name).
+absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text, std::string_view source = "scn");
+
+// "HH:MM:SS.hh" of a time in seconds (>= 0), and the inverse ("HH", "HH:MM" also accepted).
+std::string ScnTime(double t_s);
+absl::StatusOr<double> ParseScnTime(std::string_view text);
+
+}  // namespace uavcr::sim
+
+#endif  // UAVCR_SIMCLIENT_BLUESKY_SCN_H_

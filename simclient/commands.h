@@ -1,0 +1,26 @@
+// The sub-commands of uavcr-sim, callable in-process (tests run them against in-process
+// servers). argv[0] is the sub-command's name, flags follow. Reports go to `out`, progress
+// and errors to `err`. Returns the process exit code: 0 done, 1 failed, 2 bad usage.
+//
+//   load       load test (load_test.h), optional --compare-health and hot-swap drill
+//   fly        closed-loop episodes through the service (fly.h), --city, --svg
+//   scenarios  write generated scenarios as a scenario file (scenario_file.h)
+//   scn        export / import BlueSky .scn files (bluesky_scn.h)
+#ifndef UAVCR_SIMCLIENT_COMMANDS_H_
+#define UAVCR_SIMCLIENT_COMMANDS_H_
+
+#include <ostream>
+
+namespace uavcr::sim {
+
+int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+int ScenariosCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+
+// Dispatches argv[1] to a sub-command (argv[0] is the program).
+int SimMain(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+
+}  // namespace uavcr::sim
+
+#endif  // UAVCR_SIMCLIENT_COMMANDS_H_

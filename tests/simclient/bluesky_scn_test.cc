@@ -1,0 +1,149 @@
+#include "simclient/bluesky_scn.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/angles.h"
+#include "simclient/fly.h"
+#include "simclient/isa.h"
+
+namespace uavcr::sim {
+namespace {
+
+TEST(IsaTest, SeaLevelValuesAndCasTasRoundTrip) {
+  const Atmosphere a = IsaAt(0.0);
+  EXPECT_NEAR(a.pressure_pa, 101325.0, 1e-6);
+  EXPECT_NEAR(a.density_kg_m3, 1.225, 1e-3);
+  EXPECT_NEAR(a.temperature_k, 288.15, 1e-9);
+  EXPECT_NEAR(TasToCas(15.0, 0.0), 15.0, 1e-3);
+  // At 1000 m the ISA density ratio is 0.9075: CAS ~ TAS * sqrt(0.9075) at low speed.
+  EXPECT_NEAR(TasToCas(15.0, 1000.0), 15.0 * std::sqrt(0.90748), 2e-3);
+  for (double alt : {0.0, 100.0, 3000.0}) {
+    for (double v : {0.0, 5.0, 15.0, 250.0}) {
+      EXPECT_NEAR(CasToTas(TasToCas(v, alt), alt), v, 1e-9) << alt << " " << v;
+    }
+  }
+  EXPECT_NEAR(MachToTas(1.0, 0.0), 340.294, 1e-2);
+}
+
+TEST(ScnTimeTest, FormatsAndParses) {
+  EXPECT_EQ(ScnTime(0.0), "00:00:00.00");
+  EXPECT_EQ(ScnTime(3723.45), "01:02:03.45");
+  EXPECT_NEAR(*ParseScnTime("01:02:03.45"), 3723.45, 1e-9);
+  EXPECT_NEAR(*ParseScnTime("00:10"), 600.0, 1e-9);
+  EXPECT_FALSE(ParseScnTime("a:b").ok());
+}
+
+TEST(BlueSkyScnTest, ExportWritesCreLinesInBlueSkyUnits) {
+  Scenario s;
+  s.name = "one";
+  s.traffic.origin = GeoPoint{41.4, 2.15, 0.0};
+  UavState u;
+  u.id = "U0";
+  u.alt_m = 0.0;
+  u.track_deg = 90.0;
+  u.intended_track_deg = 90.0;
+  u.speed_mps = 10.0 * kKnotMps;
+  s.traffic.uavs.push_back(u);
+  const std::string scn = ScenarioToScn(s);
+  // At sea level CAS == TAS: 10 kt.
+  EXPECT_NE(scn.find("00:00:00.00>CRE U0,M600,41.40000000,2.15000000,90.000000,0.0000,10.000000"),
+            std::string::npos)
+      << scn;
+  EXPECT_NE(scn.find("00:00:00.00>ASAS ON"), std::string::npos);
+  EXPECT_NE(scn.find("00:00:00.00>ZONER 0.129590"), std::string::npos) << scn;
+  EXPECT_NE(scn.find("00:00:00.00>DTLOOK 8"), std::string::npos);
+  ScnExportOptions quiet;
+  quiet.asas = false;
+  quiet.reso = "MVP";
+  const std::string scn2 = ScenarioToScn(s, quiet);
+  EXPECT_EQ(scn2.find("ASAS"), std::string::npos);
+  EXPECT_NE(scn2.find(">RESO MVP"), std::string::npos);
+}
+
+TEST(BlueSkyScnTest, RoundTripWithinThePrintedPrecision) {
+  std::vector<Scenario> scenarios = EvalScenarios(5, 4, 3, 2);
+  scenarios[0].traffic.uavs[0].vertical_speed_mps = 2.0;
+  scenarios[0].traffic.uavs[1].vertical_speed_mps = -1.0;
+  scenarios[1].traffic.uavs[2].intended_track_deg = 12.5;
+  for (const Scenario& s : scenarios) {
+    const std::string text = ScenarioToScn(s);
+    auto back = ScenarioFromScn(text, "test.scn");
+    ASSERT_TRUE(back.ok()) << back.status() << "\n" << text;
+    EXPECT_EQ(back->scenario.name, s.name);
+    EXPECT_EQ(back->scenario.seed, s.seed);
+    EXPECT_EQ(back->scenario.traffic.origin.lat_deg, s.traffic.origin.lat_deg);
+    EXPECT_EQ(back->scenario.traffic.origin.lon_deg, s.traffic.origin.lon_deg);
+    // ASAS ON, ZONER, ZONEDH, DTLOOK are not part of a scenario.
+    EXPECT_EQ(back->ignored.size(), 4u);
+    ASSERT_EQ(back->scenario.traffic.size(), s.traffic.size());
+    for (int i = 0; i < s.traffic.size(); ++i) {
+      const UavState& a = s.traffic.uavs[i];
+      const UavState& b = back->scenario.traffic.uavs[i];
+      EXPECT_EQ(a.id, b.id);
+      // 1e-8 deg of latitude is 1.1 mm; altitude printed to 1e-4 ft.
+      EXPECT_NEAR(a.east_m, b.east_m, 2e-3);
+      EXPECT_NEAR(a.north_m, b.north_m, 2e-3);
+      EXPECT_NEAR(a.alt_m, b.alt_m, 1e-4);
+      EXPECT_NEAR(AngleDiffDeg(a.track_deg, b.track_deg), 0.0, 2e-6);
+      EXPECT_NEAR(AngleDiffDeg(a.intended_track_deg, b.intended_track_deg), 0.0, 2e-6);
+      // 1e-6 kt is 5e-7 m/s.
+      EXPECT_NEAR(a.speed_mps, b.speed_mps, 1e-6);
+      EXPECT_NEAR(a.vertical_speed_mps, b.vertical_speed_mps, 1e-7);
+      EXPECT_EQ(a.cooperative, b.cooperative);
+    }
+    ASSERT_EQ(back->scenario.intended.size(), s.intended.size());
+    for (size_t c = 0; c < s.intended.size(); ++c) {
+      EXPECT_EQ(back->scenario.intended[c].target, s.intended[c].target);
+      EXPECT_EQ(back->scenario.intended[c].cpa_m, s.intended[c].cpa_m);
+    }
+  }
+}
+
+TEST(BlueSkyScnTest, ImportsBlueSkyWrittenFilesWithoutOurComments) {
+  const std::string text =
+      "# a BlueSky scenario\n"
+      "00:00:00.00>CRE KL204,B738,52.0,4.0,90,FL100,250\n"
+      "00:00:00.00>CRE DR1 M600 52.001 4.001 180 328.084 20\n"
+      "00:00:00.00>CRE DR2,M600,52.002,4.002,0,328.084,M.05\n"
+      "00:00:00.00>RESOOFF KL204\n"
+      "00:00:00.00>ALT DR1,428.084,500\n"
+      "00:00:10.00>HDG DR1,200\n";
+  auto r = ScenarioFromScn(text, "bs.scn");
+  ASSERT_TRUE(r.ok()) << r.status();
+  const Traffic& t = r->scenario.traffic;
+  ASSERT_EQ(t.size(), 3);
+  EXPECT_NEAR(t.uavs[0].alt_m, 10000 * 0.3048, 1e-9);
+  EXPECT_NEAR(t.uavs[0].speed_mps, CasToTas(250 * kKnotMps, 3048.0), 1e-9);
+  EXPECT_FALSE(t.uavs[0].cooperative);
+  EXPECT_TRUE(t.uavs[1].cooperative);
+  EXPECT_NEAR(t.uavs[1].alt_m, 100.0, 1e-3);
+  EXPECT_NEAR(t.uavs[1].vertical_speed_mps, 500 * kFpmMps, 1e-12);
+  EXPECT_NEAR(t.uavs[2].speed_mps, MachToTas(0.05, t.uavs[2].alt_m), 1e-9);
+  // Origin = the mean position.
+  EXPECT_NEAR(t.origin.lat_deg, 52.001, 1e-9);
+  EXPECT_NEAR(t.origin.lon_deg, 4.001, 1e-9);
+  ASSERT_EQ(r->ignored.size(), 1u);
+  EXPECT_NE(r->ignored[0].find("HDG DR1,200"), std::string::npos);
+}
+
+TEST(BlueSkyScnTest, ErrorsNameTheLine) {
+  auto r = ScenarioFromScn("00:00:00.00>CRE A,M600,52,4,0,100\n", "x.scn");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("x.scn:1: CRE needs"), std::string::npos) << r.status();
+  r = ScenarioFromScn(
+      "00:00:00.00>CRE A,M600,52,4,0,100,20\n00:01:00.00>CRE B,M600,52,4,0,100,20\n", "x.scn");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("x.scn:2: CRE at 00:01:00.00"), std::string::npos)
+      << r.status();
+  r = ScenarioFromScn("CRE A,M600,52,4,0,100,20\n", "x.scn");
+  EXPECT_FALSE(r.ok());
+  r = ScenarioFromScn("00:00:00.00>CRE A,M600,95,4,0,100,20\n", "x.scn");
+  EXPECT_FALSE(r.ok());
+  r = ScenarioFromScn("# nothing\n", "x.scn");
+  EXPECT_FALSE(r.ok());
+}
+
+}  // namespace
+}  // namespace uavcr::sim

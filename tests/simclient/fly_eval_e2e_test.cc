@@ -1,0 +1,130 @@
+// End to end with the real binaries: `uavcr-sim fly` through a spawned `uavcr-server` gives
+// the figures of the in-process evaluations, `uavcr-train eval` for the model and
+// `uavcr-baselines` for mvp, on the same seeds (one pipeline, three front doors). A
+// comparison whose binary is not built is skipped.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "simclient/scenario_file.h"
+#include "tests/support/json_lite.h"
+#include "tests/support/subprocess.h"
+#include "tests/support/temp_dir.h"
+#include "tests/support/test_models.h"
+
+namespace uavcr::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using test_support::ChildProcess;
+using test_support::Json;
+
+const fs::path kBin = fs::path(UAVCR_BINARY_DIR) / "bin";
+
+// Runs a binary to completion; true when it exits 0 (its stderr goes to the test log).
+bool RunToExit(const std::vector<std::string>& argv) {
+  auto child = ChildProcess::Spawn(argv);
+  EXPECT_TRUE(child.ok()) << child.status();
+  if (!child.ok()) return false;
+  const std::optional<int> status = (*child)->Wait(absl::Seconds(300));
+  const bool ok = status && WIFEXITED(*status) && WEXITSTATUS(*status) == 0;
+  if (!ok) ADD_FAILURE() << argv[0] << " failed:\n" << (*child)->Stderr();
+  return ok;
+}
+
+Json ReadJson(const fs::path& path) { return Json::Parse(*ReadTextFile(path.string())); }
+
+// The figures both front doors print with 10 significant digits or more.
+void ExpectSameFigures(const Json& fly, const Json& eval, const std::string& what) {
+  for (const char* key :
+       {"solved_rate", "los_per_episode", "los_steps_per_episode", "mean_abs_deviation_deg"}) {
+    const double a = fly[key].AsNumber(), b = eval[key].AsNumber();
+    EXPECT_NEAR(a, b, 1e-9 * std::max(1.0, std::abs(b))) << what << " " << key;
+  }
+  EXPECT_EQ(fly["nmac_episodes"].AsNumber(), eval["nmac_episodes"].AsNumber()) << what;
+  EXPECT_EQ(fly["solved"].AsNumber(), eval["solved"].AsNumber()) << what;
+  EXPECT_EQ(fly["total_actions"].AsNumber(), eval["total_actions"].AsNumber()) << what;
+}
+
+class FlyEvalE2eTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kBin / "uavcr-server") || !fs::exists(kBin / "uavcr-sim")) {
+      GTEST_SKIP() << "uavcr-server / uavcr-sim not built in " << kBin;
+    }
+    ASSERT_TRUE(test_support::WriteRandomModel(dir_.path() / "models", "dgn", 1, 21).ok());
+    const fs::path ports = dir_.path() / "ports";
+    auto server = ChildProcess::Spawn({(kBin / "uavcr-server").string(), "--model-dir",
+                                       (dir_.path() / "models").string(), "--listen", "127.0.0.1:0",
+                                       "--admin-listen", "", "--metrics-listen", "", "--port-file",
+                                       ports.string()});
+    ASSERT_TRUE(server.ok()) << server.status();
+    server_ = *std::move(server);
+    ASSERT_TRUE(server_->WaitForLine(
+        [](const std::string& l) { return l.find("event=model_activated") != std::string::npos; },
+        absl::Seconds(60)))
+        << server_->Stderr();
+    const std::string text = ReadTextFile(ports.string()).value_or("");
+    const size_t at = text.find("listen=");
+    ASSERT_NE(at, std::string::npos) << text;
+    target_ = text.substr(at + 7, text.find('\n', at) - at - 7);
+  }
+
+  Json Fly(const std::string& policy, const std::string& name) {
+    const fs::path out = dir_.path() / (name + ".json");
+    std::vector<std::string> argv = {(kBin / "uavcr-sim").string(),
+                                     "fly",
+                                     "--target",
+                                     target_,
+                                     "--agents",
+                                     "3",
+                                     "--episodes",
+                                     "30",
+                                     "--seed",
+                                     "5",
+                                     "--json",
+                                     out.string(),
+                                     "--quiet"};
+    if (!policy.empty()) {
+      argv.push_back("--policy");
+      argv.push_back(policy);
+    }
+    EXPECT_TRUE(RunToExit(argv));
+    return ReadJson(out);
+  }
+
+  test_support::ScopedTempDir dir_{"uavcr-simclient-e2e"};
+  std::unique_ptr<ChildProcess> server_;
+  std::string target_;
+};
+
+TEST_F(FlyEvalE2eTest, FlyThroughTheServiceEqualsTrainEvalForTheModel) {
+  if (!fs::exists(kBin / "uavcr-train")) GTEST_SKIP() << "uavcr-train not built";
+  const Json fly = Fly("", "fly_dgn");
+  EXPECT_EQ(fly["decided_by"]["dgn"].AsNumber(), fly["requests"].AsNumber());
+  const fs::path out = dir_.path() / "eval.json";
+  ASSERT_TRUE(RunToExit({(kBin / "uavcr-train").string(), "eval", "--model",
+                         (dir_.path() / "models" / "dgn" / "1").string(), "--agents", "3",
+                         "--episodes", "30", "--seed", "5", "--json", out.string()}));
+  const Json eval = ReadJson(out);
+  EXPECT_EQ(eval["episodes"].AsNumber(), fly["episodes"].AsNumber());
+  ExpectSameFigures(fly, eval["policies"]["dgn"], "dgn");
+}
+
+TEST_F(FlyEvalE2eTest, FlyThroughTheServiceEqualsTheBaselineEvaluationForMvp) {
+  if (!fs::exists(kBin / "uavcr-baselines")) GTEST_SKIP() << "uavcr-baselines not built";
+  const Json fly = Fly("mvp", "fly_mvp");
+  EXPECT_EQ(fly["decided_by"]["mvp"].AsNumber(), fly["requests"].AsNumber());
+  const fs::path out = dir_.path() / "baselines.json";
+  ASSERT_TRUE(RunToExit({(kBin / "uavcr-baselines").string(), "--agents", "3", "--episodes", "30",
+                         "--seed", "5", "--policies", "mvp", "--json", out.string()}));
+  ExpectSameFigures(fly, ReadJson(out)["policies"]["mvp"], "mvp");
+}
+
+}  // namespace
+}  // namespace uavcr::sim
