@@ -8,6 +8,7 @@ add_library(uavcr_simclient STATIC
   commands.cc
   flags.cc
   fly.cc
+  health_command.cc
   isa.cc
   json_writer.cc
   latency_histogram.cc

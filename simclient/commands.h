@@ -17,6 +17,8 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
 int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
 int ScenariosCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
 int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+// health: exit 0 once grpc.health.v1.Health says SERVING (health_command.cc).
+int HealthCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
 
 // Dispatches argv[1] to a sub-command (argv[0] is the program).
 int SimMain(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
