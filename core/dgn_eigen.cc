@@ -49,8 +49,17 @@ float UniformSymmetric(uint64_t* state, float bound) {
 // time, so the binary runs anywhere and uses FMA where it exists. The code uses GCC/Clang
 // vector extensions instead of Eigen products: at N = 4 agents a generic GEMM spends more
 // time packing a 384 x 128 weight matrix than multiplying.
+// Not under sanitizers: the clones' ifunc resolver runs during relocation, before a
+// sanitizer runtime is up (clang 14 instruments it and TSan crashes there). Clang 14 defines
+// no __SANITIZE_*__ macros, hence __has_feature.
+#if defined(__has_feature)
+#define UAVCR_DGN_HAS_FEATURE(x) __has_feature(x)
+#else
+#define UAVCR_DGN_HAS_FEATURE(x) 0
+#endif
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__) && \
-    !defined(__SANITIZE_THREAD__)
+    !defined(__SANITIZE_THREAD__) && !UAVCR_DGN_HAS_FEATURE(address_sanitizer) && \
+    !UAVCR_DGN_HAS_FEATURE(thread_sanitizer)
 #define UAVCR_DGN_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define UAVCR_DGN_CLONES

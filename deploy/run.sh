@@ -65,7 +65,7 @@ section "hot-swap drill: activate the model versions in turn every 2 s under loa
 section "metrics (excerpt)"
 exec 3<>"/dev/tcp/${metrics%:*}/${metrics##*:}"
 printf 'GET /metrics HTTP/1.0\r\nHost: localhost\r\n\r\n' >&3
-grep -E '^uavcr_(requests_total|model_info|model_swaps_total|model_refused_loads_total|fallback_decisions_total)' <&3 | head -20 || true
+grep -E '^uavcr_(requests_total|model_info|model_swaps_total|model_refused_loads_total|fallback_decisions_total)' <&3 | awk '$NF != 0' || true
 exec 3>&-
 
 kill -TERM "$server_pid"
