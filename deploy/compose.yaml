@@ -3,7 +3,7 @@
 #   gRPC  127.0.0.1:50051   Prometheus http://127.0.0.1:9090   Grafana http://127.0.0.1:3000
 # Models: ./models (deploy/models, holding the bundled default) is the server's model root.
 # A version written beside it and renamed into ./models/<name>/<version> is picked up by the
-# poller and hot-swapped; see deploy/OPERATIONS.md.
+# poller and hot-swapped; see the README (Operations).
 name: uavcr
 
 services:

@@ -1,6 +1,6 @@
 # A helper pod that mounts the shared model root read-write, for publishing (or retiring)
 # model versions by hand. Not part of kustomization.yaml: start it when needed, delete it
-# after. See deploy/OPERATIONS.md ("Rolling out a new model version").
+# after. See the README (Operations) ("Rolling out a new model version").
 #   kubectl -n uavcr apply -f deploy/k8s/model-publisher.yaml
 #   kubectl -n uavcr cp ./dgn/7 uavcr-model-publisher:/models/dgn/.incoming-7
 #   kubectl -n uavcr exec uavcr-model-publisher -- mv -T /models/dgn/.incoming-7 /models/dgn/7

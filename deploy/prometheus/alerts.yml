@@ -1,5 +1,5 @@
 # Recording and alerting rules for uavcr-server (metric names: server/metrics.h and
-# deploy/OPERATIONS.md). Checked with `promtool check rules` and unit-tested with
+# README.md, Operations). Checked with `promtool check rules` and unit-tested with
 # `promtool test rules rule_tests.yml` (deploy/hardening.sh runs both).
 #
 # Errors are the codes that mean the service failed the caller; codes that answer a bad
@@ -30,7 +30,7 @@ groups:
         annotations:
           summary: "uavcr-server {{ $labels.instance }} is down"
           description: "Prometheus has failed to scrape {{ $labels.instance }} for 1 minute: the process is gone or its metrics port is unreachable."
-          runbook: "deploy/OPERATIONS.md#alerts"
+          runbook: "README.md#metrics-and-alerts"
 
       - alert: UavcrNoTargets
         expr: absent(up{job="uavcr"})
@@ -40,7 +40,7 @@ groups:
         annotations:
           summary: "No uavcr-server target is being scraped"
           description: "Service discovery finds no uavcr-server instance: every replica is gone or the scrape configuration lost them."
-          runbook: "deploy/OPERATIONS.md#alerts"
+          runbook: "README.md#metrics-and-alerts"
 
       - alert: UavcrNotServing
         expr: uavcr_serving == 0
@@ -50,7 +50,7 @@ groups:
         annotations:
           summary: "uavcr-server {{ $labels.instance }} reports NOT_SERVING"
           description: "The process runs but its health service has said NOT_SERVING for 2 minutes: no loadable model and fallback policy 'unavailable', or a drain that does not end."
-          runbook: "deploy/OPERATIONS.md#alerts"
+          runbook: "README.md#metrics-and-alerts"
 
       - alert: UavcrHighErrorRatio
         expr: uavcr:request_errors:ratio_rate5m > 0.05
@@ -60,7 +60,7 @@ groups:
         annotations:
           summary: "uavcr-server {{ $labels.instance }}: {{ $value | humanizePercentage }} of requests fail"
           description: "More than 5% of requests over 5 minutes ended with a server-side error code (INTERNAL, UNAVAILABLE, DEADLINE_EXCEEDED, ...)."
-          runbook: "deploy/OPERATIONS.md#alerts"
+          runbook: "README.md#metrics-and-alerts"
 
       - alert: UavcrElevatedErrorRatio
         expr: uavcr:request_errors:ratio_rate5m > 0.01
@@ -70,7 +70,7 @@ groups:
         annotations:
           summary: "uavcr-server {{ $labels.instance }}: {{ $value | humanizePercentage }} of requests fail"
           description: "More than 1% of requests over 5 minutes, for 10 minutes, ended with a server-side error code."
-          runbook: "deploy/OPERATIONS.md#alerts"
+          runbook: "README.md#metrics-and-alerts"
 
       - alert: UavcrHighLatencyP99
         expr: uavcr:request_duration_seconds:p99_5m > 0.25
@@ -80,7 +80,7 @@ groups:
         annotations:
           summary: "uavcr-server {{ $labels.instance }} {{ $labels.method }} p99 latency is {{ $value | humanizeDuration }}"
           description: "The 99th percentile of {{ $labels.method }} has been above 250 ms for 10 minutes; advisories are due every 2 s. Look at uavcr:stage_duration_seconds:p99_5m for the stage (validate, detect, policy) and at UAVs per snapshot."
-          runbook: "deploy/OPERATIONS.md#alerts"
+          runbook: "README.md#metrics-and-alerts"
 
       - alert: UavcrModelLoadRefused
         expr: increase(uavcr_model_refused_loads_total[10m]) > 0
@@ -89,7 +89,7 @@ groups:
         annotations:
           summary: "uavcr-server {{ $labels.instance }} refused a model version"
           description: "A model version failed loading, validation or its golden cases in the last 10 minutes; the previous version keeps serving. The server log and ModelAdmin ListModels give the reason."
-          runbook: "deploy/OPERATIONS.md#alerts"
+          runbook: "README.md#metrics-and-alerts"
 
       - alert: UavcrFallbackInUse
         expr: sum by (job, instance) (rate(uavcr_fallback_decisions_total[5m])) > 0
@@ -99,7 +99,7 @@ groups:
         annotations:
           summary: "uavcr-server {{ $labels.instance }} answers with its fallback policy"
           description: "For 5 minutes requests have been decided by the fallback policy (mvp or none) instead of a DGN model: no model is active on this instance."
-          runbook: "deploy/OPERATIONS.md#alerts"
+          runbook: "README.md#metrics-and-alerts"
 
       - alert: UavcrModelVersionSkew
         expr: count by (job, name) (count by (job, name, version) (uavcr_model_info == 1)) > 1
@@ -109,4 +109,4 @@ groups:
         annotations:
           summary: "Replicas serve {{ $value }} different versions of model {{ $labels.name }}"
           description: "For 15 minutes not every replica has served the same version: a rollout is stuck or a replica refused the new version (see UavcrModelLoadRefused)."
-          runbook: "deploy/OPERATIONS.md#alerts"
+          runbook: "README.md#metrics-and-alerts"

@@ -24,7 +24,7 @@ tests:
             exp_annotations:
               summary: "uavcr-server a:9464 is down"
               description: "Prometheus has failed to scrape a:9464 for 1 minute: the process is gone or its metrics port is unreachable."
-              runbook: "deploy/OPERATIONS.md#alerts"
+              runbook: "README.md#metrics-and-alerts"
       - eval_time: 4m
         alertname: UavcrNoTargets
         exp_alerts: []
@@ -45,7 +45,7 @@ tests:
             exp_annotations:
               summary: "No uavcr-server target is being scraped"
               description: "Service discovery finds no uavcr-server instance: every replica is gone or the scrape configuration lost them."
-              runbook: "deploy/OPERATIONS.md#alerts"
+              runbook: "README.md#metrics-and-alerts"
 
   # Health NOT_SERVING while the process is scraped.
   - interval: 1m
@@ -63,7 +63,7 @@ tests:
             exp_annotations:
               summary: "uavcr-server a:9464 reports NOT_SERVING"
               description: "The process runs but its health service has said NOT_SERVING for 2 minutes: no loadable model and fallback policy 'unavailable', or a drain that does not end."
-              runbook: "deploy/OPERATIONS.md#alerts"
+              runbook: "README.md#metrics-and-alerts"
       - eval_time: 6m
         alertname: UavcrNotServing
         exp_alerts: []
@@ -92,7 +92,7 @@ tests:
             exp_annotations:
               summary: "uavcr-server a:9464: 9.091% of requests fail"
               description: "More than 5% of requests over 5 minutes ended with a server-side error code (INTERNAL, UNAVAILABLE, DEADLINE_EXCEEDED, ...)."
-              runbook: "deploy/OPERATIONS.md#alerts"
+              runbook: "README.md#metrics-and-alerts"
       - eval_time: 16m
         alertname: UavcrElevatedErrorRatio
         exp_alerts:
@@ -100,7 +100,7 @@ tests:
             exp_annotations:
               summary: "uavcr-server a:9464: 9.091% of requests fail"
               description: "More than 1% of requests over 5 minutes, for 10 minutes, ended with a server-side error code."
-              runbook: "deploy/OPERATIONS.md#alerts"
+              runbook: "README.md#metrics-and-alerts"
 
   # Bad requests are the caller's: many INVALID_ARGUMENT and CANCELLED, no error alert.
   - interval: 1m
@@ -151,7 +151,7 @@ tests:
             exp_annotations:
               summary: "uavcr-server a:9464 GetAdvisories p99 latency is 496ms"
               description: "The 99th percentile of GetAdvisories has been above 250 ms for 10 minutes; advisories are due every 2 s. Look at uavcr:stage_duration_seconds:p99_5m for the stage (validate, detect, policy) and at UAVs per snapshot."
-              runbook: "deploy/OPERATIONS.md#alerts"
+              runbook: "README.md#metrics-and-alerts"
 
   # One refused load at 3m: fires at once, clears once it leaves the 10-minute window.
   - interval: 1m
@@ -169,7 +169,7 @@ tests:
             exp_annotations:
               summary: "uavcr-server a:9464 refused a model version"
               description: "A model version failed loading, validation or its golden cases in the last 10 minutes; the previous version keeps serving. The server log and ModelAdmin ListModels give the reason."
-              runbook: "deploy/OPERATIONS.md#alerts"
+              runbook: "README.md#metrics-and-alerts"
       - eval_time: 20m
         alertname: UavcrModelLoadRefused
         exp_alerts: []
@@ -192,7 +192,7 @@ tests:
             exp_annotations:
               summary: "uavcr-server a:9464 answers with its fallback policy"
               description: "For 5 minutes requests have been decided by the fallback policy (mvp or none) instead of a DGN model: no model is active on this instance."
-              runbook: "deploy/OPERATIONS.md#alerts"
+              runbook: "README.md#metrics-and-alerts"
 
   # Two replicas on versions 1 and 2 for 30 minutes; a third replica's earlier version (gauge 0)
   # does not count.
@@ -215,7 +215,7 @@ tests:
             exp_annotations:
               summary: "Replicas serve 2 different versions of model dgn"
               description: "For 15 minutes not every replica has served the same version: a rollout is stuck or a replica refused the new version (see UavcrModelLoadRefused)."
-              runbook: "deploy/OPERATIONS.md#alerts"
+              runbook: "README.md#metrics-and-alerts"
 
   # All replicas on one version: no skew.
   - interval: 1m
