@@ -1,12 +1,15 @@
 #include "trainer/eval_command.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/dgn/model_store.h"
+#include "core/episode_svg.h"
 #include "core/mvp.h"
 #include "trainer/evaluation.h"
 #include "trainer/report.h"
@@ -23,6 +26,32 @@ void DefineEvalFlags(Flags& f) {
   f.Define("baseline-lookahead", "0",
            "also run mvp at this look-ahead, reported as mvp_la<S>s (0: no)");
   f.Define("json", "", "write the figures as JSON to FILE");
+  f.Define("svg", "", "draw the model's episodes, one SVG each, into DIR");
+  f.Define("svg-episodes", "20", "how many episodes --svg draws (the first ones)");
+}
+
+// The same pictures as `uavcr-sim fly --svg`, flown in process.
+static absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Scenario>& scenarios,
+                                     const SimOptions& sim, const Flags& f) {
+  long long count = 0;
+  if (auto st = f.Int("svg-episodes", &count); !st.ok()) return st;
+  const std::string dir = f.Str("svg");
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec)
+    return absl::InvalidArgumentError(absl::StrCat("cannot create ", dir, ": ", ec.message()));
+  const size_t n = std::min(scenarios.size(), static_cast<size_t>(std::max(0LL, count)));
+  for (size_t e = 0; e < n; ++e) {
+    EpisodeSvgOptions svg;
+    svg.title = absl::StrCat("eval seed ", f.Str("seed"), " episode ", e, " (", policy.Name(), ")");
+    svg.separation = sim.separation;
+    svg.episode_length_s = sim.episode_length_s;
+    const EpisodeResult result = RunEpisode(scenarios[e].traffic, policy, sim, /*keep_trace=*/true);
+    const std::string path = absl::StrFormat("%s/episode_%04d.svg", dir, e);
+    if (auto st = WriteTextFile(path, RenderEpisodeSvg(result, svg)); !st.ok()) return st;
+  }
+  std::printf("wrote %zu SVG files to %s\n", n, dir.c_str());
+  return absl::OkStatus();
 }
 
 absl::Status RunEvalCommand(const Flags& f) {
@@ -90,6 +119,9 @@ absl::Status RunEvalCommand(const Flags& f) {
   report.policies = results;
   std::fputs(FormatEvalTable({report}).c_str(), stdout);
   std::printf("(%zu policies x %d episodes in %.2f s)\n", results.size(), setup.episodes, wall);
+  if (!f.Str("svg").empty()) {
+    if (auto st = WriteEpisodeSvgs(*model->policy, scenarios, sim, f); !st.ok()) return st;
+  }
   if (!f.Str("json").empty()) {
     return WriteTextFile(f.Str("json"), EvalReportsJson({report}));
   }

@@ -164,5 +164,29 @@ TEST(TrainRun, EvalWritesTheJsonKeys) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(TrainRun, EvalDrawsTheRequestedEpisodes) {
+  const auto dir = TempDir("eval_svg");
+  ASSERT_TRUE(RunTraining(Tiny(dir, "3:20")).ok());
+  Flags flags;
+  DefineEvalFlags(flags);
+  const std::string model = (dir / "models" / "dgn" / "1").string();
+  const std::string svg = (dir / "svg").string();
+  const char* argv[] = {"uavcr-train", "eval", "--model", model.c_str(), "--agents",       "3",
+                        "--episodes",  "5",    "--svg",   svg.c_str(),   "--svg-episodes", "2"};
+  ASSERT_TRUE(flags.Parse(12, argv, 2).ok());
+  ASSERT_TRUE(RunEvalCommand(flags).ok());
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(svg)) {
+    std::ifstream in(entry.path());
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_NE(text.str().find("<svg"), std::string::npos) << entry.path();
+    EXPECT_NE(text.str().find("(dgn)"), std::string::npos) << entry.path();
+    ++files;
+  }
+  EXPECT_EQ(files, 2);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace uavcr::trainer
