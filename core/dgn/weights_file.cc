@@ -133,8 +133,15 @@ absl::StatusOr<NamedTensors> ParseWeights(std::string_view bytes, std::string_vi
     if (*rows == 0 || *cols == 0) {
       return absl::DataLossError(absl::StrCat(named, ": empty shape ", *rows, "x", *cols));
     }
-    // rows, cols < 2^32, so the product fits in 64 bits; compare before allocating.
-    const uint64_t data_bytes = uint64_t{*rows} * uint64_t{*cols} * 4;
+    // rows, cols < 2^32, so their product fits in 64 bits, but times 4 bytes it may not
+    // (2^31 x 2^31 x 4 wraps to 0): bound the element count by what is left first.
+    const uint64_t elements = uint64_t{*rows} * uint64_t{*cols};
+    if (elements > in.remaining() / 4) {
+      return absl::DataLossError(absl::StrCat(named, ": ", *rows, "x", *cols,
+                                              " float32 cannot fit in the ", in.remaining(),
+                                              " bytes that follow"));
+    }
+    const uint64_t data_bytes = elements * 4;
     if (absl::Status s = in.Need(data_bytes, absl::StrCat("tensor \"", name, "\" data (", *rows,
                                                           "x", *cols, " float32)"));
         !s.ok()) {

@@ -121,6 +121,10 @@ TEST(WeightsFileTest, LyingLengthsAreRefusedBeforeAllocating) {
       {"zero rows", head + one + U32(1) + "w" + U32(0) + one + F32(0), "empty shape"},
       {"huge shape", head + one + U32(1) + "w" + U32(0xffffffffu) + U32(0xffffffffu) + F32(0),
        "4294967295x4294967295"},
+      // Regression (found by the weights_file fuzzer): 2^31 x 2^31 x 4 bytes wraps to 0.
+      {"wrapping shape",
+       head + one + U32(4) + "a.wt" + U32(0x80000000u) + U32(0x80000000u) + F32(0),
+       "2147483648x2147483648"},
       {"duplicate",
        head + U32(2) + U32(1) + "w" + one + one + F32(1) + U32(1) + "w" + one + one + F32(2),
        "duplicate"},
