@@ -26,6 +26,7 @@
 #   UAVCR_SANITIZER_CXX  C++ compiler of the asan and tsan builds (default: clang++ when
 #                        installed, else c++)
 #   UAVCR_FUZZ_SECONDS   seconds per fuzz target (default 30)
+#   UAVCR_FUZZ_SEED      libFuzzer -seed, fixed so that CI runs repeat (default 1)
 #   UAVCR_TSAN_PATTERN   ctest -R pattern of the tsan phase (default Swap|Registry)
 #
 # LibTorch stays enabled at configure time only because the torch-free model store lives in
@@ -190,7 +191,7 @@ phase_fuzz() {
     echo "fuzz: $name for ${fuzz_seconds}s over $corpus"
     # New inputs go to the scratch corpus (first directory), never into the repository.
     if ! UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" "$fuzzer" \
-      -max_total_time="$fuzz_seconds" -timeout=25 -rss_limit_mb=2048 -print_final_stats=1 \
+      -seed="${UAVCR_FUZZ_SEED:-1}" -max_total_time="$fuzz_seconds" -timeout=25 -rss_limit_mb=2048 -print_final_stats=1 \
       -artifact_prefix="$work/artifacts/" "$work/corpus" "$corpus" >"$work/log" 2>&1; then
       tail -n 60 "$work/log"
       echo "fuzz: $name FAILED; reproducer in $work/artifacts/ (add it to $corpus once fixed)"
