@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/json_text.h"
+
 namespace uavcr::sim {
 
 class JsonWriter {
@@ -50,7 +52,7 @@ class JsonWriter {
 };
 
 // JSON string literal of `s`, quotes included.
-std::string JsonQuote(std::string_view s);
+using ::uavcr::JsonQuote;
 // Shortest decimal form of `value` that parses back to the same double ("1.0", "0.25",
 // "1e-07"); "null" for NaN and infinities.
 std::string JsonNumber(double value);

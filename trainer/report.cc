@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/json_text.h"
+
 namespace uavcr::trainer {
 namespace {
 
@@ -19,34 +21,6 @@ std::string JsonNumber(double v) {
   return buf;
 }
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
 
 // Separation is 1e300 when no vertically overlapping pair was ever seen: show it as such.
 double ShownSeparation(double m) { return m >= 1e299 ? INFINITY : m; }
@@ -84,7 +58,7 @@ std::string EvalReportJson(const EvalReport& report) {
       << ",\n  \"policies\": {";
   for (size_t i = 0; i < report.policies.size(); ++i) {
     const Summary& s = report.policies[i].summary;
-    out << (i == 0 ? "\n" : ",\n") << "    " << JsonString(report.policies[i].policy) << ": {"
+    out << (i == 0 ? "\n" : ",\n") << "    " << JsonQuote(report.policies[i].policy) << ": {"
         << "\"solved_rate\": " << JsonNumber(s.solved_rate)
         << ", \"los_per_episode\": " << JsonNumber(s.los_per_episode)
         << ", \"los_steps_per_episode\": " << JsonNumber(s.los_steps_per_episode)
@@ -94,7 +68,7 @@ std::string EvalReportJson(const EvalReport& report) {
         << ", \"min_separation_m\": " << JsonNumber(ShownSeparation(s.min_separation_m))
         << ", \"total_actions\": " << s.total_actions << ", \"action_frequency\": {";
     for (int a = 0; a < kNumActions; ++a) {
-      out << (a == 0 ? "" : ", ") << JsonString(std::string(ActionName(static_cast<Action>(a))))
+      out << (a == 0 ? "" : ", ") << JsonQuote(std::string(ActionName(static_cast<Action>(a))))
           << ": " << JsonNumber(s.action_frequency[a]);
     }
     out << "}}";
