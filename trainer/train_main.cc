@@ -177,18 +177,20 @@ absl::Status ParseTrain(const Flags& f, TrainOptions* o) {
   return absl::OkStatus();
 }
 
-int Usage() {
+// To stdout with exit 0 when asked for (--help), to stderr with exit 2 on a usage error.
+int Usage(bool asked = false) {
   std::fputs(
       "usage: uavcr-train train [flags]    train the DGN over a curriculum\n"
       "       uavcr-train eval --model DIR [flags]   greedy evaluation vs baselines\n"
       "       uavcr-train <command> --help\n",
-      stderr);
-  return 2;
+      asked ? stdout : stderr);
+  return asked ? 0 : 2;
 }
 
 int Main(int argc, char** argv) {
   if (argc < 2) return Usage();
   const std::string cmd = argv[1];
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") return Usage(/*asked=*/true);
   const bool help = argc >= 3 && (std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h");
   Flags flags;
   if (cmd == "train") {

@@ -11,17 +11,20 @@
 
 namespace {
 
-int Usage() {
-  std::fprintf(stderr,
+int Usage(bool asked = false) {
+  std::fprintf(asked ? stdout : stderr,
                "usage: uavcr-model list ROOT\n"
                "       uavcr-model check VERSION_DIR...\n"
                "       uavcr-model info VERSION_DIR\n");
-  return 2;
+  return asked ? 0 : 2;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && (std::string_view(argv[1]) == "--help" || std::string_view(argv[1]) == "-h")) {
+    return Usage(/*asked=*/true);
+  }
   if (argc < 3) return Usage();
   const std::string_view command = argv[1];
   if (command == "list" && argc == 3) {
