@@ -75,6 +75,19 @@ uint64_t ScenarioSeed(SeedDomain domain, uint64_t base_seed, uint64_t episode_in
   return domain == SeedDomain::kEval ? (h | kTopBit) : (h & ~kTopBit);
 }
 
+std::vector<Scenario> EvalScenarios(int agents, int count, uint64_t seed, int non_cooperative) {
+  ScenarioParams params;
+  params.target = agents;
+  params.non_cooperative = non_cooperative;
+  std::vector<Scenario> out;
+  out.reserve(count > 0 ? count : 0);
+  for (int i = 0; i < count; ++i) {
+    out.push_back(
+        GenerateScenario(params, ScenarioSeed(SeedDomain::kEval, seed, static_cast<uint64_t>(i))));
+  }
+  return out;
+}
+
 std::optional<UavState> CreConf(const UavState& target, double dpsi_deg, double cpa_m,
                                 double t_loss_s, double radius_m, double intruder_speed_mps) {
   const double track_deg = WrapDeg360(target.track_deg + dpsi_deg);

@@ -75,6 +75,11 @@ Scenario GenerateScenario(const ScenarioParams& params, uint64_t seed);
 enum class SeedDomain { kTrain, kEval };
 uint64_t ScenarioSeed(SeedDomain domain, uint64_t base_seed, uint64_t episode_index);
 
+// The held-out set every front door flies for `seed`: scenario i is GenerateScenario of
+// `agents` UAVs (`non_cooperative` of them taking no advice) with
+// ScenarioSeed(kEval, seed, i), i in [0, count).
+std::vector<Scenario> EvalScenarios(int agents, int count, uint64_t seed, int non_cooperative);
+
 // Uniform double in [lo, hi) from a 64-bit generator, the same on every platform.
 double UniformReal(std::mt19937_64& rng, double lo, double hi);
 // Uniform integer in [0, n).

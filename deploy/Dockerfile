@@ -3,11 +3,12 @@
 # Run (the default model is baked into /models; mount a model root over it for more):
 #   docker run --rm -p 127.0.0.1:50051:50051 -p 127.0.0.1:9464:9464 uavcr-server
 #
-# Two stages: the build stage installs exactly deploy/packages.txt (the list deploy/setup.sh
-# installs, so image and developer builds cannot drift) and builds only the server and the
-# simulated-traffic client, in Release, without tests. Neither binary links LibTorch (the
-# server reads models through the torch-free model store and serves them with the Eigen
-# DGN), so the runtime stage carries only the gRPC, protobuf and prometheus-cpp libraries.
+# Two stages: the build stage installs deploy/packages.txt (the list deploy/setup.sh
+# installs, so image and developer builds cannot drift) but for libtorch-dev, and builds only
+# the server and the simulated-traffic client, in Release, without tests and with
+# UAVCR_WITH_TORCH=OFF. Neither binary links LibTorch (the server reads models through the
+# torch-free model store and serves them with the Eigen DGN), so the runtime stage carries
+# only the gRPC, protobuf and prometheus-cpp libraries.
 
 ARG DEBIAN_TAG=12
 
@@ -17,23 +18,22 @@ ENV DEBIAN_FRONTEND=noninteractive
 COPY deploy/packages.txt /tmp/packages.txt
 # Package versions are those of the Debian 12 release (frozen but for security updates), the
 # same ones deploy/setup.sh installs on a developer machine; packages.txt is the one list.
+# libtorch-dev (about 1 GB with its dependencies) is only for the trainer.
 # hadolint ignore=DL3008
 RUN apt-get update \
- && grep -v '^\s*#' /tmp/packages.txt | sed '/^\s*$/d' \
+ && grep -v -e '^\s*#' -e '^libtorch-dev$' /tmp/packages.txt | sed '/^\s*$/d' \
     | xargs apt-get install -y --no-install-recommends \
  && rm -rf /var/lib/apt/lists/*
 
 WORKDIR /src
 COPY . .
 ARG UAVCR_JOBS=2
-# Extra configure options. LibTorch stays enabled at configure time because the model store
-# (core/dgn, which the server needs to load DGN models) is part of the LibTorch component;
-# only the two targets below are compiled, and they compile no torch header.
+# Extra configure options (appended, so they may override the defaults here).
 ARG UAVCR_CMAKE_ARGS=""
 # UAVCR_CMAKE_ARGS is split into words on purpose (several -D options).
 # hadolint ignore=SC2086
 RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
-      ${UAVCR_CMAKE_ARGS} \
+      -DUAVCR_WITH_TORCH=OFF ${UAVCR_CMAKE_ARGS} \
  && cmake --build /build --parallel "${UAVCR_JOBS}" --target uavcr-server uavcr-sim \
  && strip /build/bin/uavcr-server /build/bin/uavcr-sim \
  && /build/bin/uavcr-server --help >/dev/null

@@ -29,8 +29,8 @@
 #   UAVCR_FUZZ_SEED      libFuzzer -seed, fixed so that CI runs repeat (default 1)
 #   UAVCR_TSAN_PATTERN   ctest -R pattern of the tsan phase (default Swap|Registry)
 #
-# LibTorch stays enabled at configure time only because the torch-free model store lives in
-# the core/dgn component; no phase compiles or links a torch target.
+# The sanitizer builds configure with UAVCR_WITH_TORCH=OFF: no phase needs a torch target,
+# and Debian's LibTorch is not instrumented.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 prefix="${UAVCR_HARDENING_DIR:-$repo/build}"
@@ -54,7 +54,8 @@ configure() {
   local dir="$1"
   shift
   if [[ ! -f "$dir/CMakeCache.txt" ]]; then
-    cmake -S "$repo" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" >"$dir.configure.log" 2>&1 ||
+    cmake -S "$repo" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUAVCR_WITH_TORCH=OFF \
+      "$@" >"$dir.configure.log" 2>&1 ||
       { cat "$dir.configure.log"; return 1; }
   fi
 }

@@ -32,7 +32,7 @@ add_library(uavcr::server ALIAS uavcr_server)
 target_compile_features(uavcr_server PUBLIC cxx_std_20)
 target_include_directories(uavcr_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavcr_server
-  PUBLIC uavcr::core uavcr::proto gRPC::grpc++ gRPC::grpc++_reflection
+  PUBLIC uavcr::core uavcr::proto uavcr::proto_io gRPC::grpc++ gRPC::grpc++_reflection
          prometheus-cpp::core
          absl::status absl::statusor absl::time absl::strings
   PRIVATE uavcr_warnings)

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/proto_io/uav_mapping.h"
 #include "server/proto_time.h"
 #include "server/validate.h"
 
@@ -76,19 +77,8 @@ absl::StatusOr<Traffic> SnapshotToTraffic(const uavcr::v1::TrafficSnapshot& snap
   for (int i = 0; i < snapshot.uavs_size(); ++i) {
     const auto& s = snapshot.uavs(i);
     UavState& u = traffic.uavs[static_cast<size_t>(i)];
-    const GeoPoint at{s.latitude_deg(), s.longitude_deg(), s.altitude_m()};
-    const LocalPoint p = frame.ToLocal(at);
-    u.id = s.id();
-    u.east_m = p.east_m;
-    u.north_m = p.north_m;
-    u.alt_m = p.alt_m;
-    u.track_deg = WrapDeg360(frame.TrackToLocal(at, s.track_deg()));
-    u.speed_mps = s.ground_speed_mps();
-    u.vertical_speed_mps = s.has_vertical_speed_mps() ? s.vertical_speed_mps() : 0.0;
-    u.intended_track_deg = s.has_intended_track_deg()
-                               ? WrapDeg360(frame.TrackToLocal(at, s.intended_track_deg()))
-                               : u.track_deg;
-    u.cooperative = s.has_cooperative() ? s.cooperative() : true;
+    // The client's mapping, so a client's traffic arrives as the client's simulator holds it.
+    u = proto_io::UavFromProto(s, frame);
     if (s.has_measured_at()) {
       // Straight-line projection to the snapshot time, in the local frame.
       const double dt = absl::ToDoubleSeconds(snapshot_time - FromProtoTime(s.measured_at()));

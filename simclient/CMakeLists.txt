@@ -1,4 +1,4 @@
-# uavcr::simclient: the simulated-traffic client library (traffic mapping, scenario files,
+# uavcr::simclient: the simulated-traffic client library (advisories to decisions,
 # BlueSky .scn, load test, hot-swap drill, closed-loop flights) and <build>/bin/uavcr-sim.
 find_package(absl CONFIG REQUIRED)
 
@@ -14,13 +14,12 @@ add_library(uavcr_simclient STATIC
   latency_histogram.cc
   load_test.cc
   request_pool.cc
-  scenario_file.cc
   swap_drill.cc
   traffic_mapping.cc)
 add_library(uavcr::simclient ALIAS uavcr_simclient)
 target_compile_features(uavcr_simclient PUBLIC cxx_std_20)
 target_link_libraries(uavcr_simclient
-  PUBLIC uavcr::core uavcr::proto absl::status absl::statusor
+  PUBLIC uavcr::core uavcr::proto uavcr::proto_io absl::status absl::statusor
   PRIVATE absl::strings absl::str_format uavcr_warnings)
 
 add_executable(uavcr-sim main.cc)

@@ -4,7 +4,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
-#include "simclient/scenario_file.h"
+#include "core/proto_io/text_file.h"
 
 namespace uavcr::sim {
 
@@ -19,14 +19,14 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeCredentials(
   }
   grpc::SslCredentialsOptions ssl;
   if (!options.tls_ca_file.empty()) {
-    auto ca = ReadTextFile(options.tls_ca_file);
+    auto ca = proto_io::ReadTextFile(options.tls_ca_file);
     if (!ca.ok()) return ca.status();
     ssl.pem_root_certs = *ca;
   }
   if (!options.tls_cert_file.empty()) {
-    auto cert = ReadTextFile(options.tls_cert_file);
+    auto cert = proto_io::ReadTextFile(options.tls_cert_file);
     if (!cert.ok()) return cert.status();
-    auto key = ReadTextFile(options.tls_key_file);
+    auto key = proto_io::ReadTextFile(options.tls_key_file);
     if (!key.ok()) return key.status();
     ssl.pem_cert_chain = *cert;
     ssl.pem_private_key = *key;
@@ -73,8 +73,26 @@ absl::Status WaitConnected(const std::vector<std::shared_ptr<grpc::Channel>>& ch
   return absl::OkStatus();
 }
 
+void DefineTls(Flags* flags, const std::string& prefix) {
+  flags->Define(prefix + "-ca", "",
+                "PEM file of the CA that signed the server's certificate (enables TLS)");
+  flags->Define(prefix + "-cert", "", "PEM client certificate (mutual TLS)");
+  flags->Define(prefix + "-key", "", "PEM client private key (mutual TLS)");
+  flags->Define(prefix + "-server-name", "",
+                "name the server certificate must carry, when it is not the target's host");
+}
+
+ChannelOptions TlsOptions(const Flags& flags, const std::string& prefix) {
+  ChannelOptions o;
+  o.tls_ca_file = flags.Str(prefix + "-ca");
+  o.tls_cert_file = flags.Str(prefix + "-cert");
+  o.tls_key_file = flags.Str(prefix + "-key");
+  o.tls_server_name = flags.Str(prefix + "-server-name");
+  return o;
+}
+
 absl::StatusOr<std::string> ReadToken(const std::string& path) {
-  auto text = ReadTextFile(path);
+  auto text = proto_io::ReadTextFile(path);
   if (!text.ok()) return text.status();
   std::string token(absl::StripAsciiWhitespace(*text));
   if (token.empty()) return absl::InvalidArgumentError(absl::StrCat(path, " holds no token"));

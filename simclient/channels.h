@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "simclient/flags.h"
 
 namespace uavcr::sim {
 
@@ -37,6 +38,10 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const std::string& ta
 // Waits until every channel is connected (or `timeout_s` passes). Fails naming the target.
 absl::Status WaitConnected(const std::vector<std::shared_ptr<grpc::Channel>>& channels,
                            const std::string& target, double timeout_s);
+
+// The TLS flags of a command: <prefix>-ca, -cert, -key, -server-name; and their values.
+void DefineTls(Flags* flags, const std::string& prefix = "tls");
+ChannelOptions TlsOptions(const Flags& flags, const std::string& prefix = "tls");
 
 // The bearer token of the admin port: the file's content without surrounding whitespace.
 absl::StatusOr<std::string> ReadToken(const std::string& path);

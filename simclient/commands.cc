@@ -11,13 +11,14 @@
 #include "core/city.h"
 #include "core/episode_svg.h"
 #include "core/mvp.h"
+#include "core/proto_io/scenario_file.h"
+#include "core/proto_io/text_file.h"
 #include "simclient/bluesky_scn.h"
 #include "simclient/channels.h"
 #include "simclient/flags.h"
 #include "simclient/fly.h"
 #include "simclient/load_test.h"
 #include "simclient/request_pool.h"
-#include "simclient/scenario_file.h"
 #include "simclient/swap_drill.h"
 
 namespace uavcr::sim {
@@ -58,24 +59,6 @@ struct FlagReader {
     return v;
   }
 };
-
-void DefineTls(Flags* flags, const std::string& prefix = "tls") {
-  flags->Define(prefix + "-ca", "",
-                "PEM file of the CA that signed the server's certificate (enables TLS)");
-  flags->Define(prefix + "-cert", "", "PEM client certificate (mutual TLS)");
-  flags->Define(prefix + "-key", "", "PEM client private key (mutual TLS)");
-  flags->Define(prefix + "-server-name", "",
-                "name the server certificate must carry, when it is not the target's host");
-}
-
-ChannelOptions TlsOptions(const Flags& flags, const std::string& prefix = "tls") {
-  ChannelOptions o;
-  o.tls_ca_file = flags.Str(prefix + "-ca");
-  o.tls_cert_file = flags.Str(prefix + "-cert");
-  o.tls_key_file = flags.Str(prefix + "-key");
-  o.tls_server_name = flags.Str(prefix + "-server-name");
-  return o;
-}
 
 std::string MachineLine() {
   return absl::StrCat(std::thread::hardware_concurrency(), " hardware threads");
@@ -232,7 +215,7 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
       j.Field("failed_requests", report->errors - report->invalid_sent);
     }
     j.EndObject();
-    if (auto s = WriteTextFile(flags.Str("json"), j.str()); !s.ok()) return Fail(err, s);
+    if (auto s = proto_io::WriteTextFile(flags.Str("json"), j.str()); !s.ok()) return Fail(err, s);
   }
   if (flags.Switch("fail-on-errors") &&
       (report->errors > report->invalid_sent || (drill && swap.failures > 0))) {
@@ -299,7 +282,7 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
     agents = city_uavs;
     source = "city";
   } else if (!flags.Str("scenarios").empty()) {
-    auto scenarios = ReadScenarioFile(flags.Str("scenarios"));
+    auto scenarios = proto_io::ReadScenarioFile(flags.Str("scenarios"));
     if (!scenarios.ok()) return Fail(err, scenarios.status());
     const int n = std::min<int>(episodes, static_cast<int>(scenarios->size()));
     for (int i = 0; i < n; ++i) {
@@ -307,7 +290,9 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
       names.push_back((*scenarios)[i].name.empty() ? absl::StrCat("scenario ", i)
                                                    : (*scenarios)[i].name);
     }
-    agents = initial.empty() ? 0 : initial.front().size();
+    // As `uavcr-train eval --scenarios` reports a file that may mix sizes: the largest.
+    agents = 0;
+    for (const Traffic& t : initial) agents = std::max(agents, t.size());
     source = flags.Str("scenarios");
   } else {
     if (agents < 2 || non_coop < 0 || non_coop > agents) {
@@ -395,7 +380,8 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
       svg.label_ids = agents <= 40;
       if (city) svg.width_px = 1600;
       const std::string path = absl::StrFormat("%s/episode_%04d.svg", flags.Str("svg"), i);
-      if (auto s = WriteTextFile(path, RenderEpisodeSvg(run->episodes[i], svg)); !s.ok()) {
+      if (auto s = proto_io::WriteTextFile(path, RenderEpisodeSvg(run->episodes[i], svg));
+          !s.ok()) {
         return Fail(err, s);
       }
     }
@@ -443,7 +429,7 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
       j.EndObject();
     }
     j.EndObject();
-    if (auto s = WriteTextFile(flags.Str("json"), j.str()); !s.ok()) return Fail(err, s);
+    if (auto s = proto_io::WriteTextFile(flags.Str("json"), j.str()); !s.ok()) return Fail(err, s);
   }
   return kOk;
 }
@@ -472,7 +458,8 @@ int ScenariosCommand(int argc, const char* const* argv, std::ostream& out, std::
                      "want --agents >= 2, --count >= 1, 0 <= --non-cooperative <= agents"));
   }
   const std::vector<Scenario> scenarios = EvalScenarios(agents, count, seed, non_coop);
-  if (auto s = WriteScenarioFile(flags.Str("out"), scenarios); !s.ok()) return Fail(err, s);
+  if (auto s = proto_io::WriteScenarioFile(flags.Str("out"), scenarios); !s.ok())
+    return Fail(err, s);
   out << "wrote " << scenarios.size() << " scenarios of " << agents << " UAVs (seed " << seed
       << ") to " << flags.Str("out") << "\n";
   return kOk;
@@ -506,7 +493,7 @@ int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
     options.separation.half_height_m = rd.Double("half-height");
     options.separation.lookahead_s = rd.Double("lookahead");
     if (!rd.status.ok()) return Usage(err, "scn export", flags, rd.status);
-    auto scenarios = ReadScenarioFile(flags.Str("scenarios"));
+    auto scenarios = proto_io::ReadScenarioFile(flags.Str("scenarios"));
     if (!scenarios.ok()) return Fail(err, scenarios.status());
     std::error_code ec;
     std::filesystem::create_directories(flags.Str("out"), ec);
@@ -515,7 +502,7 @@ int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
                   absl::PermissionDeniedError(absl::StrCat("cannot create ", flags.Str("out"))));
     for (size_t i = 0; i < scenarios->size(); ++i) {
       const std::string path = absl::StrFormat("%s/scenario_%04d.scn", flags.Str("out"), i);
-      if (auto s = WriteTextFile(path, ScenarioToScn((*scenarios)[i], options)); !s.ok())
+      if (auto s = proto_io::WriteTextFile(path, ScenarioToScn((*scenarios)[i], options)); !s.ok())
         return Fail(err, s);
     }
     out << "wrote " << scenarios->size() << " .scn files to " << flags.Str("out") << "\n";
@@ -532,7 +519,7 @@ int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
                    absl::InvalidArgumentError("name one or more .scn files"));
     std::vector<Scenario> scenarios;
     for (const std::string& file : files) {
-      auto text = ReadTextFile(file);
+      auto text = proto_io::ReadTextFile(file);
       if (!text.ok()) return Fail(err, text.status());
       auto imported = ScenarioFromScn(*text, file);
       if (!imported.ok()) return Fail(err, imported.status());
@@ -551,7 +538,8 @@ int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
       scenarios.push_back(std::move(imported->scenario));
     }
     if (!flags.Str("out").empty()) {
-      if (auto s = WriteScenarioFile(flags.Str("out"), scenarios); !s.ok()) return Fail(err, s);
+      if (auto s = proto_io::WriteScenarioFile(flags.Str("out"), scenarios); !s.ok())
+        return Fail(err, s);
       out << "wrote " << scenarios.size() << " scenarios to " << flags.Str("out") << "\n";
     }
     return kOk;
@@ -583,7 +571,8 @@ int SimMain(int argc, const char* const* argv, std::ostream& out, std::ostream& 
          "                [--city --uavs N --duration S]\n"
          "  uavcr-sim scenarios --agents K --count E --seed S --out FILE\n"
          "  uavcr-sim scn export --scenarios FILE --out DIR | scn import FILE.scn [--out FILE]\n"
-         "  uavcr-sim health --target HOST:PORT [--wait S]   exit 0 once the service is SERVING\n\n"
+         "  uavcr-sim health --target HOST:PORT [--wait S]   exit 0 once the service is SERVING\n"
+         "\n"
          "`uavcr-sim <command> --help` lists the flags of a command.\n";
   return help ? kOk : kUsage;
 }

@@ -4,32 +4,20 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/proto_io/uav_mapping.h"
 #include "simclient/traffic_mapping.h"
 
 namespace uavcr::sim {
-
-std::vector<Scenario> EvalScenarios(int agents, int episodes, uint64_t seed, int non_cooperative) {
-  ScenarioParams params;
-  params.target = agents;
-  params.non_cooperative = non_cooperative;
-  std::vector<Scenario> out;
-  out.reserve(episodes);
-  for (int i = 0; i < episodes; ++i) {
-    out.push_back(
-        GenerateScenario(params, ScenarioSeed(SeedDomain::kEval, seed, static_cast<uint64_t>(i))));
-  }
-  return out;
-}
 
 RemoteDecider::RemoteDecider(std::shared_ptr<grpc::Channel> channel, RemoteOptions options)
     : stub_(v1::ResolutionAdvisory::NewStub(std::move(channel))), options_(std::move(options)) {}
 
 absl::StatusOr<v1::GetAdvisoriesResponse> RemoteDecider::Call(const Traffic& traffic) {
   v1::GetAdvisoriesRequest request;
-  TrafficToSnapshot(traffic, request.mutable_snapshot());
+  proto_io::TrafficToSnapshot(traffic, request.mutable_snapshot());
   request.mutable_options()->set_policy(options_.policy);
   request.mutable_options()->set_omit_graph(options_.omit_graph);
-  *request.mutable_options()->mutable_frame_origin() = GeoToProto(traffic.origin);
+  *request.mutable_options()->mutable_frame_origin() = proto_io::GeoToProto(traffic.origin);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() +
                        std::chrono::microseconds(static_cast<int64_t>(options_.deadline_s * 1e6)));

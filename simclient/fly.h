@@ -35,9 +35,6 @@
 
 namespace uavcr::sim {
 
-// Generated evaluation scenarios, episode i seeded ScenarioSeed(kEval, seed, i).
-std::vector<Scenario> EvalScenarios(int agents, int episodes, uint64_t seed, int non_cooperative);
-
 struct RemoteOptions {
   std::string policy;        // RequestOptions.policy: "" = the active model
   double deadline_s = 10.0;  // per GetAdvisories call

@@ -20,10 +20,7 @@ int HealthCommand(int argc, const char* const* argv, std::ostream& out, std::ost
   flags.Define("service", "", "health service name (\"\" = the whole server)");
   flags.Define("wait", "0", "seconds to keep asking until SERVING (0 = ask once)");
   flags.Define("timeout", "2", "deadline of each check, seconds");
-  flags.Define("tls-ca", "", "PEM file of the CA that signed the server's certificate");
-  flags.Define("tls-cert", "", "PEM client certificate (mutual TLS)");
-  flags.Define("tls-key", "", "PEM client private key (mutual TLS)");
-  flags.Define("tls-server-name", "", "name the server certificate must carry");
+  DefineTls(&flags);
   if (auto s = flags.Parse(argc, argv, 1); !s.ok()) {
     err << "uavcr-sim health: " << s.message() << "\n" << flags.Help();
     return 2;
@@ -42,12 +39,7 @@ int HealthCommand(int argc, const char* const* argv, std::ostream& out, std::ost
     err << "uavcr-sim health: " << s.message() << "\n";
     return 2;
   }
-  ChannelOptions tls;
-  tls.tls_ca_file = flags.Str("tls-ca");
-  tls.tls_cert_file = flags.Str("tls-cert");
-  tls.tls_key_file = flags.Str("tls-key");
-  tls.tls_server_name = flags.Str("tls-server-name");
-  auto channel = MakeChannel(flags.Str("target"), tls);
+  auto channel = MakeChannel(flags.Str("target"), TlsOptions(flags));
   if (!channel.ok()) {
     err << "uavcr-sim health: " << channel.status().message() << "\n";
     return 1;

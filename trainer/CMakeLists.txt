@@ -1,5 +1,5 @@
-# trainer/: evaluation reports and the baseline evaluation (core only), then the DGN trainer
-# (LibTorch) on top.
+# trainer/: evaluation reports and the baseline evaluation (no LibTorch), then the DGN
+# trainer (LibTorch, only with UAVCR_WITH_TORCH) on top.
 find_package(absl CONFIG REQUIRED)
 
 # uavcr::trainer_report: table and JSON of evaluation summaries, shared by uavcr-baselines
@@ -7,13 +7,16 @@ find_package(absl CONFIG REQUIRED)
 add_library(uavcr_trainer_report STATIC report.cc)
 add_library(uavcr::trainer_report ALIAS uavcr_trainer_report)
 target_compile_features(uavcr_trainer_report PUBLIC cxx_std_20)
-target_link_libraries(uavcr_trainer_report
-  PUBLIC uavcr::core absl::status
-  PRIVATE uavcr_warnings)
+target_link_libraries(uavcr_trainer_report PUBLIC uavcr::core PRIVATE uavcr_warnings)
 
 # uavcr-baselines: none / mvp / mvp_continuous on generated scenarios (the main job for now).
 add_executable(uavcr-baselines baselines_main.cc)
-target_link_libraries(uavcr-baselines PRIVATE uavcr::trainer_report uavcr::core uavcr_warnings)
+target_link_libraries(uavcr-baselines
+  PRIVATE uavcr::trainer_report uavcr::proto_io uavcr::core uavcr_warnings)
+
+if(NOT UAVCR_WITH_TORCH)
+  return()
+endif()
 
 # --- uavcr-train (DGN training and evaluation) ---
 # uavcr::trainer_train: everything of `uavcr-train`; only dqn_learner.cc includes torch.
@@ -36,7 +39,7 @@ add_library(uavcr::trainer_train ALIAS uavcr_trainer_train)
 target_compile_features(uavcr_trainer_train PUBLIC cxx_std_20)
 target_include_directories(uavcr_trainer_train PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavcr_trainer_train
-  PUBLIC uavcr::core uavcr::dgn uavcr::dgn_store uavcr::trainer_report absl::status
+  PUBLIC uavcr::core uavcr::dgn uavcr::dgn_store uavcr::proto_io uavcr::trainer_report absl::status
          absl::statusor absl::strings absl::str_format
   PRIVATE uavcr_warnings)
 # Only train.cc stamps the revision into model provenance, so a new commit rebuilds one file.

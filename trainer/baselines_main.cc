@@ -14,6 +14,7 @@
 
 #include "core/episode.h"
 #include "core/mvp.h"
+#include "core/proto_io/text_file.h"
 #include "core/scenario.h"
 #include "trainer/report.h"
 
@@ -136,16 +137,9 @@ int main(int argc, char** argv) {
 
   std::vector<uavcr::trainer::EvalReport> reports;
   for (const int agents : flags.agents) {
-    uavcr::ScenarioParams params;
-    params.target = agents;
-    params.non_cooperative = flags.non_cooperative;
     std::vector<uavcr::Scenario> scenarios;
-    scenarios.reserve(flags.episodes);
     try {
-      for (int e = 0; e < flags.episodes; ++e) {
-        scenarios.push_back(uavcr::GenerateScenario(
-            params, uavcr::ScenarioSeed(uavcr::SeedDomain::kEval, flags.seed, e)));
-      }
+      scenarios = uavcr::EvalScenarios(agents, flags.episodes, flags.seed, flags.non_cooperative);
     } catch (const std::exception& ex) {
       std::cerr << "uavcr-baselines: scenario generation failed: " << ex.what() << "\n";
       return 1;
@@ -180,7 +174,7 @@ int main(int argc, char** argv) {
   std::cout << uavcr::trainer::FormatEvalTable(reports);
   if (!flags.json_path.empty()) {
     const absl::Status status =
-        uavcr::trainer::WriteTextFile(flags.json_path, uavcr::trainer::EvalReportsJson(reports));
+        uavcr::proto_io::WriteTextFile(flags.json_path, uavcr::trainer::EvalReportsJson(reports));
     if (!status.ok()) {
       std::cerr << "uavcr-baselines: " << status.message() << "\n";
       return 1;

@@ -11,6 +11,8 @@
 #include "core/dgn/model_store.h"
 #include "core/episode_svg.h"
 #include "core/mvp.h"
+#include "core/proto_io/scenario_file.h"
+#include "core/proto_io/text_file.h"
 #include "trainer/evaluation.h"
 #include "trainer/report.h"
 
@@ -19,12 +21,15 @@ namespace uavcr::trainer {
 void DefineEvalFlags(Flags& f) {
   f.Define("model", "", "model version directory (<root>/<name>/<version>)");
   f.Define("agents", "3", "UAVs per scenario");
-  f.Define("episodes", "1000", "held-out scenarios");
+  f.Define("episodes", "1000", "held-out scenarios (with --scenarios: at most this many)");
   f.Define("seed", "1", "evaluation seed (evaluation seed domain: never a training seed)");
   f.Define("non-cooperative", "0", "UAVs of each scenario that take no advice");
   f.Define("lookahead", "0", "look-ahead of the conflict graph, seconds (0: the model's)");
   f.Define("baseline-lookahead", "0",
            "also run mvp at this look-ahead, reported as mvp_la<S>s (0: no)");
+  f.Define("scenarios", "",
+           "evaluate on the scenarios of this file (JSON of uavcr.v1.ScenarioSet, as "
+           "`uavcr-sim scenarios` writes it) instead of generated ones");
   f.Define("json", "", "write the figures as JSON to FILE");
   f.Define("svg", "", "draw the model's episodes, one SVG each, into DIR");
   f.Define("svg-episodes", "20", "how many episodes --svg draws (the first ones)");
@@ -43,15 +48,32 @@ static absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Sce
   const size_t n = std::min(scenarios.size(), static_cast<size_t>(std::max(0LL, count)));
   for (size_t e = 0; e < n; ++e) {
     EpisodeSvgOptions svg;
-    svg.title = absl::StrCat("eval seed ", f.Str("seed"), " episode ", e, " (", policy.Name(), ")");
+    const std::string name =
+        scenarios[e].name.empty() ? absl::StrCat("eval seed ", f.Str("seed")) : scenarios[e].name;
+    svg.title = absl::StrCat(name, " - episode ", e, " (", policy.Name(), ")");
     svg.separation = sim.separation;
     svg.episode_length_s = sim.episode_length_s;
     const EpisodeResult result = RunEpisode(scenarios[e].traffic, policy, sim, /*keep_trace=*/true);
     const std::string path = absl::StrFormat("%s/episode_%04d.svg", dir, e);
-    if (auto st = WriteTextFile(path, RenderEpisodeSvg(result, svg)); !st.ok()) return st;
+    if (auto st = proto_io::WriteTextFile(path, RenderEpisodeSvg(result, svg)); !st.ok()) return st;
   }
   std::printf("wrote %zu SVG files to %s\n", n, dir.c_str());
   return absl::OkStatus();
+}
+
+// What the report says of a file's scenarios: their count, the largest UAV count, and the
+// non-cooperative UAVs of the scenario that has most of them (a file may mix sizes, unlike
+// a generated set).
+static void DescribeFileScenarios(const std::vector<Scenario>& scenarios, EvalSetup* setup) {
+  setup->episodes = static_cast<int>(scenarios.size());
+  setup->agents = 0;
+  setup->non_cooperative = 0;
+  for (const Scenario& s : scenarios) {
+    setup->agents = std::max(setup->agents, s.traffic.size());
+    int non_coop = 0;
+    for (const UavState& u : s.traffic.uavs) non_coop += u.cooperative ? 0 : 1;
+    setup->non_cooperative = std::max(setup->non_cooperative, non_coop);
+  }
 }
 
 absl::Status RunEvalCommand(const Flags& f) {
@@ -70,18 +92,20 @@ absl::Status RunEvalCommand(const Flags& f) {
   double baseline_lookahead = 0.0;
   if (auto st = f.Double("lookahead", &lookahead); !st.ok()) return st;
   if (auto st = f.Double("baseline-lookahead", &baseline_lookahead); !st.ok()) return st;
-  if (setup.agents < 2) {
-    return absl::InvalidArgumentError(absl::StrCat("--agents=", setup.agents, " is below 2"));
-  }
+  const std::string file = f.Str("scenarios");
   if (setup.episodes <= 0) {
     return absl::InvalidArgumentError(
         absl::StrCat("--episodes=", setup.episodes, " must be positive"));
   }
-  if (setup.non_cooperative < 0 || setup.non_cooperative >= setup.agents) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--non-cooperative=", setup.non_cooperative, " must be in [0, --agents)"));
+  if (file.empty()) {
+    if (setup.agents < 2) {
+      return absl::InvalidArgumentError(absl::StrCat("--agents=", setup.agents, " is below 2"));
+    }
+    if (setup.non_cooperative < 0 || setup.non_cooperative >= setup.agents) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--non-cooperative=", setup.non_cooperative, " must be in [0, --agents)"));
+    }
   }
-
   auto model = dgn::LoadModel(f.Str("model"));
   if (!model.ok()) return model.status();
   SimOptions sim;
@@ -89,8 +113,19 @@ absl::Status RunEvalCommand(const Flags& f) {
   sim.separation.half_height_m = model->info.half_height_m();
   sim.separation.lookahead_s = lookahead > 0 ? lookahead : model->info.lookahead_s();
 
+  std::vector<Scenario> scenarios;
+  if (file.empty()) {
+    scenarios = EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
+  } else {
+    auto read = proto_io::ReadScenarioFile(file);
+    if (!read.ok()) return read.status();
+    scenarios = *std::move(read);
+    if (scenarios.empty()) return absl::InvalidArgumentError(absl::StrCat(file, ": no scenarios"));
+    if (static_cast<int>(scenarios.size()) > setup.episodes) scenarios.resize(setup.episodes);
+    DescribeFileScenarios(scenarios, &setup);
+  }
+
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<Scenario> scenarios = EvalScenarios(setup);
   std::vector<PolicyResult> results;
   results.push_back(EvaluatePolicy(*model->policy, scenarios, sim));
   for (const char* name : {"mvp", "mvp_continuous", "none"}) {
@@ -116,14 +151,16 @@ absl::Status RunEvalCommand(const Flags& f) {
   report.episodes = setup.episodes;
   report.seed = setup.seed;
   report.non_cooperative = setup.non_cooperative;
+  report.scenarios = file.empty() ? "generated" : file;
   report.policies = results;
   std::fputs(FormatEvalTable({report}).c_str(), stdout);
-  std::printf("(%zu policies x %d episodes in %.2f s)\n", results.size(), setup.episodes, wall);
+  std::printf("(%zu policies x %d episodes of %s in %.2f s)\n", results.size(), setup.episodes,
+              file.empty() ? "generated scenarios" : file.c_str(), wall);
   if (!f.Str("svg").empty()) {
     if (auto st = WriteEpisodeSvgs(*model->policy, scenarios, sim, f); !st.ok()) return st;
   }
   if (!f.Str("json").empty()) {
-    return WriteTextFile(f.Str("json"), EvalReportsJson({report}));
+    return proto_io::WriteTextFile(f.Str("json"), EvalReportsJson({report}));
   }
   return absl::OkStatus();
 }

@@ -16,15 +16,13 @@
 
 namespace uavcr::trainer {
 
+// What is evaluated: uavcr::EvalScenarios(agents, episodes, seed, non_cooperative).
 struct EvalSetup {
   int agents = 3;
   int episodes = 1000;
   uint64_t seed = 1;
   int non_cooperative = 0;
 };
-
-// Algorithm 1 scenarios for episode indices 0..episodes-1 of the evaluation domain.
-std::vector<Scenario> EvalScenarios(const EvalSetup& setup);
 
 // Flies `policy` on every scenario with `options` (its separation builds the graph).
 PolicyResult EvaluatePolicy(const Policy& policy, const std::vector<Scenario>& scenarios,

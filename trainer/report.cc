@@ -1,10 +1,7 @@
 #include "trainer/report.h"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <sstream>
 
 #include "core/json_text.h"
@@ -20,7 +17,6 @@ std::string JsonNumber(double v) {
   std::snprintf(buf, sizeof(buf), "%.10g", v);
   return buf;
 }
-
 
 // Separation is 1e300 when no vertically overlapping pair was ever seen: show it as such.
 double ShownSeparation(double m) { return m >= 1e299 ? INFINITY : m; }
@@ -55,7 +51,7 @@ std::string EvalReportJson(const EvalReport& report) {
   std::ostringstream out;
   out << "{\n  \"agents\": " << report.agents << ",\n  \"episodes\": " << report.episodes
       << ",\n  \"seed\": " << report.seed << ",\n  \"non_cooperative\": " << report.non_cooperative
-      << ",\n  \"policies\": {";
+      << ",\n  \"scenarios\": " << JsonQuote(report.scenarios) << ",\n  \"policies\": {";
   for (size_t i = 0; i < report.policies.size(); ++i) {
     const Summary& s = report.policies[i].summary;
     out << (i == 0 ? "\n" : ",\n") << "    " << JsonQuote(report.policies[i].policy) << ": {"
@@ -84,18 +80,6 @@ std::string EvalReportsJson(const std::vector<EvalReport>& reports) {
     out += (i == 0 ? "\n" : ",\n") + EvalReportJson(reports[i]);
   }
   return out + "\n]\n";
-}
-
-absl::Status WriteTextFile(const std::string& path, const std::string& text) {
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) {
-    return absl::UnavailableError("cannot open \"" + path +
-                                  "\" for writing: " + std::strerror(errno));
-  }
-  file << text;
-  file.close();
-  if (!file) return absl::DataLossError("writing \"" + path + "\" failed");
-  return absl::OkStatus();
 }
 
 }  // namespace uavcr::trainer

@@ -2,7 +2,7 @@
 // `uavcr-train eval`: a fixed-width table for people and JSON for scripts and the README.
 //
 // JSON shape of one report (SPEC §9, issue 3; more keys than the required ones):
-//   {"agents": K, "episodes": E, "seed": S, "non_cooperative": C,
+//   {"agents": K, "episodes": E, "seed": S, "non_cooperative": C, "scenarios": "generated",
 //    "policies": {"none": {"solved_rate": .., "los_per_episode": ..,
 //                          "los_steps_per_episode": .., "nmac_episodes": ..,
 //                          "mean_abs_deviation_deg": .., "solved": .., "nmac_events": ..,
@@ -16,7 +16,6 @@
 #include <string>
 #include <vector>
 
-#include "absl/status/status.h"
 #include "core/episode.h"
 
 namespace uavcr::trainer {
@@ -32,6 +31,7 @@ struct EvalReport {
   int episodes = 0;
   uint64_t seed = 0;
   int non_cooperative = 0;
+  std::string scenarios = "generated";  // or the scenario file they came from
   std::vector<PolicyResult> policies;
 };
 
@@ -44,9 +44,6 @@ std::string FormatEvalTable(const std::vector<EvalReport>& reports);
 std::string EvalReportJson(const EvalReport& report);
 // One report: its object. Several: a JSON array of their objects. Ends with a newline.
 std::string EvalReportsJson(const std::vector<EvalReport>& reports);
-
-// Writes `text` to `path` (truncating); the status names the path on failure.
-absl::Status WriteTextFile(const std::string& path, const std::string& text);
 
 }  // namespace uavcr::trainer
 

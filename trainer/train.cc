@@ -390,7 +390,8 @@ absl::Status Trainer::FinishStage(int s) {
   setup.seed = o_.eval_seed;
   setup.non_cooperative = stage.non_cooperative;
   SimOptions sim = env_.sim_options();
-  const std::vector<Scenario> scenarios = EvalScenarios(setup);
+  const std::vector<Scenario> scenarios =
+      EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
   DgnPolicy dgn(acting_, o_.env.features, o_.env.separation);
   MvpPolicy mvp(MvpOptions{false, 1.05, o_.env.separation});
   std::vector<PolicyResult> results;

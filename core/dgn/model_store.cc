@@ -1,7 +1,5 @@
 #include "core/dgn/model_store.h"
 
-#include <google/protobuf/util/json_util.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -11,6 +9,7 @@
 #include "absl/strings/str_join.h"
 #include "core/dgn/sha256.h"
 #include "core/dgn/weights_file.h"
+#include "core/proto_io/message_json.h"
 
 namespace uavcr::dgn {
 
@@ -135,27 +134,15 @@ absl::StatusOr<uavcr::v1::ModelInfo> ReadModelInfo(const fs::path& version_dir) 
   absl::StatusOr<std::string> json = ReadFileBytes(json_path, kMaxModelJsonBytes);
   if (!json.ok()) return json.status();
   uavcr::v1::ModelInfo info;
-  google::protobuf::util::JsonParseOptions options;
   // Newer writers may add fields; the checks below cover every field this reader needs.
-  options.ignore_unknown_fields = true;
-  const auto status = google::protobuf::util::JsonStringToMessage(*json, &info, options);
-  if (!status.ok()) {
-    return Invalid(json_path, absl::StrCat("not a ModelInfo JSON: ", status.ToString()));
-  }
+  const absl::Status status =
+      proto_io::JsonToMessage(*json, &info, proto_io::UnknownFields::kIgnore);
+  if (!status.ok()) return Invalid(json_path, std::string(status.message()));
   return info;
 }
 
 absl::StatusOr<std::string> ModelInfoToJson(const uavcr::v1::ModelInfo& info) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  options.always_print_primitive_fields = true;
-  options.preserve_proto_field_names = true;
-  std::string json;
-  const auto status = google::protobuf::util::MessageToJsonString(info, &json, options);
-  if (!status.ok()) {
-    return absl::InternalError(absl::StrCat("ModelInfo to JSON: ", status.ToString()));
-  }
-  return json;
+  return proto_io::MessageToJson(info);
 }
 
 absl::StatusOr<LoadedModel> LoadModel(const fs::path& version_dir) {

@@ -351,7 +351,8 @@ TEST_F(ModelStoreTest, GarbageJsonIsRefused) {
   for (const char* garbage :
        {"", "{", "not json", "[1, 2]", "{\"version\": \"x\"}", "{\"golden\": 5}", "\x01\x02\xff"}) {
     WriteAll(dir / "model.json", garbage);
-    ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "model.json", "not a ModelInfo JSON");
+    ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "model.json",
+                  "not a JSON uavcr.v1.ModelInfo");
   }
   // Unknown fields are tolerated (forward compatibility); the rest must still check out.
   const fs::path good = WriteGood(2);

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "simclient/scenario_file.h"
+#include "core/proto_io/text_file.h"
 #include "tests/support/json_lite.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"
@@ -37,7 +37,7 @@ bool RunToExit(const std::vector<std::string>& argv) {
   return ok;
 }
 
-Json ReadJson(const fs::path& path) { return Json::Parse(*ReadTextFile(path.string())); }
+Json ReadJson(const fs::path& path) { return Json::Parse(*proto_io::ReadTextFile(path.string())); }
 
 // The figures both front doors print with 10 significant digits or more.
 void ExpectSameFigures(const Json& fly, const Json& eval, const std::string& what) {
@@ -69,13 +69,14 @@ class FlyEvalE2eTest : public ::testing::Test {
         [](const std::string& l) { return l.find("event=model_activated") != std::string::npos; },
         absl::Seconds(60)))
         << server_->Stderr();
-    const std::string text = ReadTextFile(ports.string()).value_or("");
+    const std::string text = proto_io::ReadTextFile(ports.string()).value_or("");
     const size_t at = text.find("listen=");
     ASSERT_NE(at, std::string::npos) << text;
     target_ = text.substr(at + 7, text.find('\n', at) - at - 7);
   }
 
-  Json Fly(const std::string& policy, const std::string& name) {
+  Json Fly(const std::string& policy, const std::string& name,
+           const std::vector<std::string>& extra = {}) {
     const fs::path out = dir_.path() / (name + ".json");
     std::vector<std::string> argv = {(kBin / "uavcr-sim").string(),
                                      "fly",
@@ -94,6 +95,7 @@ class FlyEvalE2eTest : public ::testing::Test {
       argv.push_back("--policy");
       argv.push_back(policy);
     }
+    argv.insert(argv.end(), extra.begin(), extra.end());
     EXPECT_TRUE(RunToExit(argv));
     return ReadJson(out);
   }
@@ -114,6 +116,28 @@ TEST_F(FlyEvalE2eTest, FlyThroughTheServiceEqualsTrainEvalForTheModel) {
   const Json eval = ReadJson(out);
   EXPECT_EQ(eval["episodes"].AsNumber(), fly["episodes"].AsNumber());
   ExpectSameFigures(fly, eval["policies"]["dgn"], "dgn");
+}
+
+// A scenario file written by `uavcr-sim scenarios` is one scenario set for both front doors:
+// 4 UAVs with one non-cooperative, a set neither the flags above nor eval's defaults make.
+TEST_F(FlyEvalE2eTest, FlyAndTrainEvalFlyTheSameScenarioFile) {
+  if (!fs::exists(kBin / "uavcr-train")) GTEST_SKIP() << "uavcr-train not built";
+  const fs::path file = dir_.path() / "set.json";
+  ASSERT_TRUE(RunToExit({(kBin / "uavcr-sim").string(), "scenarios", "--agents", "4", "--count",
+                         "12", "--seed", "9", "--non-cooperative", "1", "--out", file.string()}));
+  const Json fly = Fly("", "fly_file", {"--scenarios", file.string()});
+  const fs::path out = dir_.path() / "eval_file.json";
+  ASSERT_TRUE(RunToExit({(kBin / "uavcr-train").string(), "eval", "--model",
+                         (dir_.path() / "models" / "dgn" / "1").string(), "--scenarios",
+                         file.string(), "--json", out.string()}));
+  const Json eval = ReadJson(out);
+  EXPECT_EQ(fly["episodes"].AsNumber(), 12);
+  EXPECT_EQ(eval["episodes"].AsNumber(), 12);
+  EXPECT_EQ(eval["agents"].AsNumber(), 4);
+  EXPECT_EQ(eval["non_cooperative"].AsNumber(), 1);
+  EXPECT_EQ(eval["scenarios"].AsString(), file.string());
+  EXPECT_EQ(fly["scenarios"].AsString(), file.string());
+  ExpectSameFigures(fly, eval["policies"]["dgn"], "dgn on the file");
 }
 
 TEST_F(FlyEvalE2eTest, FlyThroughTheServiceEqualsTheBaselineEvaluationForMvp) {

@@ -8,8 +8,8 @@
 
 #include "core/dgn/model_store.h"
 #include "core/mvp.h"
+#include "core/proto_io/text_file.h"
 #include "simclient/commands.h"
-#include "simclient/scenario_file.h"
 #include "tests/support/json_lite.h"
 #include "tests/support/server_harness.h"
 #include "tests/support/temp_dir.h"
@@ -149,7 +149,7 @@ TEST_F(FlyTest, CommandWritesFiguresJsonAndOnePicturePerEpisode) {
   ASSERT_EQ(FlyCommand(static_cast<int>(std::size(argv)), argv, out, err), 0) << err.str();
   EXPECT_NE(out.str().find("service:mvp"), std::string::npos) << out.str();
 
-  auto text = ReadTextFile(json_path);
+  auto text = proto_io::ReadTextFile(json_path);
   ASSERT_TRUE(text.ok());
   const Json j = Json::Parse(*text);
   EXPECT_EQ(j["agents"].AsNumber(), 3);
@@ -182,7 +182,7 @@ TEST_F(FlyTest, CommandFliesAScenarioFile) {
   const char* fly[] = {"fly",      "--target", target.c_str(), "--scenarios",     file.c_str(),
                        "--policy", "mvp",      "--json",       json_path.c_str(), "--quiet"};
   ASSERT_EQ(FlyCommand(static_cast<int>(std::size(fly)), fly, out, err), 0) << err.str();
-  const Json j = Json::Parse(*ReadTextFile(json_path));
+  const Json j = Json::Parse(*proto_io::ReadTextFile(json_path));
   EXPECT_EQ(j["episodes"].AsNumber(), 5);
   EXPECT_EQ(j["agents"].AsNumber(), 4);
   // The file holds exactly the generated evaluation scenarios.
@@ -201,7 +201,7 @@ TEST_F(FlyTest, CityRunReportsServiceAndUnmitigatedFigures) {
   std::ostringstream out, err;
   ASSERT_EQ(FlyCommand(static_cast<int>(std::size(argv)), argv, out, err), 0) << err.str();
   EXPECT_NE(out.str().find("local:none"), std::string::npos) << out.str();
-  const Json j = Json::Parse(*ReadTextFile(json_path));
+  const Json j = Json::Parse(*proto_io::ReadTextFile(json_path));
   EXPECT_TRUE(j["city"].AsBool());
   EXPECT_EQ(j["agents"].AsNumber(), 300);
   for (const char* run : {"service", "unmitigated"}) {

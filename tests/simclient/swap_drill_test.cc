@@ -6,11 +6,11 @@
 
 #include <fstream>
 
+#include "core/proto_io/text_file.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
 #include "simclient/load_test.h"
 #include "simclient/request_pool.h"
-#include "simclient/scenario_file.h"
 #include "tests/support/json_lite.h"
 #include "tests/support/server_harness.h"
 #include "tests/support/temp_dir.h"
@@ -66,7 +66,7 @@ TEST(SwapDrillTest, TwoVersionsSwapInTurnWithZeroFailedRequests) {
   ASSERT_EQ(LoadCommand(static_cast<int>(std::size(argv)), argv, out, err), 0)
       << err.str() << out.str();
   EXPECT_NE(out.str().find("hot-swap drill:"), std::string::npos);
-  const Json j = Json::Parse(*ReadTextFile(json_path));
+  const Json j = Json::Parse(*proto_io::ReadTextFile(json_path));
   EXPECT_EQ(j["errors"].AsNumber(), 0);
   EXPECT_GT(j["ok"].AsNumber(), 0);
   EXPECT_EQ(j["failed_requests"].AsNumber(), 0);

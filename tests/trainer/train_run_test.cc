@@ -1,5 +1,6 @@
 // Short end-to-end training runs: learning beats `none`, a run is reproducible, --resume
-// continues, and `eval` writes the JSON keys the README and scripts read.
+// continues, and `eval` writes the JSON keys the README and scripts read, on generated
+// scenarios or those of a scenario file.
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
@@ -9,6 +10,9 @@
 
 #include "core/dgn/model_store.h"
 #include "core/mvp.h"
+#include "core/proto_io/message_json.h"
+#include "core/proto_io/scenario_file.h"
+#include "core/proto_io/text_file.h"
 #include "gtest/gtest.h"
 #include "trainer/episode_log.h"
 #include "trainer/eval_command.h"
@@ -71,7 +75,8 @@ TEST(TrainRun, ShortTrainingBeatsNoResolutionOnHeldOutScenarios) {
   setup.agents = 3;
   setup.episodes = 200;
   setup.seed = 12;
-  const auto scenarios = EvalScenarios(setup);
+  const auto scenarios =
+      EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
   SimOptions sim;
   sim.separation.lookahead_s = 20.0;
   const PolicyResult dgn = EvaluatePolicy(*model->policy, scenarios, sim);
@@ -185,6 +190,67 @@ TEST(TrainRun, EvalDrawsTheRequestedEpisodes) {
     ++files;
   }
   EXPECT_EQ(files, 2);
+  std::filesystem::remove_all(dir);
+}
+
+absl::Status Eval(std::vector<std::string> args) {
+  Flags flags;
+  DefineEvalFlags(flags);
+  args.insert(args.begin(), {"uavcr-train", "eval"});
+  std::vector<const char*> argv;
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  if (auto st = flags.Parse(static_cast<int>(argv.size()), argv.data(), 2); !st.ok()) return st;
+  return RunEvalCommand(flags);
+}
+
+TEST(TrainRun, EvalFliesTheScenariosOfAFile) {
+  const auto dir = TempDir("eval_file");
+  ASSERT_TRUE(RunTraining(Tiny(dir, "3:20")).ok());
+  const std::string model = (dir / "models" / "dgn" / "1").string();
+  // Sizes a generated set never mixes: 3 UAVs, then 5 with two non-cooperative.
+  std::vector<Scenario> set = {EvalScenarios(3, 1, 7, 0)[0], EvalScenarios(5, 1, 7, 2)[0],
+                               EvalScenarios(4, 1, 7, 0)[0]};
+  set[1].name = "five";
+  const std::string file = (dir / "set.json").string();
+  ASSERT_TRUE(proto_io::WriteScenarioFile(file, set).ok());
+  const std::string json = (dir / "eval.json").string();
+  ASSERT_TRUE(
+      Eval({"--model", model, "--scenarios", file, "--episodes", "2", "--json", json}).ok());
+  google::protobuf::Struct doc;
+  ASSERT_TRUE(
+      google::protobuf::util::JsonStringToMessage(*proto_io::ReadTextFile(json), &doc).ok());
+  const auto& f = doc.fields();
+  EXPECT_EQ(f.at("episodes").number_value(), 2);  // --episodes caps the file's three
+  EXPECT_EQ(f.at("agents").number_value(), 5);
+  EXPECT_EQ(f.at("non_cooperative").number_value(), 2);
+  EXPECT_EQ(f.at("scenarios").string_value(), file);
+  // The figures are those of the file's first two scenarios flown in process.
+  auto loaded = dgn::LoadModel(model);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  SimOptions sim;
+  sim.separation.radius_m = loaded->info.radius_m();
+  sim.separation.half_height_m = loaded->info.half_height_m();
+  sim.separation.lookahead_s = loaded->info.lookahead_s();
+  auto read = proto_io::ReadScenarioFile(file);
+  ASSERT_TRUE(read.ok()) << read.status();
+  read->resize(2);
+  const PolicyResult mvp = EvaluatePolicy(*MakeBaselinePolicy("mvp", sim.separation), *read, sim);
+  const auto& m = f.at("policies").struct_value().fields().at("mvp").struct_value().fields();
+  EXPECT_EQ(m.at("los_steps_per_episode").number_value(), mvp.summary.los_steps_per_episode);
+  EXPECT_EQ(m.at("solved").number_value(), mvp.summary.solved);
+
+  // A bad file is refused with the file, scenario, UAV and field in the message.
+  v1::Scenario bad = proto_io::ScenarioToProto(set[1]);
+  bad.mutable_uavs(3)->set_ground_speed_mps(-1.0);
+  const std::string bad_file = (dir / "bad.json").string();
+  ASSERT_TRUE(proto_io::WriteTextFile(bad_file, proto_io::MessageToJson(bad)).ok());
+  const absl::Status refused = Eval({"--model", model, "--scenarios", bad_file});
+  EXPECT_EQ(refused.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.message().find(bad_file), std::string::npos) << refused;
+  EXPECT_NE(refused.message().find("scenario \"five\" uav[3]"), std::string::npos) << refused;
+  EXPECT_NE(refused.message().find("ground_speed_mps"), std::string::npos) << refused;
+  EXPECT_EQ(Eval({"--model", model, "--scenarios", (dir / "missing.json").string()}).code(),
+            absl::StatusCode::kNotFound);
   std::filesystem::remove_all(dir);
 }
 

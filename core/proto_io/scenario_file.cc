@@ -1,16 +1,14 @@
-#include "simclient/scenario_file.h"
-
-#include <google/protobuf/util/json_util.h>
+#include "core/proto_io/scenario_file.h"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <unordered_map>
 
 #include "absl/strings/str_cat.h"
-#include "simclient/traffic_mapping.h"
+#include "core/proto_io/message_json.h"
+#include "core/proto_io/text_file.h"
+#include "core/proto_io/uav_mapping.h"
 
-namespace uavcr::sim {
+namespace uavcr::proto_io {
 namespace {
 
 std::string Where(const v1::Scenario& s) { return absl::StrCat("scenario \"", s.name(), "\""); }
@@ -103,29 +101,6 @@ absl::StatusOr<Scenario> ScenarioFromProto(const v1::Scenario& scenario) {
   return out;
 }
 
-std::string MessageToJson(const google::protobuf::Message& message) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  options.always_print_primitive_fields = true;
-  options.preserve_proto_field_names = true;
-  std::string out;
-  // Printing a valid message cannot fail.
-  (void)google::protobuf::util::MessageToJsonString(message, &out, options);
-  return out;
-}
-
-absl::Status JsonToMessage(std::string_view json, google::protobuf::Message* message) {
-  google::protobuf::util::JsonParseOptions options;
-  options.ignore_unknown_fields = false;
-  auto status = google::protobuf::util::JsonStringToMessage(
-      google::protobuf::StringPiece(json.data(), json.size()), message, options);
-  if (!status.ok()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("not a JSON ", message->GetTypeName(), ": ", std::string(status.message())));
-  }
-  return absl::OkStatus();
-}
-
 std::string ScenariosToJson(const std::vector<Scenario>& scenarios) {
   v1::ScenarioSet set;
   for (const Scenario& s : scenarios) *set.add_scenarios() = ScenarioToProto(s);
@@ -150,24 +125,6 @@ absl::StatusOr<std::vector<Scenario>> ScenariosFromJson(std::string_view json) {
   return out;
 }
 
-absl::StatusOr<std::string> ReadTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot open ", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return absl::DataLossError(absl::StrCat("cannot read ", path));
-  return ss.str();
-}
-
-absl::Status WriteTextFile(const std::string& path, std::string_view text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return absl::PermissionDeniedError(absl::StrCat("cannot write ", path));
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  out.close();
-  if (!out) return absl::DataLossError(absl::StrCat("writing ", path, " failed"));
-  return absl::OkStatus();
-}
-
 absl::Status WriteScenarioFile(const std::string& path, const std::vector<Scenario>& scenarios) {
   return WriteTextFile(path, ScenariosToJson(scenarios));
 }
@@ -183,4 +140,4 @@ absl::StatusOr<std::vector<Scenario>> ReadScenarioFile(const std::string& path) 
   return scenarios;
 }
 
-}  // namespace uavcr::sim
+}  // namespace uavcr::proto_io

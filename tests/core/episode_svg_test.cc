@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/mvp.h"
-#include "simclient/fly.h"
+#include "core/scenario.h"
 
 namespace uavcr {
 namespace {
@@ -17,7 +17,7 @@ int Count(const std::string& text, const std::string& what) {
 // The first of the evaluation scenarios for which `policy` gives an episode with (or
 // without) a loss of separation.
 EpisodeResult FirstEpisode(const Policy& policy, bool with_los) {
-  for (const Scenario& s : sim::EvalScenarios(4, 40, 9, 0)) {
+  for (const Scenario& s : EvalScenarios(4, 40, 9, 0)) {
     EpisodeResult r = RunEpisode(s.traffic, policy, SimOptions{}, /*keep_trace=*/true);
     if ((r.stats.los_events > 0) == with_los) return r;
   }

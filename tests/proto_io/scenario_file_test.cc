@@ -1,13 +1,13 @@
-#include "simclient/scenario_file.h"
+#include "core/proto_io/scenario_file.h"
 
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include "core/proto_io/message_json.h"
 #include "core/scenario.h"
-#include "simclient/fly.h"
 #include "tests/support/temp_dir.h"
 
-namespace uavcr::sim {
+namespace uavcr::proto_io {
 namespace {
 
 using google::protobuf::util::MessageDifferencer;
@@ -29,7 +29,7 @@ TEST(ScenarioFileTest, ProtoToJsonToProtoIsExact) {
 }
 
 TEST(ScenarioFileTest, FileRoundTripKeepsEveryStateToTheProjectionsPrecision) {
-  test_support::ScopedTempDir dir("uavcr-simclient");
+  test_support::ScopedTempDir dir("uavcr-proto-io");
   const std::string path = (dir.path() / "set.json").string();
   const std::vector<Scenario> in = SomeScenarios();
   ASSERT_TRUE(WriteScenarioFile(path, in).ok());
@@ -104,5 +104,15 @@ TEST(ScenarioFileTest, ErrorsNameTheScenarioUavAndField) {
   EXPECT_FALSE(ReadScenarioFile("/nonexistent/file.json").ok());
 }
 
+TEST(MessageJsonTest, UnknownFieldsAreRejectedUnlessAskedToIgnore) {
+  v1::GeoPoint p;
+  const std::string json = R"({"latitude_deg": 41.5, "altitude_ft": 3})";
+  const absl::Status strict = JsonToMessage(json, &p);
+  EXPECT_EQ(strict.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(strict.message().find("uavcr.v1.GeoPoint"), std::string::npos) << strict;
+  ASSERT_TRUE(JsonToMessage(json, &p, UnknownFields::kIgnore).ok());
+  EXPECT_EQ(p.latitude_deg(), 41.5);
+}
+
 }  // namespace
-}  // namespace uavcr::sim
+}  // namespace uavcr::proto_io

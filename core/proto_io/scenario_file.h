@@ -1,15 +1,15 @@
 // Scenario files: the JSON form (protobuf JSON mapping, proto field names) of a
 // uavcr.v1.ScenarioSet or of a single uavcr.v1.Scenario. `uavcr-sim scenarios` writes them,
-// `uavcr-sim fly --scenarios` and the trainer's eval read them.
+// `uavcr-sim fly --scenarios` and `uavcr-train eval --scenarios` read them.
 //
 // A core Scenario lives in the local frame around its origin; the file holds WGS84 positions
-// and true tracks (simclient/traffic_mapping.h does the conversion). proto -> JSON -> proto
+// and true tracks (core/proto_io/uav_mapping.h does the conversion). proto -> JSON -> proto
 // is exact (doubles are printed in their shortest exact form); core -> file -> core is
 // exact up to the projection's round trip (about 1e-9 m).
 //
 // Pure functions (the file ones do I/O); thread-safe.
-#ifndef UAVCR_SIMCLIENT_SCENARIO_FILE_H_
-#define UAVCR_SIMCLIENT_SCENARIO_FILE_H_
+#ifndef UAVCR_CORE_PROTO_IO_SCENARIO_FILE_H_
+#define UAVCR_CORE_PROTO_IO_SCENARIO_FILE_H_
 
 #include <string>
 #include <string_view>
@@ -20,7 +20,7 @@
 #include "core/scenario.h"
 #include "uavcr/v1/scenario.pb.h"
 
-namespace uavcr::sim {
+namespace uavcr::proto_io {
 
 v1::Scenario ScenarioToProto(const Scenario& scenario);
 // Checks what a simulator needs: at least one UAV, ids non-empty and unique, finite
@@ -36,14 +36,6 @@ absl::StatusOr<std::vector<Scenario>> ScenariosFromJson(std::string_view json);
 absl::Status WriteScenarioFile(const std::string& path, const std::vector<Scenario>& scenarios);
 absl::StatusOr<std::vector<Scenario>> ReadScenarioFile(const std::string& path);
 
-// The JSON printing used for every uavcr.v1 message the client writes.
-std::string MessageToJson(const google::protobuf::Message& message);
-absl::Status JsonToMessage(std::string_view json, google::protobuf::Message* message);
+}  // namespace uavcr::proto_io
 
-// Whole-file helpers.
-absl::StatusOr<std::string> ReadTextFile(const std::string& path);
-absl::Status WriteTextFile(const std::string& path, std::string_view text);
-
-}  // namespace uavcr::sim
-
-#endif  // UAVCR_SIMCLIENT_SCENARIO_FILE_H_
+#endif  // UAVCR_CORE_PROTO_IO_SCENARIO_FILE_H_
