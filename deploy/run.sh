@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job: set up (deploy/setup.sh), start uavcr-server on the bundled default model on
 # loopback, and exercise it with the simulated-traffic client: closed-loop flights (3 and 4 UAVs
-# through the service, and a dense city), a load test against the health-check ceiling, and a
-# hot-swap drill. Prints what happened; results land in $UAVCR_OUT (default <repo>/out).
+# through the service, a scenario file through the service and in process, and a dense city),
+# a load test against the health-check ceiling, a hot-swap drill and the admin status. Prints what happened; results land in $UAVCR_OUT (default <repo>/out).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${UAVCR_BUILD_DIR:-$repo/build}"
@@ -50,6 +50,16 @@ for k in 3 4; do
     --policy mvp --json "$out/fly_${k}_mvp.json"
 done
 
+section "one scenario file, two front doors: through the service and in process (uavcr-train eval)"
+"$bin/uavcr-sim" scenarios --agents 5 --count 100 --seed 11 --non-cooperative 1 \
+  --out "$out/scenarios_5.json"
+"$bin/uavcr-sim" fly --target "$listen" --scenarios "$out/scenarios_5.json" --episodes 100 \
+  --quiet --json "$out/fly_file.json"
+latest="$(find "$models/dgn" -mindepth 1 -maxdepth 1 -type d -regex '.*/[0-9]+' -printf '%f\n' |
+  sort -n | tail -1)"
+"$bin/uavcr-train" eval --model "$models/dgn/$latest" \
+  --scenarios "$out/scenarios_5.json" --json "$out/eval_file.json"
+
 section "a dense city through the service (500 UAVs, 2 minutes), against the same traffic unmitigated"
 "$bin/uavcr-sim" fly --target "$listen" --city --uavs 500 --duration 120 --seed 7 \
   --json "$out/city.json"
@@ -61,6 +71,9 @@ section "load test: GetAdvisories with 4-UAV snapshots against the health-check 
 section "hot-swap drill: activate the model versions in turn every 2 s under load"
 "$bin/uavcr-sim" load --target "$listen" --method advisories --uavs 4 --concurrency 8 \
   --duration "$load_s" --swap-every 2 --admin "$admin" --json "$out/swap.json"
+
+section "model admin: the server after the drill (uavcr-sim admin status)"
+"$bin/uavcr-sim" admin status --admin "$admin"
 
 section "metrics (excerpt)"
 exec 3<>"/dev/tcp/${metrics%:*}/${metrics##*:}"

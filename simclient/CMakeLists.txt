@@ -3,6 +3,7 @@
 find_package(absl CONFIG REQUIRED)
 
 add_library(uavcr_simclient STATIC
+  admin_command.cc
   bluesky_scn.cc
   channels.cc
   commands.cc

@@ -557,6 +557,7 @@ int SimMain(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   if (command == "scenarios") return ScenariosCommand(argc - 1, argv + 1, out, err);
   if (command == "scn") return ScnCommand(argc - 1, argv + 1, out, err);
   if (command == "health") return HealthCommand(argc - 1, argv + 1, out, err);
+  if (command == "admin") return AdminCommand(argc - 1, argv + 1, out, err);
   const bool help = command == "help" || command == "--help" || command == "-h";
   (help ? out : err)
       << "uavcr-sim: simulated traffic for the uavcr resolution-advisory service\n\n"
@@ -572,7 +573,8 @@ int SimMain(int argc, const char* const* argv, std::ostream& out, std::ostream& 
          "  uavcr-sim scenarios --agents K --count E --seed S --out FILE\n"
          "  uavcr-sim scn export --scenarios FILE --out DIR | scn import FILE.scn [--out FILE]\n"
          "  uavcr-sim health --target HOST:PORT [--wait S]   exit 0 once the service is SERVING\n"
-         "\n"
+         "  uavcr-sim admin status|list|load|activate|rollback --admin HOST:PORT\n"
+         "                 [--admin-token-file F] [--name N --version V] [--json]\n\n"
          "`uavcr-sim <command> --help` lists the flags of a command.\n";
   return help ? kOk : kUsage;
 }

@@ -6,6 +6,8 @@
 //   fly        closed-loop episodes through the service (fly.h), --city, --svg
 //   scenarios  write generated scenarios as a scenario file (scenario_file.h)
 //   scn        export / import BlueSky .scn files (bluesky_scn.h)
+//   health     wait for the service's health check
+//   admin      status, list, load, activate, rollback on the ModelAdmin service
 #ifndef UAVCR_SIMCLIENT_COMMANDS_H_
 #define UAVCR_SIMCLIENT_COMMANDS_H_
 
@@ -19,6 +21,8 @@ int ScenariosCommand(int argc, const char* const* argv, std::ostream& out, std::
 int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
 // health: exit 0 once grpc.health.v1.Health says SERVING (health_command.cc).
 int HealthCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+// admin status|list|load|activate|rollback: the ModelAdmin service (admin_command.cc).
+int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
 
 // Dispatches argv[1] to a sub-command (argv[0] is the program).
 int SimMain(int argc, const char* const* argv, std::ostream& out, std::ostream& err);

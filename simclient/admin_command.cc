@@ -1,0 +1,205 @@
+// `uavcr-sim admin`: the operator's client of the ModelAdmin service (status, list, load,
+// activate, rollback), so that swapping and pinning models needs nothing beyond this
+// project's binaries (Debian packages no grpcurl). Tables for people, --json for scripts
+// (the response message in the JSON form every uavcr file uses).
+#include <chrono>
+#include <iostream>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/proto_io/message_json.h"
+#include "simclient/channels.h"
+#include "simclient/commands.h"
+#include "simclient/flags.h"
+#include "simclient/load_test.h"
+#include "uavcr/v1/admin_service.grpc.pb.h"
+
+namespace uavcr::sim {
+namespace {
+
+constexpr char kUsageText[] =
+    "usage: uavcr-sim admin status|list|load|activate|rollback [--admin HOST:PORT] "
+    "[--admin-token-file F] [--json]\n"
+    "  status                        the active version, swaps, refused loads, fallback\n"
+    "  list                          every version the server knows, with its state\n"
+    "  load --name N --version V     load and check a version (or --path DIR under the root)\n"
+    "  activate --name N --version V serve that version, pinned (--version 0: follow the "
+    "latest again)\n"
+    "  rollback                      back to the version served before the last swap, pinned\n"
+    "`uavcr-sim admin <action> --help` lists the flags.\n";
+
+std::string StateName(v1::ModelState state) {
+  std::string name = v1::ModelState_Name(state);
+  constexpr std::string_view kPrefix = "MODEL_STATE_";
+  if (name.rfind(kPrefix, 0) == 0) name = name.substr(kPrefix.size());
+  return name;
+}
+
+std::string VersionLine(const v1::ModelVersionStatus& v) {
+  const std::string id = absl::StrFormat("%s/%d", v.name(), v.version());
+  std::string line = absl::StrCat(id, " ", StateName(v.state()));
+  // The server gives the path relative to the model root: worth printing only off the
+  // usual <name>/<version>.
+  if (v.path() != id) absl::StrAppend(&line, " ", v.path());
+  if (!v.info().feature_set().empty()) {
+    absl::StrAppend(&line, absl::StrFormat("  (%s features, look-ahead %g s)",
+                                           v.info().feature_set(), v.info().lookahead_s()));
+  }
+  if (!v.error().empty()) absl::StrAppend(&line, "\n    refused: ", v.error());
+  return line;
+}
+
+void PrintStatus(const v1::GetStatusResponse& s, std::ostream& out) {
+  out << "active:           "
+      << (s.has_active() ? VersionLine(s.active()) : std::string("none (fallback serves)")) << "\n";
+  if (s.has_active()) out << absl::StrFormat("active for:       %.1f s\n", s.active_for_s());
+  out << "following latest: " << (s.following_latest() ? "yes" : "no (pinned)") << "\n"
+      << "serving:          " << (s.serving() ? "yes" : "no") << "\n"
+      << "fallback policy:  " << s.fallback_policy() << "\n"
+      << "swaps:            " << s.swaps_total() << "\n"
+      << "refused loads:    " << s.refused_loads_total() << "\n"
+      << "model root:       " << s.model_root() << "\n"
+      << "server:           " << s.server_version()
+      << absl::StrFormat(", up %.1f s\n", s.uptime_s());
+}
+
+void PrintList(const v1::ListModelsResponse& list, std::ostream& out) {
+  out << absl::StrFormat("%-16s %8s  %-9s %s\n", "name", "version", "state", "path");
+  for (const v1::ModelVersionStatus& v : list.versions()) {
+    out << absl::StrFormat("%-16s %8d  %-9s %s\n", v.name(), v.version(), StateName(v.state()),
+                           v.path());
+    if (!v.error().empty()) out << "    refused: " << v.error() << "\n";
+  }
+  if (list.versions_size() == 0) out << "(no versions)\n";
+}
+
+}  // namespace
+
+int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  const std::string action = argc >= 2 ? argv[1] : "";
+  if (action == "--help" || action == "-h" || action == "help") {
+    out << kUsageText;
+    return 0;
+  }
+  if (action != "status" && action != "list" && action != "load" && action != "activate" &&
+      action != "rollback") {
+    err << (action.empty() ? std::string("uavcr-sim admin: no action given\n")
+                           : absl::StrCat("uavcr-sim admin: unknown action \"", action, "\"\n"))
+        << kUsageText;
+    return 2;
+  }
+  const std::string command = "uavcr-sim admin " + action;
+  Flags flags;
+  flags.Define("admin", "127.0.0.1:50052", "HOST:PORT of the ModelAdmin service");
+  flags.Define("admin-token-file", "", "file holding the admin bearer token");
+  flags.Define("timeout", "60", "deadline of the call, s (loading a version may take a while)");
+  flags.DefineSwitch("json", "print the response as JSON instead of a table");
+  if (action == "load" || action == "activate") {
+    flags.Define("name", "", "model name");
+    flags.Define("version", "0", "model version");
+  }
+  if (action == "load") flags.Define("path", "", "version directory, relative to the model root");
+  DefineTls(&flags);
+  auto usage = [&](const absl::Status& s) {
+    err << command << ": " << s.message() << "\n\nFlags:\n" << flags.Help();
+    return 2;
+  };
+  if (auto s = flags.Parse(argc, argv, 2); !s.ok()) return usage(s);
+  if (flags.help()) {
+    out << command << " flags:\n" << flags.Help();
+    return 0;
+  }
+  double timeout_s = 0;
+  long long version = 0;
+  if (auto s = flags.Double("timeout", &timeout_s); !s.ok()) return usage(s);
+  if (!(timeout_s > 0)) return usage(absl::InvalidArgumentError("--timeout must be > 0"));
+  if (action == "load" || action == "activate") {
+    if (auto s = flags.Int("version", &version); !s.ok()) return usage(s);
+    if (version < 0) return usage(absl::InvalidArgumentError("--version must be >= 0"));
+  }
+  if (action == "load" && flags.Str("path").empty() &&
+      (flags.Str("name").empty() || version <= 0)) {
+    return usage(absl::InvalidArgumentError("give --name and --version > 0, or --path"));
+  }
+  if (action == "activate" && version > 0 && flags.Str("name").empty()) {
+    return usage(absl::InvalidArgumentError("--name is required with --version > 0"));
+  }
+
+  auto fail = [&](const absl::Status& s) {
+    err << command << ": " << s.message() << "\n";
+    return 1;
+  };
+  std::string token;
+  if (!flags.Str("admin-token-file").empty()) {
+    auto t = ReadToken(flags.Str("admin-token-file"));
+    if (!t.ok()) return fail(t.status());
+    token = *t;
+  }
+  auto channel = MakeChannel(flags.Str("admin"), TlsOptions(flags));
+  if (!channel.ok()) return fail(channel.status());
+  auto stub = v1::ModelAdmin::NewStub(*channel);
+  grpc::ClientContext context;
+  // Waits for the connection within the deadline, so a server still starting is not an error.
+  context.set_wait_for_ready(true);
+  context.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::milliseconds(static_cast<long long>(timeout_s * 1e3)));
+  if (!token.empty()) context.AddMetadata("authorization", "Bearer " + token);
+
+  const bool json = flags.Switch("json");
+  grpc::Status status;
+  if (action == "status") {
+    v1::GetStatusResponse r;
+    status = stub->GetStatus(&context, v1::GetStatusRequest(), &r);
+    if (status.ok() && json) out << proto_io::MessageToJson(r) << "\n";
+    if (status.ok() && !json) PrintStatus(r, out);
+  } else if (action == "list") {
+    v1::ListModelsResponse r;
+    status = stub->ListModels(&context, v1::ListModelsRequest(), &r);
+    if (status.ok() && json) out << proto_io::MessageToJson(r) << "\n";
+    if (status.ok() && !json) PrintList(r, out);
+  } else if (action == "load") {
+    v1::LoadModelRequest request;
+    request.set_name(flags.Str("name"));
+    request.set_version(version);
+    request.set_path(flags.Str("path"));
+    v1::LoadModelResponse r;
+    status = stub->LoadModel(&context, request, &r);
+    if (status.ok()) {
+      out << (json ? proto_io::MessageToJson(r) : "loaded " + VersionLine(r.status())) << "\n";
+    }
+  } else if (action == "activate") {
+    v1::ActivateModelRequest request;
+    request.set_name(flags.Str("name"));
+    request.set_version(version);
+    v1::ActivateModelResponse r;
+    status = stub->ActivateModel(&context, request, &r);
+    if (status.ok()) {
+      if (json) {
+        out << proto_io::MessageToJson(r) << "\n";
+      } else {
+        out << "active " << VersionLine(r.active()) << "\n";
+        if (r.has_previous()) out << "previous " << VersionLine(r.previous()) << "\n";
+        out << (version == 0 ? "following the latest version\n"
+                             : "pinned: `activate --version 0` follows the latest again\n");
+      }
+    }
+  } else {
+    v1::RollbackResponse r;
+    status = stub->Rollback(&context, v1::RollbackRequest(), &r);
+    if (status.ok()) {
+      out << (json ? proto_io::MessageToJson(r)
+                   : "active " + VersionLine(r.active()) +
+                         "\npinned: `activate --version 0` follows the latest again")
+          << "\n";
+    }
+  }
+  if (!status.ok()) {
+    err << command << ": " << StatusCodeName(status.error_code()) << ": " << status.error_message()
+        << " (" << flags.Str("admin") << ")\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace uavcr::sim
