@@ -45,4 +45,4 @@ if(TARGET uavcr::dgn_store)
 endif()
 
 add_executable(uavcr-server main.cc)
-target_link_libraries(uavcr-server PRIVATE uavcr::server uavcr_warnings)
+target_link_libraries(uavcr-server PRIVATE uavcr::server absl::synchronization uavcr_warnings)

@@ -6,12 +6,17 @@
 #include <cstring>
 #include <string>
 
+#include "absl/synchronization/mutex.h"
 #include "server/config.h"
 #include "server/log.h"
 #include "server/server.h"
 
 int main(int argc, char** argv) {
   using uavcr::server::LogInfo;
+  // Debian's abseil is built without NDEBUG, so every absl::Mutex lock (gRPC's included)
+  // would feed the deadlock detector's lock graph: a few per cent of the server's CPU under
+  // load (measured with perf). The in-process tests keep the detector.
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
   // SIGTERM/SIGINT are taken synchronously by sigwait below; every thread (gRPC's included,
   // all created later) inherits the mask, so no handler runs on a random thread.
   // A disposition inherited as SIG_IGN would make a blocked signal vanish: reset it.

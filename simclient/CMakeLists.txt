@@ -24,4 +24,4 @@ target_link_libraries(uavcr_simclient
   PRIVATE absl::strings absl::str_format uavcr_warnings)
 
 add_executable(uavcr-sim main.cc)
-target_link_libraries(uavcr-sim PRIVATE uavcr::simclient uavcr_warnings)
+target_link_libraries(uavcr-sim PRIVATE uavcr::simclient absl::synchronization uavcr_warnings)

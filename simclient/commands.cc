@@ -1,5 +1,6 @@
 #include "simclient/commands.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -88,7 +89,10 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
   flags.Define("deadline", "5000", "per-request deadline, ms (0 = none)");
   flags.Define("json", "", "write the report as JSON to this file");
   flags.DefineSwitch("compare-health",
-                     "run --method health first, then the method; report the ratio");
+                     "also measure --method health (the ceiling) and report the ratio");
+  flags.Define("compare-rounds", "5",
+               "with --compare-health: alternate this many rounds of health and the method, "
+               "duration/N each, so that the machine's noise hits both alike");
   flags.Define("swap-every", "0",
                "hot-swap drill: activate the next model version every S seconds");
   flags.Define("admin", "", "HOST:PORT of the ModelAdmin service (swap drill)");
@@ -121,6 +125,7 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
   load.warmup_s = rd.Double("warmup");
   load.deadline_ms = rd.Double("deadline");
   const double swap_every = rd.Double("swap-every");
+  const int rounds_flag = static_cast<int>(rd.Int("compare-rounds"));
   const double connect_timeout = rd.Double("connect-timeout");
   if (!rd.status.ok()) return Usage(err, "load", flags, rd.status);
   const auto method = ParseMethod(flags.Str("method"));
@@ -129,6 +134,9 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
         err, "load", flags,
         absl::InvalidArgumentError(absl::StrCat("--method=", flags.Str("method"),
                                                 " is not advisories, stream, detect or health")));
+  }
+  if (rounds_flag < 1) {
+    return Usage(err, "load", flags, absl::InvalidArgumentError("--compare-rounds must be >= 1"));
   }
   if (swap_every > 0 && flags.Str("admin").empty()) {
     return Usage(err, "load", flags,
@@ -141,17 +149,13 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
   if (!channels.ok()) return Fail(err, channels.status());
   if (auto s = WaitConnected(*channels, target, connect_timeout); !s.ok()) return Fail(err, s);
 
-  std::optional<LoadReport> health;
-  if (flags.Switch("compare-health") && *method != LoadMethod::kHealth) {
-    auto pool = BuildRequestPool(LoadMethod::kHealth, pool_options);
-    if (!pool.ok()) return Fail(err, pool.status());
-    err << "== health (the ceiling: a round trip with no work)\n";
-    auto report = RunLoad(*channels, *pool, load);
-    if (!report.ok()) return Fail(err, report.status());
-    out << "== health\n" << FormatLoadReport(*report) << "\n";
-    health = *std::move(report);
+  const bool compare = flags.Switch("compare-health") && *method != LoadMethod::kHealth;
+  std::optional<RequestPool> health_pool;
+  if (compare) {
+    auto hp = BuildRequestPool(LoadMethod::kHealth, pool_options);
+    if (!hp.ok()) return Fail(err, hp.status());
+    health_pool = *std::move(hp);
   }
-
   auto pool = BuildRequestPool(*method, pool_options);
   if (!pool.ok()) return Fail(err, pool.status());
   err << absl::StrFormat("== %s: %d requests pre-generated (%s, %d UAVs, %.1f kB)\n",
@@ -175,20 +179,62 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
     load.parse_responses = true;
     if (auto s = drill->Start(); !s.ok()) return Fail(err, s);
   }
-  auto report = RunLoad(*channels, *pool, load);
+  // Health and the method alternate in rounds of equal length: on a shared machine the
+  // throughput drifts by tens of per cent within a minute, and a ratio of two runs taken one
+  // after the other would measure the drift.
+  const int rounds = compare ? rounds_flag : 1;
+  LoadReport health;
+  LoadReport total;
+  std::vector<double> round_ratios;
+  absl::Status run_status;
+  for (int r = 0; r < rounds && run_status.ok(); ++r) {
+    LoadOptions o = load;
+    o.duration_s = load.duration_s / rounds;
+    // Later rounds reuse warm connections: a short settling time is enough.
+    if (r > 0) o.warmup_s = std::min(load.warmup_s, 0.5);
+    double health_rps = 0.0;
+    if (compare) {
+      err << absl::StrFormat("== round %d/%d: health (the ceiling: a round trip with no work)\n",
+                             r + 1, rounds);
+      LoadOptions h = o;
+      h.parse_responses = false;
+      auto hr = RunLoad(*channels, *health_pool, h);
+      if (!hr.ok()) {
+        run_status = hr.status();
+        break;
+      }
+      health_rps = hr->rps;
+      MergeLoadReport(*hr, &health);
+      err << absl::StrFormat("== round %d/%d: %s\n", r + 1, rounds, MethodName(*method));
+    }
+    auto mr = RunLoad(*channels, *pool, o);
+    if (!mr.ok()) {
+      run_status = mr.status();
+      break;
+    }
+    if (compare) round_ratios.push_back(health_rps > 0 ? mr->rps / health_rps : 0.0);
+    MergeLoadReport(*mr, &total);
+  }
   if (drill) {
     drill->Stop();
     if (auto s = drill->ResumeFollowingLatest(); !s.ok())
       err << "uavcr-sim: " << s.message() << "\n";
   }
-  if (!report.ok()) return Fail(err, report.status());
+  if (!run_status.ok()) return Fail(err, run_status);
+  const LoadReport* report = &total;
 
+  if (compare) out << "== health\n" << FormatLoadReport(health) << "\n";
   out << "== " << report->method << "\n" << FormatLoadReport(*report);
   double ratio = 0.0;
-  if (health) {
-    ratio = health->rps > 0 ? report->rps / health->rps : 0.0;
-    out << absl::StrFormat("\n%s / health throughput at concurrency %d: %.1f / %.1f = %.3f\n",
-                           report->method, load.concurrency, report->rps, health->rps, ratio);
+  if (compare) {
+    ratio = health.rps > 0 ? report->rps / health.rps : 0.0;
+    out << absl::StrFormat("\n%s / health throughput at concurrency %d: %.1f / %.1f = %.3f",
+                           report->method, load.concurrency, report->rps, health.rps, ratio);
+    if (rounds > 1) {
+      const auto [lo, hi] = std::minmax_element(round_ratios.begin(), round_ratios.end());
+      out << absl::StrFormat(" (%d alternating rounds; per round %.3f to %.3f)", rounds, *lo, *hi);
+    }
+    out << "\n";
   }
   SwapDrillReport swap;
   if (drill) {
@@ -204,10 +250,14 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
     WriteLoadReportFields(*report, &j);
     j.Field("target", target);
     j.Field("machine", MachineLine());
-    if (health) {
+    if (compare) {
       j.Key("health");
-      WriteLoadReportJson(*health, &j);
+      WriteLoadReportJson(health, &j);
       j.Field("ratio_to_health", ratio);
+      j.Field("compare_rounds", rounds);
+      j.Key("ratio_per_round").BeginArray();
+      for (double x : round_ratios) j.Double(x);
+      j.EndArray();
     }
     if (drill) {
       j.Key("swap");

@@ -377,6 +377,29 @@ LoadReport Runner::Run() {
 
 }  // namespace
 
+void MergeLoadReport(const LoadReport& part, LoadReport* total) {
+  if (total->method.empty()) {
+    *total = part;
+    return;
+  }
+  total->duration_s += part.duration_s;
+  total->warmup_s += part.warmup_s;
+  total->requests += part.requests;
+  total->ok += part.ok;
+  total->errors += part.errors;
+  for (const auto& [code, n] : part.errors_by_code) total->errors_by_code[code] += n;
+  total->invalid_sent += part.invalid_sent;
+  total->rps =
+      total->duration_s > 0 ? static_cast<double>(total->requests) / total->duration_s : 0.0;
+  total->latency.Merge(part.latency);
+  total->latency_ok.Merge(part.latency_ok);
+  for (const auto& [v, n] : part.versions_seen) total->versions_seen[v] += n;
+  for (const auto& [p, n] : part.policies_seen) total->policies_seen[p] += n;
+  total->fallback_replies += part.fallback_replies;
+  total->stream_restarts += part.stream_restarts;
+  total->sent_total += part.sent_total;
+}
+
 std::string StatusCodeName(grpc::StatusCode code) {
   static constexpr const char* kNames[kNumCodes] = {"OK",
                                                     "CANCELLED",

@@ -76,6 +76,11 @@ struct LoadReport {
 absl::StatusOr<LoadReport> RunLoad(const std::vector<std::shared_ptr<grpc::Channel>>& channels,
                                    const RequestPool& pool, const LoadOptions& options);
 
+// Adds `part` (a later run of the same method and pool) to `total`: counts, maps and
+// histograms summed, durations added, rps recomputed. An empty `total` (no method yet)
+// becomes a copy of `part`.
+void MergeLoadReport(const LoadReport& part, LoadReport* total);
+
 // Upper-case name of a gRPC status code ("DEADLINE_EXCEEDED").
 std::string StatusCodeName(grpc::StatusCode code);
 

@@ -169,6 +169,8 @@ TEST_F(LoadTest, CommandWritesTheJsonReportWithTheHealthRatio) {
                         "--invalid-every",
                         "7",
                         "--compare-health",
+                        "--compare-rounds",
+                        "3",
                         "--quiet",
                         "--json",
                         json_path.c_str()};
@@ -192,7 +194,51 @@ TEST_F(LoadTest, CommandWritesTheJsonReportWithTheHealthRatio) {
   EXPECT_LE(j["latency_ms"]["p99"].AsNumber(), j["latency_ms"]["max"].AsNumber());
   EXPECT_EQ(j["health"]["method"].AsString(), "health");
   EXPECT_EQ(j["health"]["errors"].AsNumber(), 0.0);
+  // Three alternating rounds of 0.5 / 3 s each, added up on both sides.
+  EXPECT_EQ(j["compare_rounds"].AsNumber(), 3);
+  ASSERT_EQ(j["ratio_per_round"].size(), 3u);
+  EXPECT_NEAR(j["duration_s"].AsNumber(), 0.5, 1e-9);
+  EXPECT_NEAR(j["health"]["duration_s"].AsNumber(), 0.5, 1e-9);
+  EXPECT_NEAR(j["rps"].AsNumber(), requests / 0.5, 1e-6 * requests);
+  EXPECT_NEAR(j["ratio_to_health"].AsNumber(), j["rps"].AsNumber() / j["health"]["rps"].AsNumber(),
+              1e-9);
   EXPECT_GT(j["ratio_to_health"].AsNumber(), 0.0);
+  EXPECT_NE(out.str().find("3 alternating rounds"), std::string::npos) << out.str();
+}
+
+TEST(MergeLoadReportTest, CountsMapsAndHistogramsAddUp) {
+  LoadReport a;
+  a.method = "advisories";
+  a.duration_s = 1.0;
+  a.requests = 10;
+  a.ok = 8;
+  a.errors = 2;
+  a.errors_by_code["INVALID_ARGUMENT"] = 2;
+  a.versions_seen[1] = 8;
+  a.latency.Record(1000000, 10);
+  LoadReport b = a;
+  b.duration_s = 3.0;
+  b.requests = 30;
+  b.ok = 29;
+  b.errors = 1;
+  b.errors_by_code = {{"UNAVAILABLE", 1}};
+  b.versions_seen = {{2, 29}};
+  b.latency = LatencyHistogram();
+  b.latency.Record(4000000, 30);
+  LoadReport total;
+  MergeLoadReport(a, &total);
+  MergeLoadReport(b, &total);
+  EXPECT_EQ(total.method, "advisories");
+  EXPECT_EQ(total.requests, 40);
+  EXPECT_EQ(total.requests, total.ok + total.errors);
+  EXPECT_EQ(total.errors_by_code["INVALID_ARGUMENT"], 2);
+  EXPECT_EQ(total.errors_by_code["UNAVAILABLE"], 1);
+  EXPECT_EQ(total.versions_seen[1], 8);
+  EXPECT_EQ(total.versions_seen[2], 29);
+  EXPECT_DOUBLE_EQ(total.duration_s, 4.0);
+  EXPECT_DOUBLE_EQ(total.rps, 10.0);
+  EXPECT_EQ(total.latency.count(), 40u);
+  EXPECT_EQ(total.latency.max_ns(), 4000000u);
 }
 
 TEST_F(LoadTest, CommandReportsAnUnreachableTarget) {
