@@ -51,7 +51,7 @@ for k in 3 4; do
 done
 
 section "one scenario file, two front doors: through the service and in process (uavcr-train eval)"
-"$bin/uavcr-sim" scenarios --agents 5 --count 100 --seed 11 --non-cooperative 1 \
+"$bin/uavcr-sim" scenarios --agents 5 --count 100 --seed 11 \
   --out "$out/scenarios_5.json"
 "$bin/uavcr-sim" fly --target "$listen" --scenarios "$out/scenarios_5.json" --episodes 100 \
   --quiet --json "$out/fly_file.json"
