@@ -48,6 +48,7 @@ function(uavcr_add_component dir)
 endfunction()
 
 uavcr_add_component(core)
+uavcr_add_component(core/cli)
 if(UAVCR_WITH_GRPC)
   uavcr_add_component(proto)
   uavcr_add_component(core/proto_io)

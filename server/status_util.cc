@@ -1,5 +1,6 @@
 #include "server/status_util.h"
 
+#include <array>
 #include <string>
 
 namespace uavcr::server {
@@ -23,27 +24,17 @@ absl::Status FromGrpcStatus(const grpc::Status& status) {
 }
 
 std::string_view StatusCodeName(grpc::StatusCode code) {
-  static constexpr std::string_view kNames[kNumStatusCodes] = {
-      "OK",
-      "CANCELLED",
-      "UNKNOWN",
-      "INVALID_ARGUMENT",
-      "DEADLINE_EXCEEDED",
-      "NOT_FOUND",
-      "ALREADY_EXISTS",
-      "PERMISSION_DENIED",
-      "RESOURCE_EXHAUSTED",
-      "FAILED_PRECONDITION",
-      "ABORTED",
-      "OUT_OF_RANGE",
-      "UNIMPLEMENTED",
-      "INTERNAL",
-      "UNAVAILABLE",
-      "DATA_LOSS",
-      "UNAUTHENTICATED",
-  };
+  // gRPC's codes are abseil's, so abseil's names; built once, as metrics and logs ask per
+  // request.
+  static const std::array<std::string, kNumStatusCodes> kNames = [] {
+    std::array<std::string, kNumStatusCodes> names;
+    for (int i = 0; i < kNumStatusCodes; ++i) {
+      names[i] = absl::StatusCodeToString(static_cast<absl::StatusCode>(i));
+    }
+    return names;
+  }();
   const int i = static_cast<int>(code);
-  if (i < 0 || i >= kNumStatusCodes) return "UNKNOWN";
+  if (i < 0 || i >= kNumStatusCodes) return kNames[static_cast<int>(grpc::StatusCode::UNKNOWN)];
   return kNames[i];
 }
 

@@ -8,10 +8,10 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/cli/flags.h"
 #include "core/proto_io/message_json.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
-#include "simclient/flags.h"
 #include "simclient/load_test.h"
 #include "uavcr/v1/admin_service.grpc.pb.h"
 
@@ -90,7 +90,7 @@ int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
     return 2;
   }
   const std::string command = "uavcr-sim admin " + action;
-  Flags flags;
+  cli::Flags flags;
   flags.Define("admin", "127.0.0.1:50052", "HOST:PORT of the ModelAdmin service");
   flags.Define("admin-token-file", "", "file holding the admin bearer token");
   flags.Define("timeout", "60", "deadline of the call, s (loading a version may take a while)");

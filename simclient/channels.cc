@@ -73,7 +73,7 @@ absl::Status WaitConnected(const std::vector<std::shared_ptr<grpc::Channel>>& ch
   return absl::OkStatus();
 }
 
-void DefineTls(Flags* flags, const std::string& prefix) {
+void DefineTls(cli::Flags* flags, const std::string& prefix) {
   flags->Define(prefix + "-ca", "",
                 "PEM file of the CA that signed the server's certificate (enables TLS)");
   flags->Define(prefix + "-cert", "", "PEM client certificate (mutual TLS)");
@@ -82,7 +82,7 @@ void DefineTls(Flags* flags, const std::string& prefix) {
                 "name the server certificate must carry, when it is not the target's host");
 }
 
-ChannelOptions TlsOptions(const Flags& flags, const std::string& prefix) {
+ChannelOptions TlsOptions(const cli::Flags& flags, const std::string& prefix) {
   ChannelOptions o;
   o.tls_ca_file = flags.Str(prefix + "-ca");
   o.tls_cert_file = flags.Str(prefix + "-cert");

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "simclient/flags.h"
+#include "core/cli/flags.h"
 
 namespace uavcr::sim {
 
@@ -40,8 +40,8 @@ absl::Status WaitConnected(const std::vector<std::shared_ptr<grpc::Channel>>& ch
                            const std::string& target, double timeout_s);
 
 // The TLS flags of a command: <prefix>-ca, -cert, -key, -server-name; and their values.
-void DefineTls(Flags* flags, const std::string& prefix = "tls");
-ChannelOptions TlsOptions(const Flags& flags, const std::string& prefix = "tls");
+void DefineTls(cli::Flags* flags, const std::string& prefix = "tls");
+ChannelOptions TlsOptions(const cli::Flags& flags, const std::string& prefix = "tls");
 
 // The bearer token of the admin port: the file's content without surrounding whitespace.
 absl::StatusOr<std::string> ReadToken(const std::string& path);

@@ -10,13 +10,13 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/city.h"
+#include "core/cli/flags.h"
 #include "core/episode_svg.h"
 #include "core/mvp.h"
 #include "core/proto_io/scenario_file.h"
 #include "core/proto_io/text_file.h"
 #include "simclient/bluesky_scn.h"
 #include "simclient/channels.h"
-#include "simclient/flags.h"
 #include "simclient/fly.h"
 #include "simclient/load_test.h"
 #include "simclient/request_pool.h"
@@ -34,12 +34,12 @@ int Fail(std::ostream& err, const absl::Status& status) {
   return kFailed;
 }
 
-int Help(std::ostream& out, const std::string& command, const Flags& flags) {
+int Help(std::ostream& out, const std::string& command, const cli::Flags& flags) {
   out << "uavcr-sim " << command << " flags:\n" << flags.Help();
   return kOk;
 }
 
-int Usage(std::ostream& err, const std::string& command, const Flags& flags,
+int Usage(std::ostream& err, const std::string& command, const cli::Flags& flags,
           const absl::Status& status) {
   err << "uavcr-sim " << command << ": " << status.message() << "\n\nFlags:\n" << flags.Help();
   return kUsage;
@@ -47,7 +47,7 @@ int Usage(std::ostream& err, const std::string& command, const Flags& flags,
 
 // Reads the typed flags named in `ints` / `doubles`, stopping at the first malformed one.
 struct FlagReader {
-  const Flags& flags;
+  const cli::Flags& flags;
   absl::Status status;
   long long Int(const std::string& name) {
     long long v = 0;
@@ -69,7 +69,7 @@ std::string MachineLine() {
 
 // ---------------------------------------------------------------------------------- load
 int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  Flags flags;
+  cli::Flags flags;
   flags.Define("target", "127.0.0.1:50051", "HOST:PORT of the advisory service");
   flags.Define("method", "advisories", "advisories | stream | detect | health");
   flags.Define("uavs", "4", "UAVs per snapshot (generator up to 12, city mix above)");
@@ -276,7 +276,7 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
 
 // ----------------------------------------------------------------------------------- fly
 int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  Flags flags;
+  cli::Flags flags;
   flags.Define("target", "127.0.0.1:50051", "HOST:PORT of the advisory service");
   flags.Define("agents", "4", "UAVs per generated scenario");
   flags.Define("episodes", "100", "episodes (generated scenarios, or city runs)");
@@ -486,7 +486,7 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
 
 // ----------------------------------------------------------------------------- scenarios
 int ScenariosCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  Flags flags;
+  cli::Flags flags;
   flags.Define("agents", "4", "UAVs per scenario");
   flags.Define("count", "100", "scenarios");
   flags.Define("seed", "1", "scenario i is GenerateScenario(.., ScenarioSeed(kEval, seed, i))");
@@ -518,7 +518,7 @@ int ScenariosCommand(int argc, const char* const* argv, std::ostream& out, std::
 // ----------------------------------------------------------------------------------- scn
 int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   const std::string verb = argc >= 2 ? argv[1] : "";
-  Flags flags;
+  cli::Flags flags;
   if (verb == "export") {
     flags.Define("scenarios", "", "scenario file to export");
     flags.Define("out", "", "directory for the .scn files");

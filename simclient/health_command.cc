@@ -7,15 +7,15 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "core/cli/flags.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
-#include "simclient/flags.h"
 
 namespace uavcr::sim {
 
 int HealthCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  Flags flags;
+  cli::Flags flags;
   flags.Define("target", "127.0.0.1:50051", "HOST:PORT of the service");
   flags.Define("service", "", "health service name (\"\" = the whole server)");
   flags.Define("wait", "0", "seconds to keep asking until SERVING (0 = ask once)");

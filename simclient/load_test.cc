@@ -401,25 +401,10 @@ void MergeLoadReport(const LoadReport& part, LoadReport* total) {
 }
 
 std::string StatusCodeName(grpc::StatusCode code) {
-  static constexpr const char* kNames[kNumCodes] = {"OK",
-                                                    "CANCELLED",
-                                                    "UNKNOWN",
-                                                    "INVALID_ARGUMENT",
-                                                    "DEADLINE_EXCEEDED",
-                                                    "NOT_FOUND",
-                                                    "ALREADY_EXISTS",
-                                                    "PERMISSION_DENIED",
-                                                    "RESOURCE_EXHAUSTED",
-                                                    "FAILED_PRECONDITION",
-                                                    "ABORTED",
-                                                    "OUT_OF_RANGE",
-                                                    "UNIMPLEMENTED",
-                                                    "INTERNAL",
-                                                    "UNAVAILABLE",
-                                                    "DATA_LOSS",
-                                                    "UNAUTHENTICATED"};
+  // gRPC's codes are abseil's.
   const int c = static_cast<int>(code);
-  return c >= 0 && c < kNumCodes ? kNames[c] : absl::StrCat("CODE_", c);
+  std::string name = absl::StatusCodeToString(static_cast<absl::StatusCode>(c));
+  return name.empty() ? absl::StrCat("CODE_", c) : name;
 }
 
 absl::StatusOr<LoadReport> RunLoad(const std::vector<std::shared_ptr<grpc::Channel>>& channels,

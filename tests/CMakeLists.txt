@@ -19,7 +19,7 @@ function(uavcr_add_test name)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(dir support core proto_io dgn trainer server simclient e2e bench)
+foreach(dir support core cli proto_io dgn trainer server simclient e2e bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

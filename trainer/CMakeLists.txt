@@ -30,7 +30,6 @@ add_library(uavcr_trainer_train STATIC
   episode_log.cc
   eval_command.cc
   evaluation.cc
-  flags.cc
   learner.cc
   plots.cc
   replay_buffer.cc
@@ -39,7 +38,7 @@ add_library(uavcr::trainer_train ALIAS uavcr_trainer_train)
 target_compile_features(uavcr_trainer_train PUBLIC cxx_std_20)
 target_include_directories(uavcr_trainer_train PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavcr_trainer_train
-  PUBLIC uavcr::core uavcr::dgn uavcr::dgn_store uavcr::proto_io uavcr::trainer_report absl::status
+  PUBLIC uavcr::core uavcr::cli uavcr::dgn uavcr::dgn_store uavcr::proto_io uavcr::trainer_report absl::status
          absl::statusor absl::strings absl::str_format
   PRIVATE uavcr_warnings)
 # Only train.cc stamps the revision into model provenance, so a new commit rebuilds one file.

@@ -18,7 +18,7 @@
 
 namespace uavcr::trainer {
 
-void DefineEvalFlags(Flags& f) {
+void DefineEvalFlags(cli::Flags& f) {
   f.Define("model", "", "model version directory (<root>/<name>/<version>)");
   f.Define("agents", "3", "UAVs per scenario");
   f.Define("episodes", "1000", "held-out scenarios (with --scenarios: at most this many)");
@@ -37,7 +37,7 @@ void DefineEvalFlags(Flags& f) {
 
 // The same pictures as `uavcr-sim fly --svg`, flown in process.
 static absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Scenario>& scenarios,
-                                     const SimOptions& sim, const Flags& f) {
+                                     const SimOptions& sim, const cli::Flags& f) {
   long long count = 0;
   if (auto st = f.Int("svg-episodes", &count); !st.ok()) return st;
   const std::string dir = f.Str("svg");
@@ -76,7 +76,7 @@ static void DescribeFileScenarios(const std::vector<Scenario>& scenarios, EvalSe
   }
 }
 
-absl::Status RunEvalCommand(const Flags& f) {
+absl::Status RunEvalCommand(const cli::Flags& f) {
   if (f.Str("model").empty()) return absl::InvalidArgumentError("--model DIR is required");
   EvalSetup setup;
   long long i = 0;

@@ -11,12 +11,12 @@
 #define UAVCR_TRAINER_EVAL_COMMAND_H_
 
 #include "absl/status/status.h"
-#include "trainer/flags.h"
+#include "core/cli/flags.h"
 
 namespace uavcr::trainer {
 
-void DefineEvalFlags(Flags& flags);
-absl::Status RunEvalCommand(const Flags& flags);
+void DefineEvalFlags(cli::Flags& flags);
+absl::Status RunEvalCommand(const cli::Flags& flags);
 
 }  // namespace uavcr::trainer
 

@@ -6,15 +6,15 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "core/cli/flags.h"
 #include "trainer/dqn_learner.h"
 #include "trainer/eval_command.h"
-#include "trainer/flags.h"
 #include "trainer/train.h"
 
 namespace uavcr::trainer {
 namespace {
 
-void DefineTrainFlags(Flags& f) {
+void DefineTrainFlags(cli::Flags& f) {
   f.Define("curriculum", kPaperCurriculum,
            "stages agents:episodes[:non_cooperative],... or a file of such lines");
   f.Define("seed", "1", "seed of scenarios, initial weights, exploration and replay sampling");
@@ -64,7 +64,7 @@ void DefineTrainFlags(Flags& f) {
   f.Define("progress", "true", "live progress line on stderr");
 }
 
-absl::Status ParseTrain(const Flags& f, TrainOptions* o) {
+absl::Status ParseTrain(const cli::Flags& f, TrainOptions* o) {
   auto curriculum = CurriculumFromArg(f.Str("curriculum"));
   if (!curriculum.ok()) return curriculum.status();
   o->curriculum = *curriculum;
@@ -191,8 +191,7 @@ int Main(int argc, char** argv) {
   if (argc < 2) return Usage();
   const std::string cmd = argv[1];
   if (cmd == "--help" || cmd == "-h" || cmd == "help") return Usage(/*asked=*/true);
-  const bool help = argc >= 3 && (std::string(argv[2]) == "--help" || std::string(argv[2]) == "-h");
-  Flags flags;
+  cli::Flags flags;
   if (cmd == "train") {
     DefineTrainFlags(flags);
   } else if (cmd == "eval") {
@@ -200,13 +199,13 @@ int Main(int argc, char** argv) {
   } else {
     return Usage();
   }
-  if (help) {
-    std::fprintf(stderr, "uavcr-train %s flags:\n%s", cmd.c_str(), flags.Help().c_str());
-    return 0;
-  }
   if (auto st = flags.Parse(argc, argv, 2); !st.ok()) {
     std::fprintf(stderr, "uavcr-train %s: %s\n", cmd.c_str(), std::string(st.message()).c_str());
     return 2;
+  }
+  if (flags.help()) {
+    std::fprintf(stdout, "uavcr-train %s flags:\n%s", cmd.c_str(), flags.Help().c_str());
+    return 0;
   }
   absl::Status status;
   if (cmd == "train") {

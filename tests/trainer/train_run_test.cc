@@ -139,7 +139,7 @@ TEST(TrainRun, ResumeContinuesWhereTheCheckpointStopped) {
 TEST(TrainRun, EvalWritesTheJsonKeys) {
   const auto dir = TempDir("eval");
   ASSERT_TRUE(RunTraining(Tiny(dir, "3:20")).ok());
-  Flags flags;
+  cli::Flags flags;
   DefineEvalFlags(flags);
   const std::string model = (dir / "models" / "dgn" / "1").string();
   const std::string json = (dir / "eval.json").string();
@@ -172,7 +172,7 @@ TEST(TrainRun, EvalWritesTheJsonKeys) {
 TEST(TrainRun, EvalDrawsTheRequestedEpisodes) {
   const auto dir = TempDir("eval_svg");
   ASSERT_TRUE(RunTraining(Tiny(dir, "3:20")).ok());
-  Flags flags;
+  cli::Flags flags;
   DefineEvalFlags(flags);
   const std::string model = (dir / "models" / "dgn" / "1").string();
   const std::string svg = (dir / "svg").string();
@@ -194,7 +194,7 @@ TEST(TrainRun, EvalDrawsTheRequestedEpisodes) {
 }
 
 absl::Status Eval(std::vector<std::string> args) {
-  Flags flags;
+  cli::Flags flags;
   DefineEvalFlags(flags);
   args.insert(args.begin(), {"uavcr-train", "eval"});
   std::vector<const char*> argv;

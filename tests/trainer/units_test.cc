@@ -5,7 +5,6 @@
 #include "gtest/gtest.h"
 #include "trainer/curriculum.h"
 #include "trainer/episode_log.h"
-#include "trainer/flags.h"
 #include "trainer/replay_buffer.h"
 
 namespace uavcr::trainer {
@@ -39,28 +38,6 @@ TEST(Curriculum, ReadsAFile) {
   ASSERT_TRUE(stages.ok()) << stages.status();
   EXPECT_EQ(CurriculumToString(*stages), "3:50,4:60");
   std::filesystem::remove(path);
-}
-
-TEST(Flags, ParsesBothFormsAndRefusesUnknown) {
-  Flags f;
-  f.Define("gamma", "0.96", "");
-  f.Define("out", "x", "");
-  const char* argv[] = {"prog", "train", "--gamma=0.9", "--out", "dir"};
-  ASSERT_TRUE(f.Parse(5, argv, 2).ok());
-  double g = 0;
-  ASSERT_TRUE(f.Double("gamma", &g).ok());
-  EXPECT_DOUBLE_EQ(g, 0.9);
-  EXPECT_EQ(f.Str("out"), "dir");
-  const char* bad[] = {"prog", "train", "--nope", "1"};
-  Flags f2;
-  f2.Define("gamma", "0.96", "");
-  EXPECT_FALSE(f2.Parse(4, bad, 2).ok());
-  const char* missing[] = {"prog", "train", "--gamma"};
-  EXPECT_FALSE(f2.Parse(3, missing, 2).ok());
-  Flags f3;
-  f3.Define("batch", "x", "");
-  long long b = 0;
-  EXPECT_FALSE(f3.Int("batch", &b).ok());
 }
 
 Transition MakeTransition(int n, int d, float value) {

@@ -1,4 +1,4 @@
-#include "trainer/flags.h"
+#include "core/cli/flags.h"
 
 #include <cerrno>
 #include <cstdlib>
@@ -6,18 +6,32 @@
 
 #include "absl/strings/str_cat.h"
 
-namespace uavcr::trainer {
+namespace uavcr::cli {
 
 void Flags::Define(const std::string& name, const std::string& default_value,
                    const std::string& help) {
   if (entries_.count(name) == 0) order_.push_back(name);
-  entries_[name] = Entry{default_value, default_value, help, false};
+  entries_[name] = Entry{default_value, default_value, help, false, false};
 }
 
-absl::Status Flags::Parse(int argc, const char* const* argv, int first) {
+void Flags::DefineSwitch(const std::string& name, const std::string& help) {
+  if (entries_.count(name) == 0) order_.push_back(name);
+  entries_[name] = Entry{"false", "false", help, true, false};
+}
+
+absl::Status Flags::Parse(int argc, const char* const* argv, int first,
+                          std::vector<std::string>* positional) {
   for (int i = first; i < argc; ++i) {
     std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      help_ = true;
+      return absl::OkStatus();
+    }
     if (arg.rfind("--", 0) != 0) {
+      if (positional != nullptr) {
+        positional->push_back(arg);
+        continue;
+      }
       return absl::InvalidArgumentError(absl::StrCat("unexpected argument \"", arg, "\""));
     }
     std::string name = arg.substr(2);
@@ -32,7 +46,14 @@ absl::Status Flags::Parse(int argc, const char* const* argv, int first) {
     if (it == entries_.end()) {
       return absl::InvalidArgumentError(absl::StrCat("unknown flag --", name));
     }
-    if (!has_value) {
+    if (it->second.is_switch) {
+      if (!has_value) value = "true";
+      if (value != "true" && value != "false" && value != "1" && value != "0") {
+        return absl::InvalidArgumentError(
+            absl::StrCat("--", name, "=", value, " is not a boolean"));
+      }
+      value = (value == "true" || value == "1") ? "true" : "false";
+    } else if (!has_value) {
       if (i + 1 >= argc) {
         return absl::InvalidArgumentError(absl::StrCat("flag --", name, " needs a value"));
       }
@@ -90,14 +111,19 @@ absl::Status Flags::Bool(const std::string& name, bool* out) const {
   return absl::OkStatus();
 }
 
+bool Flags::Switch(const std::string& name) const { return Str(name) == "true"; }
+
 std::string Flags::Help() const {
   std::ostringstream os;
   for (const auto& name : order_) {
     const Entry& e = entries_.at(name);
-    os << "  --" << name << " (default: " << (e.default_value.empty() ? "\"\"" : e.default_value)
-       << ")\n      " << e.help << "\n";
+    os << "  --" << name;
+    if (!e.is_switch) {
+      os << " (default: " << (e.default_value.empty() ? "\"\"" : e.default_value) << ")";
+    }
+    os << "\n      " << e.help << "\n";
   }
   return os.str();
 }
 
-}  // namespace uavcr::trainer
+}  // namespace uavcr::cli

@@ -1,8 +1,9 @@
-// Command-line flags of the uavcr-sim sub-commands: `--name value` or `--name=value`;
-// switches (DefineSwitch) also stand alone (`--city`). Every flag is declared with its
-// default and help before parsing, so an unknown or malformed flag is an error naming it.
-#ifndef UAVCR_SIMCLIENT_FLAGS_H_
-#define UAVCR_SIMCLIENT_FLAGS_H_
+// Command-line flags of the sub-commands of uavcr-sim and uavcr-train: `--name value` or
+// `--name=value`; switches (DefineSwitch) also stand alone (`--city`). Every flag is declared
+// with its default and help before parsing, so an unknown or malformed flag is an error
+// naming it. (uavcr-server has its own parser, which also reads UAVCR_* variables.)
+#ifndef UAVCR_CORE_CLI_FLAGS_H_
+#define UAVCR_CORE_CLI_FLAGS_H_
 
 #include <map>
 #include <string>
@@ -10,7 +11,7 @@
 
 #include "absl/status/status.h"
 
-namespace uavcr::sim {
+namespace uavcr::cli {
 
 class Flags {
  public:
@@ -29,6 +30,8 @@ class Flags {
   // Typed getters: fail with `--name=value is not ...` on malformed input.
   absl::Status Int(const std::string& name, long long* out) const;
   absl::Status Double(const std::string& name, double* out) const;
+  // A valued flag as a boolean: 1/true/yes or 0/false/no.
+  absl::Status Bool(const std::string& name, bool* out) const;
   bool Switch(const std::string& name) const;
   // --help or -h was given (Parse then ignores everything else).
   bool help() const { return help_; }
@@ -49,6 +52,6 @@ class Flags {
   bool help_ = false;
 };
 
-}  // namespace uavcr::sim
+}  // namespace uavcr::cli
 
-#endif  // UAVCR_SIMCLIENT_FLAGS_H_
+#endif  // UAVCR_CORE_CLI_FLAGS_H_

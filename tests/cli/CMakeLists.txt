@@ -1,0 +1,2 @@
+# Tests of the command-line flag parser (core/cli).
+uavcr_add_test(cli_flags_test SOURCES flags_test.cc LIBS uavcr::cli)
