@@ -28,7 +28,8 @@ RUN apt-get update \
 WORKDIR /src
 COPY . .
 ARG UAVCR_JOBS=2
-# Extra configure options (appended, so they may override the defaults here).
+# Extra configure options (appended, so they override the defaults here; not
+# UAVCR_WITH_TORCH=ON, since libtorch-dev is not installed).
 ARG UAVCR_CMAKE_ARGS=""
 # UAVCR_CMAKE_ARGS is split into words on purpose (several -D options).
 # hadolint ignore=SC2086

@@ -49,15 +49,15 @@ failures=()
 
 log() { printf '\n== hardening %s: %s\n' "$1" "$2"; }
 
-# configure <dir> <cmake args...>: configures once; later runs reuse the cache.
+# configure <dir> <cmake args...>: every run, so that an existing cache takes the options
+# given here (cheap: CMake only regenerates what changed). The compiler is fixed at the
+# first configure of a directory.
 configure() {
   local dir="$1"
   shift
-  if [[ ! -f "$dir/CMakeCache.txt" ]]; then
-    cmake -S "$repo" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUAVCR_WITH_TORCH=OFF \
-      "$@" >"$dir.configure.log" 2>&1 ||
-      { cat "$dir.configure.log"; return 1; }
-  fi
+  cmake -S "$repo" -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUAVCR_WITH_TORCH=OFF \
+    "$@" >"$dir.configure.log" 2>&1 ||
+    { cat "$dir.configure.log"; return 1; }
 }
 
 # Phony ninja targets of <dir> matching the extended regex <pattern>.
@@ -152,7 +152,7 @@ phase_asan() {
   configure_asan "$dir"
   local targets
   mapfile -t targets < <(targets_matching "$dir" \
-    '^(core_[a-z0-9_]+_test|server(_[a-z0-9_]+)?_test|dgn_eigen_test|dgn_weights_file_test|dgn_model_store_test)$')
+    '^(core_[a-z0-9_]+_test|cli_flags_test|proto_io_[a-z0-9_]+_test|server(_[a-z0-9_]+)?_test|dgn_eigen_test|dgn_weights_file_test|dgn_model_store_test)$')
   ((${#targets[@]})) || { echo "asan: no test targets found"; return 1; }
   echo "asan: building ${#targets[@]} test binaries: ${targets[*]}"
   ninja -C "$dir" -j "$jobs" "${targets[@]}"

@@ -2,7 +2,8 @@
 # The main job: set up (deploy/setup.sh), start uavcr-server on the bundled default model on
 # loopback, and exercise it with the simulated-traffic client: closed-loop flights (3 and 4 UAVs
 # through the service, a scenario file through the service and in process, and a dense city),
-# a load test against the health-check ceiling, a hot-swap drill and the admin status. Prints what happened; results land in $UAVCR_OUT (default <repo>/out).
+# a load test against the health-check ceiling, a hot-swap drill and the admin status.
+# Prints what happened; results land in $UAVCR_OUT (default <repo>/out).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${UAVCR_BUILD_DIR:-$repo/build}"
@@ -57,8 +58,12 @@ section "one scenario file, two front doors: through the service and in process 
   --quiet --json "$out/fly_file.json"
 latest="$(find "$models/dgn" -mindepth 1 -maxdepth 1 -type d -regex '.*/[0-9]+' -printf '%f\n' |
   sort -n | tail -1)"
-"$bin/uavcr-train" eval --model "$models/dgn/$latest" \
-  --scenarios "$out/scenarios_5.json" --json "$out/eval_file.json"
+if [[ -x "$bin/uavcr-train" && -n "$latest" ]]; then
+  "$bin/uavcr-train" eval --model "$models/dgn/$latest" \
+    --scenarios "$out/scenarios_5.json" --json "$out/eval_file.json"
+else
+  echo "(no in-process comparison: uavcr-train is not built (UAVCR_WITH_TORCH=OFF) or no dgn version)"
+fi
 
 section "a dense city through the service (500 UAVs, 2 minutes), against the same traffic unmitigated"
 "$bin/uavcr-sim" fly --target "$listen" --city --uavs 500 --duration 120 --seed 7 \

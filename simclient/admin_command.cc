@@ -94,6 +94,7 @@ int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   flags.Define("admin", "127.0.0.1:50052", "HOST:PORT of the ModelAdmin service");
   flags.Define("admin-token-file", "", "file holding the admin bearer token");
   flags.Define("timeout", "60", "deadline of the call, s (loading a version may take a while)");
+  flags.Define("connect-timeout", "5", "seconds to wait for the connection");
   flags.DefineSwitch("json", "print the response as JSON instead of a table");
   if (action == "load" || action == "activate") {
     flags.Define("name", "", "model name");
@@ -111,8 +112,10 @@ int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
     return 0;
   }
   double timeout_s = 0;
+  double connect_timeout_s = 0;
   long long version = 0;
   if (auto s = flags.Double("timeout", &timeout_s); !s.ok()) return usage(s);
+  if (auto s = flags.Double("connect-timeout", &connect_timeout_s); !s.ok()) return usage(s);
   if (!(timeout_s > 0)) return usage(absl::InvalidArgumentError("--timeout must be > 0"));
   if (action == "load" || action == "activate") {
     if (auto s = flags.Int("version", &version); !s.ok()) return usage(s);
@@ -138,10 +141,13 @@ int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   }
   auto channel = MakeChannel(flags.Str("admin"), TlsOptions(flags));
   if (!channel.ok()) return fail(channel.status());
+  // Connect first, so that a wrong port or a TLS mismatch fails in seconds with the target
+  // named, not after the call's deadline.
+  if (auto s = WaitConnected({*channel}, flags.Str("admin"), connect_timeout_s); !s.ok()) {
+    return fail(s);
+  }
   auto stub = v1::ModelAdmin::NewStub(*channel);
   grpc::ClientContext context;
-  // Waits for the connection within the deadline, so a server still starting is not an error.
-  context.set_wait_for_ready(true);
   context.set_deadline(std::chrono::system_clock::now() +
                        std::chrono::milliseconds(static_cast<long long>(timeout_s * 1e3)));
   if (!token.empty()) context.AddMetadata("authorization", "Bearer " + token);

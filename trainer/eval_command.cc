@@ -123,6 +123,11 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
     if (scenarios.empty()) return absl::InvalidArgumentError(absl::StrCat(file, ": no scenarios"));
     if (static_cast<int>(scenarios.size()) > setup.episodes) scenarios.resize(setup.episodes);
     DescribeFileScenarios(scenarios, &setup);
+    for (const char* ignored : {"agents", "non-cooperative", "seed"}) {
+      if (f.IsSet(ignored)) {
+        std::fprintf(stderr, "uavcr-train eval: --%s is ignored with --scenarios\n", ignored);
+      }
+    }
   }
 
   const auto t0 = std::chrono::steady_clock::now();

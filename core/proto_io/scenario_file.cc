@@ -112,7 +112,11 @@ absl::StatusOr<std::vector<Scenario>> ScenariosFromJson(std::string_view json) {
   absl::Status as_set = JsonToMessage(json, &set);
   if (!as_set.ok()) {
     v1::Scenario single;
-    if (!JsonToMessage(json, &single).ok()) return as_set;
+    absl::Status as_single = JsonToMessage(json, &single);
+    // The error of the form the file meant: a set has its "scenarios" array.
+    if (!as_single.ok()) {
+      return json.find("\"scenarios\"") != std::string_view::npos ? as_set : as_single;
+    }
     *set.add_scenarios() = std::move(single);
   }
   std::vector<Scenario> out;

@@ -1,8 +1,8 @@
 // Core traffic <-> the public API's traffic messages, as an integrator's client would write
 // it: local east/north states become WGS84 positions and true tracks through the traffic's
-// own LocalFrame. Scenario files (core/proto_io/scenario_file.h) and the simulated-traffic
-// client's snapshots both go through here. The service validates and maps what it receives
-// on its own (server/convert.h), with errors for the caller.
+// own LocalFrame. Scenario files (core/proto_io/scenario_file.h), the simulated-traffic
+// client's snapshots and the service's reading of them (server/convert.cc, which validates
+// first and adds the projection of measured_at) all go through here.
 //
 // Pure functions; thread-safe.
 #ifndef UAVCR_CORE_PROTO_IO_UAV_MAPPING_H_

@@ -101,6 +101,11 @@ TEST(ScenarioFileTest, ErrorsNameTheScenarioUavAndField) {
 
   EXPECT_FALSE(ScenariosFromJson("{\"scenarios\": [{\"bogus\": 1}]}").ok());
   EXPECT_FALSE(ScenariosFromJson("not json").ok());
+  // A single scenario with a typo is reported as a Scenario, naming the bad field.
+  const auto typo = ScenariosFromJson(R"({"name": "x", "uavz": []})");
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.status().message().find("uavcr.v1.Scenario:"), std::string::npos) << typo.status();
+  EXPECT_NE(typo.status().message().find("uavz"), std::string::npos) << typo.status();
   EXPECT_FALSE(ReadScenarioFile("/nonexistent/file.json").ok());
 }
 

@@ -141,6 +141,10 @@ TEST(AdminCommandUsageTest, BadActionsAndFlagsAreUsageErrors) {
   EXPECT_EQ(Admin({"activate", "--version", "-1"}).code, 2);
   EXPECT_EQ(Admin({"activate", "--version", "3"}).code, 2);  // no --name
   EXPECT_EQ(Admin({"status", "--bogus"}).code, 2);
+  // Nobody listens: a failure naming the target within the connect timeout.
+  const AdminRun nobody = Admin({"status", "--admin", "127.0.0.1:1", "--connect-timeout", "0.5"});
+  EXPECT_EQ(nobody.code, 1);
+  EXPECT_NE(nobody.err.find("127.0.0.1:1"), std::string::npos) << nobody.err;
   const AdminRun help = Admin({"--help"});
   EXPECT_EQ(help.code, 0);
   EXPECT_NE(help.out.find("rollback"), std::string::npos);

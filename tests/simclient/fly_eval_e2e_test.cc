@@ -135,6 +135,8 @@ TEST_F(FlyEvalE2eTest, FlyAndTrainEvalFlyTheSameScenarioFile) {
   EXPECT_EQ(eval["episodes"].AsNumber(), 12);
   EXPECT_EQ(eval["agents"].AsNumber(), 4);
   EXPECT_EQ(eval["non_cooperative"].AsNumber(), 1);
+  EXPECT_EQ(fly["non_cooperative"].AsNumber(), 1);
+  EXPECT_EQ(fly["agents"].AsNumber(), 4);
   EXPECT_EQ(eval["scenarios"].AsString(), file.string());
   EXPECT_EQ(fly["scenarios"].AsString(), file.string());
   ExpectSameFigures(fly, eval["policies"]["dgn"], "dgn on the file");
