@@ -48,12 +48,10 @@ function(uavcr_add_component dir)
 endfunction()
 
 uavcr_add_component(core)
-uavcr_add_component(core/cli)
 if(UAVCR_WITH_GRPC)
   uavcr_add_component(proto)
-  uavcr_add_component(core/proto_io)
-  # The model store and the evaluation reports need the messages, not LibTorch: with
-  # UAVCR_WITH_TORCH=OFF these folders build their torch-free targets only.
+  # core/dgn is core's one folder with dependencies beyond Eigen: with UAVCR_WITH_TORCH=OFF
+  # it and trainer/ build their torch-free targets only.
   uavcr_add_component(core/dgn)
   uavcr_add_component(trainer)
   uavcr_add_component(server)

@@ -5,7 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
-#include "core/proto_io/uav_mapping.h"
+#include "core/dgn/uav_mapping.h"
 #include "server/proto_time.h"
 #include "server/validate.h"
 

@@ -8,8 +8,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/cli/flags.h"
-#include "core/proto_io/message_json.h"
+#include "core/dgn/flags.h"
+#include "core/dgn/message_json.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
 #include "simclient/load_test.h"

@@ -4,7 +4,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
-#include "core/proto_io/text_file.h"
+#include "core/dgn/text_file.h"
 
 namespace uavcr::sim {
 

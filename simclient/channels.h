@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/cli/flags.h"
+#include "core/dgn/flags.h"
 
 namespace uavcr::sim {
 

@@ -4,7 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/proto_io/uav_mapping.h"
+#include "core/dgn/uav_mapping.h"
 #include "simclient/traffic_mapping.h"
 
 namespace uavcr::sim {

@@ -4,7 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/city.h"
-#include "core/proto_io/uav_mapping.h"
+#include "core/dgn/uav_mapping.h"
 #include "core/scenario.h"
 #include "simclient/traffic_mapping.h"
 #include "uavcr/v1/advisory_service.pb.h"

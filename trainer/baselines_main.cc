@@ -12,9 +12,9 @@
 #include <string_view>
 #include <vector>
 
+#include "core/dgn/text_file.h"
 #include "core/episode.h"
 #include "core/mvp.h"
-#include "core/proto_io/text_file.h"
 #include "core/scenario.h"
 #include "trainer/report.h"
 

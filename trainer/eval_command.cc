@@ -9,10 +9,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/dgn/model_store.h"
+#include "core/dgn/scenario_file.h"
+#include "core/dgn/text_file.h"
 #include "core/episode_svg.h"
 #include "core/mvp.h"
-#include "core/proto_io/scenario_file.h"
-#include "core/proto_io/text_file.h"
 #include "trainer/evaluation.h"
 #include "trainer/report.h"
 

@@ -11,7 +11,7 @@
 #define UAVCR_TRAINER_EVAL_COMMAND_H_
 
 #include "absl/status/status.h"
-#include "core/cli/flags.h"
+#include "core/dgn/flags.h"
 
 namespace uavcr::trainer {
 

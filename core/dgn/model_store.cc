@@ -7,9 +7,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/dgn/message_json.h"
 #include "core/dgn/sha256.h"
 #include "core/dgn/weights_file.h"
-#include "core/proto_io/message_json.h"
 
 namespace uavcr::dgn {
 

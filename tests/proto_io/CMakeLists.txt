@@ -1,4 +1,4 @@
-# Tests of core <-> uavcr.v1 messages in files (core/proto_io).
+# Tests of core <-> uavcr.v1 messages in files (core/dgn, uavcr::proto_io).
 if(NOT TARGET uavcr::proto_io)
   return()
 endif()

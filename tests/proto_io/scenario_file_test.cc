@@ -1,9 +1,9 @@
-#include "core/proto_io/scenario_file.h"
+#include "core/dgn/scenario_file.h"
 
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
-#include "core/proto_io/message_json.h"
+#include "core/dgn/message_json.h"
 #include "core/scenario.h"
 #include "tests/support/temp_dir.h"
 

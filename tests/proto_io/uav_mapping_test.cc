@@ -1,6 +1,6 @@
 // Core traffic <-> uavcr.v1 messages: a snapshot keeps every state anywhere on Earth, and
 // unset optional fields take the API's defaults.
-#include "core/proto_io/uav_mapping.h"
+#include "core/dgn/uav_mapping.h"
 
 #include <gtest/gtest.h>
 

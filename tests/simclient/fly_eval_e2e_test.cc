@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "core/proto_io/text_file.h"
+#include "core/dgn/text_file.h"
 #include "tests/support/json_lite.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"

@@ -7,8 +7,8 @@
 #include <filesystem>
 
 #include "core/dgn/model_store.h"
+#include "core/dgn/text_file.h"
 #include "core/mvp.h"
-#include "core/proto_io/text_file.h"
 #include "simclient/commands.h"
 #include "tests/support/json_lite.h"
 #include "tests/support/server_harness.h"

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/proto_io/text_file.h"
+#include "core/dgn/text_file.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
 #include "simclient/request_pool.h"

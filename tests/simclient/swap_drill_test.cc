@@ -6,7 +6,7 @@
 
 #include <fstream>
 
-#include "core/proto_io/text_file.h"
+#include "core/dgn/text_file.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
 #include "simclient/load_test.h"

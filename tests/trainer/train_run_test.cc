@@ -8,11 +8,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/dgn/message_json.h"
 #include "core/dgn/model_store.h"
+#include "core/dgn/scenario_file.h"
+#include "core/dgn/text_file.h"
 #include "core/mvp.h"
-#include "core/proto_io/message_json.h"
-#include "core/proto_io/scenario_file.h"
-#include "core/proto_io/text_file.h"
 #include "gtest/gtest.h"
 #include "trainer/episode_log.h"
 #include "trainer/eval_command.h"

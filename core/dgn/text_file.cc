@@ -1,4 +1,4 @@
-#include "core/proto_io/text_file.h"
+#include "core/dgn/text_file.h"
 
 #include <cerrno>
 #include <cstring>

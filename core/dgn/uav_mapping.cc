@@ -1,4 +1,4 @@
-#include "core/proto_io/uav_mapping.h"
+#include "core/dgn/uav_mapping.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "core/proto_io/message_json.h"
+#include "core/dgn/message_json.h"
 
 #include <google/protobuf/util/json_util.h>
 

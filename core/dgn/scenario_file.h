@@ -3,13 +3,13 @@
 // `uavcr-sim fly --scenarios` and `uavcr-train eval --scenarios` read them.
 //
 // A core Scenario lives in the local frame around its origin; the file holds WGS84 positions
-// and true tracks (core/proto_io/uav_mapping.h does the conversion). proto -> JSON -> proto
+// and true tracks (core/dgn/uav_mapping.h does the conversion). proto -> JSON -> proto
 // is exact (doubles are printed in their shortest exact form); core -> file -> core is
 // exact up to the projection's round trip (about 1e-9 m).
 //
 // Pure functions (the file ones do I/O); thread-safe.
-#ifndef UAVCR_CORE_PROTO_IO_SCENARIO_FILE_H_
-#define UAVCR_CORE_PROTO_IO_SCENARIO_FILE_H_
+#ifndef UAVCR_CORE_DGN_SCENARIO_FILE_H_
+#define UAVCR_CORE_DGN_SCENARIO_FILE_H_
 
 #include <string>
 #include <string_view>
@@ -38,4 +38,4 @@ absl::StatusOr<std::vector<Scenario>> ReadScenarioFile(const std::string& path);
 
 }  // namespace uavcr::proto_io
 
-#endif  // UAVCR_CORE_PROTO_IO_SCENARIO_FILE_H_
+#endif  // UAVCR_CORE_DGN_SCENARIO_FILE_H_

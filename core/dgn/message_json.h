@@ -1,8 +1,8 @@
 // The one JSON form of uavcr.v1 messages in files: protobuf's JSON mapping with the proto
 // field names, every primitive field printed, indented. Model metadata (model.json) and
 // scenario sets use it, so a file written by one tool reads in every other.
-#ifndef UAVCR_CORE_PROTO_IO_MESSAGE_JSON_H_
-#define UAVCR_CORE_PROTO_IO_MESSAGE_JSON_H_
+#ifndef UAVCR_CORE_DGN_MESSAGE_JSON_H_
+#define UAVCR_CORE_DGN_MESSAGE_JSON_H_
 
 #include <google/protobuf/message.h>
 
@@ -26,4 +26,4 @@ absl::Status JsonToMessage(std::string_view json, google::protobuf::Message* mes
 
 }  // namespace uavcr::proto_io
 
-#endif  // UAVCR_CORE_PROTO_IO_MESSAGE_JSON_H_
+#endif  // UAVCR_CORE_DGN_MESSAGE_JSON_H_

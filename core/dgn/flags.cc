@@ -1,4 +1,4 @@
-#include "core/cli/flags.h"
+#include "core/dgn/flags.h"
 
 #include <cerrno>
 #include <cstdlib>

@@ -2,8 +2,8 @@
 // `--name=value`; switches (DefineSwitch) also stand alone (`--city`). Every flag is declared
 // with its default and help before parsing, so an unknown or malformed flag is an error
 // naming it. (uavcr-server has its own parser, which also reads UAVCR_* variables.)
-#ifndef UAVCR_CORE_CLI_FLAGS_H_
-#define UAVCR_CORE_CLI_FLAGS_H_
+#ifndef UAVCR_CORE_DGN_FLAGS_H_
+#define UAVCR_CORE_DGN_FLAGS_H_
 
 #include <map>
 #include <string>
@@ -54,4 +54,4 @@ class Flags {
 
 }  // namespace uavcr::cli
 
-#endif  // UAVCR_CORE_CLI_FLAGS_H_
+#endif  // UAVCR_CORE_DGN_FLAGS_H_

@@ -1,7 +1,7 @@
 // Whole-file reads and writes with the path in every error, for the JSON and text files the
 // tools write (scenario sets, reports, pictures).
-#ifndef UAVCR_CORE_PROTO_IO_TEXT_FILE_H_
-#define UAVCR_CORE_PROTO_IO_TEXT_FILE_H_
+#ifndef UAVCR_CORE_DGN_TEXT_FILE_H_
+#define UAVCR_CORE_DGN_TEXT_FILE_H_
 
 #include <string>
 #include <string_view>
@@ -18,4 +18,4 @@ absl::Status WriteTextFile(const std::string& path, std::string_view text);
 
 }  // namespace uavcr::proto_io
 
-#endif  // UAVCR_CORE_PROTO_IO_TEXT_FILE_H_
+#endif  // UAVCR_CORE_DGN_TEXT_FILE_H_

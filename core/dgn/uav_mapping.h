@@ -1,12 +1,12 @@
 // Core traffic <-> the public API's traffic messages, as an integrator's client would write
 // it: local east/north states become WGS84 positions and true tracks through the traffic's
-// own LocalFrame. Scenario files (core/proto_io/scenario_file.h), the simulated-traffic
+// own LocalFrame. Scenario files (core/dgn/scenario_file.h), the simulated-traffic
 // client's snapshots and the service's reading of them (server/convert.cc, which validates
 // first and adds the projection of measured_at) all go through here.
 //
 // Pure functions; thread-safe.
-#ifndef UAVCR_CORE_PROTO_IO_UAV_MAPPING_H_
-#define UAVCR_CORE_PROTO_IO_UAV_MAPPING_H_
+#ifndef UAVCR_CORE_DGN_UAV_MAPPING_H_
+#define UAVCR_CORE_DGN_UAV_MAPPING_H_
 
 #include "core/geodesy.h"
 #include "core/traffic.h"
@@ -34,4 +34,4 @@ Traffic TrafficFromSnapshot(const v1::TrafficSnapshot& snapshot, const GeoPoint&
 
 }  // namespace uavcr::proto_io
 
-#endif  // UAVCR_CORE_PROTO_IO_UAV_MAPPING_H_
+#endif  // UAVCR_CORE_DGN_UAV_MAPPING_H_

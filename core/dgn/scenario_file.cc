@@ -1,12 +1,12 @@
-#include "core/proto_io/scenario_file.h"
+#include "core/dgn/scenario_file.h"
 
 #include <cmath>
 #include <unordered_map>
 
 #include "absl/strings/str_cat.h"
-#include "core/proto_io/message_json.h"
-#include "core/proto_io/text_file.h"
-#include "core/proto_io/uav_mapping.h"
+#include "core/dgn/message_json.h"
+#include "core/dgn/text_file.h"
+#include "core/dgn/uav_mapping.h"
 
 namespace uavcr::proto_io {
 namespace {
