@@ -32,6 +32,12 @@ struct Traffic {
   std::vector<UavState> uavs;
 
   int size() const { return static_cast<int>(uavs.size()); }
+  // UAVs that take no advice.
+  int non_cooperative() const {
+    int n = 0;
+    for (const UavState& u : uavs) n += u.cooperative ? 0 : 1;
+    return n;
+  }
 };
 
 }  // namespace uavcr

@@ -316,7 +316,7 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
   std::vector<Traffic> initial;
   std::vector<std::string> names;
   std::string source = "generated";
-  int file_non_coop = -1;  // with --scenarios: the most non-cooperative UAVs of a scenario
+  int reported_non_coop = non_coop;  // a file's: the most non-cooperative UAVs of a scenario
   CityParams city_params;
   if (city) {
     city_params.uavs = city_uavs;
@@ -344,12 +344,10 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
     // As `uavcr-train eval --scenarios` reports a file that may mix sizes: the largest
     // scenario, and the most non-cooperative UAVs of any.
     agents = 0;
-    file_non_coop = 0;
+    reported_non_coop = 0;
     for (const Traffic& t : initial) {
       agents = std::max(agents, t.size());
-      int n = 0;
-      for (const UavState& u : t.uavs) n += u.cooperative ? 0 : 1;
-      file_non_coop = std::max(file_non_coop, n);
+      reported_non_coop = std::max(reported_non_coop, t.non_cooperative());
     }
     for (const char* ignored : {"agents", "non-cooperative", "seed"}) {
       if (flags.IsSet(ignored))
@@ -456,7 +454,7 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
     j.BeginObject();
     j.Field("agents", agents);
     j.Field("seed", static_cast<int64_t>(seed));
-    j.Field("non_cooperative", city ? 0 : (file_non_coop >= 0 ? file_non_coop : non_coop));
+    j.Field("non_cooperative", city ? 0 : reported_non_coop);
     j.Field("target", target);
     j.Field("policy", remote_options.policy);
     j.Field("scenarios", source);

@@ -70,9 +70,7 @@ static void DescribeFileScenarios(const std::vector<Scenario>& scenarios, EvalSe
   setup->non_cooperative = 0;
   for (const Scenario& s : scenarios) {
     setup->agents = std::max(setup->agents, s.traffic.size());
-    int non_coop = 0;
-    for (const UavState& u : s.traffic.uavs) non_coop += u.cooperative ? 0 : 1;
-    setup->non_cooperative = std::max(setup->non_cooperative, non_coop);
+    setup->non_cooperative = std::max(setup->non_cooperative, s.traffic.non_cooperative());
   }
 }
 
