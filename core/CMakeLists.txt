@@ -1,6 +1,21 @@
-# uavcr::core: the domain library. Eigen only (see ARCHITECTURE.md).
-file(GLOB UAVCR_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-add_library(uavcr_core STATIC ${UAVCR_CORE_SOURCES})
+# uavcr::core: the domain library. Eigen and the standard library only (ARCHITECTURE.md).
+add_library(uavcr_core STATIC
+  angles.cc
+  city.cc
+  conflict_graph.cc
+  cpa.cc
+  detection.cc
+  dgn_eigen.cc
+  episode.cc
+  features.cc
+  geodesy.cc
+  json_text.cc
+  mvp.cc
+  policy.cc
+  reward.cc
+  scenario.cc
+  simulator.cc
+  traffic.cc)
 add_library(uavcr::core ALIAS uavcr_core)
 target_include_directories(uavcr_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(uavcr_core PUBLIC cxx_std_20)

@@ -1,5 +1,5 @@
 // DGN inference in Eigen (SPEC §8): the serving hot path, with no LibTorch. Computes the same
-// forward pass as core/dgn/network.h from the same weights (agreement to 1e-5 is tested).
+// forward pass as model/torch/network.h from the same weights (agreement to 1e-5 is tested).
 //
 //   h0 = encoder(obs)                          per agent
 //   h_{k+1} = relation_k(h_k, adj)             multi-head dot-product attention over B+i
@@ -46,14 +46,14 @@ struct DgnConfig {
 };
 
 // Named row-major float tensors (Linear weights are [out, in], biases [out, 1]), as in the
-// weights file. Names are defined in core/dgn_eigen.cc and shared with core/dgn/network.cc.
+// weights file. Names are defined in core/dgn_eigen.cc and shared with model/torch/network.cc.
 using NamedTensors = std::map<std::string, FeatureMatrix>;
 
 // The tensor names and shapes a config needs, in a fixed order:
 //   encoder_0.weight/.bias [, encoder_1.weight/.bias],
 //   relation_<k>_query / _key / _value / _out .weight/.bias for k = 0..relation_layers-1,
 //   q_head.weight/.bias.
-// The names are also the torch parameter names of core/dgn/network.h.
+// The names are also the torch parameter names of model/torch/network.h.
 std::vector<std::pair<std::string, std::pair<int, int>>> DgnTensorShapes(const DgnConfig& config);
 
 // Empty when the config is usable, else what is wrong (e.g. "heads=0 must be positive").

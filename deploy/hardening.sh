@@ -152,7 +152,7 @@ phase_asan() {
   configure_asan "$dir"
   local targets
   mapfile -t targets < <(targets_matching "$dir" \
-    '^(core_[a-z0-9_]+_test|cli_flags_test|proto_io_[a-z0-9_]+_test|server(_[a-z0-9_]+)?_test|dgn_eigen_test|dgn_weights_file_test|dgn_model_store_test)$')
+    '^(core_[a-z0-9_]+_test|cli_[a-z0-9_]+_test|io_[a-z0-9_]+_test|report_[a-z0-9_]+_test|model_[a-z0-9_]+_test|server(_[a-z0-9_]+)?_test)$')
   ((${#targets[@]})) || { echo "asan: no test targets found"; return 1; }
   echo "asan: building ${#targets[@]} test binaries: ${targets[*]}"
   ninja -C "$dir" -j "$jobs" "${targets[@]}"

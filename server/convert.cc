@@ -5,7 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
-#include "core/dgn/uav_mapping.h"
+#include "io/uav_mapping.h"
 #include "server/proto_time.h"
 #include "server/validate.h"
 
@@ -78,7 +78,7 @@ absl::StatusOr<Traffic> SnapshotToTraffic(const uavcr::v1::TrafficSnapshot& snap
     const auto& s = snapshot.uavs(i);
     UavState& u = traffic.uavs[static_cast<size_t>(i)];
     // The client's mapping, so a client's traffic arrives as the client's simulator holds it.
-    u = proto_io::UavFromProto(s, frame);
+    u = io::UavFromProto(s, frame);
     if (s.has_measured_at()) {
       // Straight-line projection to the snapshot time, in the local frame.
       const double dt = absl::ToDoubleSeconds(snapshot_time - FromProtoTime(s.measured_at()));

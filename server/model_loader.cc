@@ -7,9 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/conflict_graph.h"
 #include "core/traffic.h"
-#ifdef UAVCR_HAVE_DGN_STORE
-#include "core/dgn/model_store.h"
-#endif
+#include "model/model_store.h"
 
 namespace uavcr::server {
 namespace {
@@ -58,14 +56,6 @@ absl::Status CheckDecision(const Policy& policy, const Traffic& traffic, const D
 
 }  // namespace
 
-bool HaveModelStore() {
-#ifdef UAVCR_HAVE_DGN_STORE
-  return true;
-#else
-  return false;
-#endif
-}
-
 absl::Status WarmUp(const ServableModel& servable) {
   const std::string what = absl::StrCat("warm-up of ", servable.id.ToString());
   const Traffic traffic = WarmUpTraffic(servable.separation);
@@ -92,12 +82,11 @@ absl::Status WarmUp(const ServableModel& servable) {
 
 absl::StatusOr<std::shared_ptr<const ServableModel>> DgnModelLoader::Load(
     const ModelVersionPath& version) const {
-#ifdef UAVCR_HAVE_DGN_STORE
-  absl::StatusOr<dgn::LoadedModel> loaded = dgn::LoadModel(version.dir);
+  absl::StatusOr<model::LoadedModel> loaded = model::LoadModel(version.dir);
   if (!loaded.ok()) return loaded.status();
   if (loaded->info.name() != version.id.name || loaded->info.version() != version.id.version) {
     return absl::InvalidArgumentError(
-        absl::StrCat((version.dir / dgn::kModelInfoFileName).string(), ": says model \"",
+        absl::StrCat((version.dir / model::kModelInfoFileName).string(), ": says model \"",
                      loaded->info.name(), "\" version ", loaded->info.version(),
                      " but lies in the directory of ", version.id.ToString()));
   }
@@ -114,19 +103,11 @@ absl::StatusOr<std::shared_ptr<const ServableModel>> DgnModelLoader::Load(
   servable->baselines = BaselinePolicies::Make(servable->separation);
   if (absl::Status s = WarmUp(*servable); !s.ok()) return s;
   return std::shared_ptr<const ServableModel>(std::move(servable));
-#else
-  return absl::UnimplementedError(absl::StrCat("cannot load ", version.dir.string(),
-                                               ": uavcr-server was built without the model store"));
-#endif
 }
 
 absl::StatusOr<uavcr::v1::ModelInfo> DgnModelLoader::ReadInfo(
     const ModelVersionPath& version) const {
-#ifdef UAVCR_HAVE_DGN_STORE
-  return dgn::ReadModelInfo(version.dir);
-#else
-  return absl::UnimplementedError("uavcr-server was built without the model store");
-#endif
+  return model::ReadModelInfo(version.dir);
 }
 
 }  // namespace uavcr::server

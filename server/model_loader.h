@@ -2,7 +2,7 @@
 // model lifecycle; where versions appear is server/model_source.h, which one is live is
 // server/model_registry.h).
 //
-// DgnModelLoader: dgn::LoadModel (model.json, weights checksum and shapes, golden cases
+// DgnModelLoader: model::LoadModel (model.json, weights checksum and shapes, golden cases
 // reproduced), then the directory identity (model.json's name and version must be those of
 // its <name>/<version> directory), then a warm-up: one Decide of the DGN and of each
 // baseline on a synthetic snapshot of two crossing conflicts, which must give one finite
@@ -42,9 +42,6 @@ class DgnModelLoader final : public ModelLoader {
 
 // The warm-up: one Decide of `servable.policy` and of each baseline on a synthetic snapshot.
 absl::Status WarmUp(const ServableModel& servable);
-
-// Whether this build has the DGN model store (core/dgn/model_store.h).
-bool HaveModelStore();
 
 }  // namespace uavcr::server
 

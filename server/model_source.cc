@@ -5,21 +5,15 @@
 #include <utility>
 
 #include "server/log.h"
-#ifdef UAVCR_HAVE_DGN_STORE
-#include "core/dgn/model_store.h"
-#endif
+#include "model/model_store.h"
 
 namespace uavcr::server {
 
 std::vector<ModelVersionPath> ModelSource::ScanModelStore(const std::filesystem::path& root) {
   std::vector<ModelVersionPath> out;
-#ifdef UAVCR_HAVE_DGN_STORE
-  for (const dgn::ModelVersionRef& ref : dgn::ScanModelRoot(root)) {
+  for (const model::ModelVersionRef& ref : model::ScanModelRoot(root)) {
     out.push_back(ModelVersionPath{ModelVersionId{ref.name, ref.version}, ref.dir});
   }
-#else
-  (void)root;
-#endif
   return out;
 }
 

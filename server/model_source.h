@@ -1,6 +1,6 @@
 // Where model versions appear (the source role of the model lifecycle): a poller of the model
 // root that hands the complete versions it finds to the registry every poll interval. A
-// version counts only once complete (core/dgn/model_store.h: written aside and renamed into
+// version counts only once complete (model/model_store.h: written aside and renamed into
 // <root>/<name>/<version>), so a half-written version is never seen. Admin calls also come
 // through here (PollNow) so that a version just dropped in is known before it is loaded.
 //

@@ -230,9 +230,6 @@ absl::Status Server::Init() {
     LogWarn("admin_unauthenticated")
         .Kv("msg", "no --admin-token-file: any client that reaches the admin port can swap models");
   }
-  if (!config.model_dir.empty() && !HaveModelStore()) {
-    LogWarn("no_model_store").Kv("msg", "built without the model store: no model can be loaded");
-  }
   return WritePortFile();
 }
 

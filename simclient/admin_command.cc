@@ -8,8 +8,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/dgn/flags.h"
-#include "core/dgn/message_json.h"
+#include "cli/flags.h"
+#include "io/message_json.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
 #include "simclient/load_test.h"
@@ -157,12 +157,12 @@ int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
   if (action == "status") {
     v1::GetStatusResponse r;
     status = stub->GetStatus(&context, v1::GetStatusRequest(), &r);
-    if (status.ok() && json) out << proto_io::MessageToJson(r) << "\n";
+    if (status.ok() && json) out << io::MessageToJson(r) << "\n";
     if (status.ok() && !json) PrintStatus(r, out);
   } else if (action == "list") {
     v1::ListModelsResponse r;
     status = stub->ListModels(&context, v1::ListModelsRequest(), &r);
-    if (status.ok() && json) out << proto_io::MessageToJson(r) << "\n";
+    if (status.ok() && json) out << io::MessageToJson(r) << "\n";
     if (status.ok() && !json) PrintList(r, out);
   } else if (action == "load") {
     v1::LoadModelRequest request;
@@ -172,7 +172,7 @@ int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
     v1::LoadModelResponse r;
     status = stub->LoadModel(&context, request, &r);
     if (status.ok()) {
-      out << (json ? proto_io::MessageToJson(r) : "loaded " + VersionLine(r.status())) << "\n";
+      out << (json ? io::MessageToJson(r) : "loaded " + VersionLine(r.status())) << "\n";
     }
   } else if (action == "activate") {
     v1::ActivateModelRequest request;
@@ -182,7 +182,7 @@ int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
     status = stub->ActivateModel(&context, request, &r);
     if (status.ok()) {
       if (json) {
-        out << proto_io::MessageToJson(r) << "\n";
+        out << io::MessageToJson(r) << "\n";
       } else {
         out << "active " << VersionLine(r.active()) << "\n";
         if (r.has_previous()) out << "previous " << VersionLine(r.previous()) << "\n";
@@ -194,7 +194,7 @@ int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostr
     v1::RollbackResponse r;
     status = stub->Rollback(&context, v1::RollbackRequest(), &r);
     if (status.ok()) {
-      out << (json ? proto_io::MessageToJson(r)
+      out << (json ? io::MessageToJson(r)
                    : "active " + VersionLine(r.active()) +
                          "\npinned: `activate --version 0` follows the latest again")
           << "\n";

@@ -4,7 +4,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
-#include "core/dgn/text_file.h"
+#include "io/text_file.h"
 
 namespace uavcr::sim {
 
@@ -19,14 +19,14 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeCredentials(
   }
   grpc::SslCredentialsOptions ssl;
   if (!options.tls_ca_file.empty()) {
-    auto ca = proto_io::ReadTextFile(options.tls_ca_file);
+    auto ca = io::ReadTextFile(options.tls_ca_file);
     if (!ca.ok()) return ca.status();
     ssl.pem_root_certs = *ca;
   }
   if (!options.tls_cert_file.empty()) {
-    auto cert = proto_io::ReadTextFile(options.tls_cert_file);
+    auto cert = io::ReadTextFile(options.tls_cert_file);
     if (!cert.ok()) return cert.status();
-    auto key = proto_io::ReadTextFile(options.tls_key_file);
+    auto key = io::ReadTextFile(options.tls_key_file);
     if (!key.ok()) return key.status();
     ssl.pem_cert_chain = *cert;
     ssl.pem_private_key = *key;
@@ -92,7 +92,7 @@ ChannelOptions TlsOptions(const cli::Flags& flags, const std::string& prefix) {
 }
 
 absl::StatusOr<std::string> ReadToken(const std::string& path) {
-  auto text = proto_io::ReadTextFile(path);
+  auto text = io::ReadTextFile(path);
   if (!text.ok()) return text.status();
   std::string token(absl::StripAsciiWhitespace(*text));
   if (token.empty()) return absl::InvalidArgumentError(absl::StrCat(path, " holds no token"));

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "core/dgn/flags.h"
+#include "cli/flags.h"
 
 namespace uavcr::sim {
 

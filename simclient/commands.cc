@@ -10,10 +10,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/city.h"
-#include "core/dgn/flags.h"
-#include "core/dgn/scenario_file.h"
-#include "core/dgn/text_file.h"
-#include "core/episode_svg.h"
+#include "cli/flags.h"
+#include "io/scenario_file.h"
+#include "io/text_file.h"
+#include "report/episode_svg.h"
 #include "core/mvp.h"
 #include "simclient/bluesky_scn.h"
 #include "simclient/channels.h"
@@ -265,7 +265,7 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
       j.Field("failed_requests", report->errors - report->invalid_sent);
     }
     j.EndObject();
-    if (auto s = proto_io::WriteTextFile(flags.Str("json"), j.str()); !s.ok()) return Fail(err, s);
+    if (auto s = io::WriteTextFile(flags.Str("json"), j.str()); !s.ok()) return Fail(err, s);
   }
   if (flags.Switch("fail-on-errors") &&
       (report->errors > report->invalid_sent || (drill && swap.failures > 0))) {
@@ -333,7 +333,7 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
     agents = city_uavs;
     source = "city";
   } else if (!flags.Str("scenarios").empty()) {
-    auto scenarios = proto_io::ReadScenarioFile(flags.Str("scenarios"));
+    auto scenarios = io::ReadScenarioFile(flags.Str("scenarios"));
     if (!scenarios.ok()) return Fail(err, scenarios.status());
     const int n = std::min<int>(episodes, static_cast<int>(scenarios->size()));
     for (int i = 0; i < n; ++i) {
@@ -432,7 +432,7 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
       return Fail(err, absl::PermissionDeniedError(
                            absl::StrCat("cannot create ", flags.Str("svg"), ": ", ec.message())));
     for (size_t i = 0; i < run->episodes.size(); ++i) {
-      EpisodeSvgOptions svg;
+      report::EpisodeSvgOptions svg;
       svg.title = absl::StrCat(names[i], " - episode ", i);
       svg.notes.push_back(absl::StrCat("flown through ", target, " by ", run->label));
       svg.separation = loop.sim.separation;
@@ -440,7 +440,7 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
       svg.label_ids = agents <= 40;
       if (city) svg.width_px = 1600;
       const std::string path = absl::StrFormat("%s/episode_%04d.svg", flags.Str("svg"), i);
-      if (auto s = proto_io::WriteTextFile(path, RenderEpisodeSvg(run->episodes[i], svg));
+      if (auto s = io::WriteTextFile(path, report::RenderEpisodeSvg(run->episodes[i], svg));
           !s.ok()) {
         return Fail(err, s);
       }
@@ -489,7 +489,7 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
       j.EndObject();
     }
     j.EndObject();
-    if (auto s = proto_io::WriteTextFile(flags.Str("json"), j.str()); !s.ok()) return Fail(err, s);
+    if (auto s = io::WriteTextFile(flags.Str("json"), j.str()); !s.ok()) return Fail(err, s);
   }
   return kOk;
 }
@@ -518,7 +518,7 @@ int ScenariosCommand(int argc, const char* const* argv, std::ostream& out, std::
                      "want --agents >= 2, --count >= 1, 0 <= --non-cooperative <= agents"));
   }
   const std::vector<Scenario> scenarios = EvalScenarios(agents, count, seed, non_coop);
-  if (auto s = proto_io::WriteScenarioFile(flags.Str("out"), scenarios); !s.ok())
+  if (auto s = io::WriteScenarioFile(flags.Str("out"), scenarios); !s.ok())
     return Fail(err, s);
   out << "wrote " << scenarios.size() << " scenarios of " << agents << " UAVs (seed " << seed
       << ") to " << flags.Str("out") << "\n";
@@ -553,7 +553,7 @@ int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
     options.separation.half_height_m = rd.Double("half-height");
     options.separation.lookahead_s = rd.Double("lookahead");
     if (!rd.status.ok()) return Usage(err, "scn export", flags, rd.status);
-    auto scenarios = proto_io::ReadScenarioFile(flags.Str("scenarios"));
+    auto scenarios = io::ReadScenarioFile(flags.Str("scenarios"));
     if (!scenarios.ok()) return Fail(err, scenarios.status());
     std::error_code ec;
     std::filesystem::create_directories(flags.Str("out"), ec);
@@ -562,7 +562,7 @@ int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
                   absl::PermissionDeniedError(absl::StrCat("cannot create ", flags.Str("out"))));
     for (size_t i = 0; i < scenarios->size(); ++i) {
       const std::string path = absl::StrFormat("%s/scenario_%04d.scn", flags.Str("out"), i);
-      if (auto s = proto_io::WriteTextFile(path, ScenarioToScn((*scenarios)[i], options)); !s.ok())
+      if (auto s = io::WriteTextFile(path, ScenarioToScn((*scenarios)[i], options)); !s.ok())
         return Fail(err, s);
     }
     out << "wrote " << scenarios->size() << " .scn files to " << flags.Str("out") << "\n";
@@ -579,7 +579,7 @@ int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
                    absl::InvalidArgumentError("name one or more .scn files"));
     std::vector<Scenario> scenarios;
     for (const std::string& file : files) {
-      auto text = proto_io::ReadTextFile(file);
+      auto text = io::ReadTextFile(file);
       if (!text.ok()) return Fail(err, text.status());
       auto imported = ScenarioFromScn(*text, file);
       if (!imported.ok()) return Fail(err, imported.status());
@@ -598,7 +598,7 @@ int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
       scenarios.push_back(std::move(imported->scenario));
     }
     if (!flags.Str("out").empty()) {
-      if (auto s = proto_io::WriteScenarioFile(flags.Str("out"), scenarios); !s.ok())
+      if (auto s = io::WriteScenarioFile(flags.Str("out"), scenarios); !s.ok())
         return Fail(err, s);
       out << "wrote " << scenarios.size() << " scenarios to " << flags.Str("out") << "\n";
     }

@@ -4,7 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/dgn/uav_mapping.h"
+#include "io/uav_mapping.h"
 #include "simclient/traffic_mapping.h"
 
 namespace uavcr::sim {
@@ -14,10 +14,10 @@ RemoteDecider::RemoteDecider(std::shared_ptr<grpc::Channel> channel, RemoteOptio
 
 absl::StatusOr<v1::GetAdvisoriesResponse> RemoteDecider::Call(const Traffic& traffic) {
   v1::GetAdvisoriesRequest request;
-  proto_io::TrafficToSnapshot(traffic, request.mutable_snapshot());
+  io::TrafficToSnapshot(traffic, request.mutable_snapshot());
   request.mutable_options()->set_policy(options_.policy);
   request.mutable_options()->set_omit_graph(options_.omit_graph);
-  *request.mutable_options()->mutable_frame_origin() = proto_io::GeoToProto(traffic.origin);
+  *request.mutable_options()->mutable_frame_origin() = io::GeoToProto(traffic.origin);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() +
                        std::chrono::microseconds(static_cast<int64_t>(options_.deadline_s * 1e6)));

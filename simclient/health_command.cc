@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
-#include "core/dgn/flags.h"
+#include "cli/flags.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"

@@ -4,7 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/city.h"
-#include "core/dgn/uav_mapping.h"
+#include "io/uav_mapping.h"
 #include "core/scenario.h"
 #include "simclient/traffic_mapping.h"
 #include "uavcr/v1/advisory_service.pb.h"
@@ -89,9 +89,9 @@ absl::StatusOr<RequestPool> BuildRequestPool(LoadMethod method, const PoolOption
     v1::RequestOptions request_options;
     request_options.set_policy(options.policy);
     request_options.set_omit_graph(options.omit_graph);
-    *request_options.mutable_frame_origin() = proto_io::GeoToProto(traffic.origin);
+    *request_options.mutable_frame_origin() = io::GeoToProto(traffic.origin);
     v1::TrafficSnapshot snapshot;
-    proto_io::TrafficToSnapshot(traffic, &snapshot);
+    io::TrafficToSnapshot(traffic, &snapshot);
     const bool invalid =
         options.invalid_every > 0 && i % options.invalid_every == options.invalid_every - 1;
     if (invalid) {

@@ -1,5 +1,5 @@
 // The service's advisories as a core Decision by UAV id, as an integrator's client would
-// apply them (the traffic itself goes out through core/dgn/uav_mapping.h).
+// apply them (the traffic itself goes out through io/uav_mapping.h).
 //
 // Pure functions; thread-safe.
 #ifndef UAVCR_SIMCLIENT_TRAFFIC_MAPPING_H_

@@ -19,13 +19,13 @@ function(uavcr_add_test name)
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(dir support core cli proto_io dgn trainer server simclient e2e bench)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+# Mirrors the folders of the libraries and front doors, plus e2e/ (the real binaries) and
+# bench/ (uavcr-bench).
+foreach(dir support core io cli report model trainer server simclient e2e bench layering)
+  add_subdirectory(${dir})
 endforeach()
 
 # libFuzzer targets, only with -DUAVCR_FUZZ=ON (clang).
-if(UAVCR_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+if(UAVCR_FUZZ)
   add_subdirectory(fuzz)
 endif()

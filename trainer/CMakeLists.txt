@@ -1,18 +1,11 @@
-# trainer/: evaluation reports and the baseline evaluation (no LibTorch), then the DGN
-# trainer (LibTorch, only with UAVCR_WITH_TORCH) on top.
+# trainer/: the baseline evaluation (no LibTorch), then the DGN trainer (LibTorch, only with
+# UAVCR_WITH_TORCH) on top. No gRPC: messages come from uavcr::proto_messages through io/model.
 find_package(absl CONFIG REQUIRED)
-
-# uavcr::trainer_report: table and JSON of evaluation summaries, shared by uavcr-baselines
-# and `uavcr-train eval`. No LibTorch.
-add_library(uavcr_trainer_report STATIC report.cc)
-add_library(uavcr::trainer_report ALIAS uavcr_trainer_report)
-target_compile_features(uavcr_trainer_report PUBLIC cxx_std_20)
-target_link_libraries(uavcr_trainer_report PUBLIC uavcr::core PRIVATE uavcr_warnings)
 
 # uavcr-baselines: none / mvp / mvp_continuous on generated scenarios (the main job for now).
 add_executable(uavcr-baselines baselines_main.cc)
 target_link_libraries(uavcr-baselines
-  PRIVATE uavcr::trainer_report uavcr::proto_io uavcr::core uavcr_warnings)
+  PRIVATE uavcr::report uavcr::io uavcr::core uavcr_warnings)
 
 if(NOT UAVCR_WITH_TORCH)
   return()
@@ -20,8 +13,6 @@ endif()
 
 # --- uavcr-train (DGN training and evaluation) ---
 # uavcr::trainer_train: everything of `uavcr-train`; only dqn_learner.cc includes torch.
-# Torch targets are imported per directory: needed here for uavcr::dgn's interface.
-find_package(Torch REQUIRED)
 add_library(uavcr_trainer_train STATIC
   curriculum.cc
   dqn_learner.cc
@@ -38,7 +29,7 @@ add_library(uavcr::trainer_train ALIAS uavcr_trainer_train)
 target_compile_features(uavcr_trainer_train PUBLIC cxx_std_20)
 target_include_directories(uavcr_trainer_train PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavcr_trainer_train
-  PUBLIC uavcr::core uavcr::cli uavcr::dgn uavcr::dgn_store uavcr::proto_io uavcr::trainer_report absl::status
+  PUBLIC uavcr::core uavcr::cli uavcr::model_torch uavcr::model uavcr::io uavcr::report absl::status
          absl::statusor absl::strings absl::str_format
   PRIVATE uavcr_warnings)
 # Only train.cc stamps the revision into model provenance, so a new commit rebuilds one file.

@@ -12,11 +12,11 @@
 #include <string_view>
 #include <vector>
 
-#include "core/dgn/text_file.h"
+#include "io/text_file.h"
 #include "core/episode.h"
 #include "core/mvp.h"
 #include "core/scenario.h"
-#include "trainer/report.h"
+#include "report/summary.h"
 
 namespace {
 
@@ -135,7 +135,7 @@ int main(int argc, char** argv) {
   const uavcr::SimOptions sim_options;
   const auto start = std::chrono::steady_clock::now();
 
-  std::vector<uavcr::trainer::EvalReport> reports;
+  std::vector<uavcr::report::EvalReport> reports;
   for (const int agents : flags.agents) {
     std::vector<uavcr::Scenario> scenarios;
     try {
@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
       return 1;
     }
 
-    uavcr::trainer::EvalReport report;
+    uavcr::report::EvalReport report;
     report.agents = agents;
     report.episodes = flags.episodes;
     report.seed = flags.seed;
@@ -171,10 +171,10 @@ int main(int argc, char** argv) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cerr << "done in " << seconds << " s\n";
-  std::cout << uavcr::trainer::FormatEvalTable(reports);
+  std::cout << uavcr::report::FormatEvalTable(reports);
   if (!flags.json_path.empty()) {
     const absl::Status status =
-        uavcr::proto_io::WriteTextFile(flags.json_path, uavcr::trainer::EvalReportsJson(reports));
+        uavcr::io::WriteTextFile(flags.json_path, uavcr::report::EvalReportsJson(reports));
     if (!status.ok()) {
       std::cerr << "uavcr-baselines: " << status.message() << "\n";
       return 1;

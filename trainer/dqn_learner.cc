@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "core/dgn/network.h"
+#include "model/torch/network.h"
 
 namespace uavcr::trainer {
 
@@ -25,8 +25,8 @@ struct DqnLearner::Impl {
     for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
   }
 
-  dgn::DgnNet online;
-  dgn::DgnNet target;
+  model::DgnNet online;
+  model::DgnNet target;
   std::unique_ptr<torch::optim::Adam> optimizer;
 };
 
@@ -129,11 +129,11 @@ float DqnLearner::Update(const Batch& batch) {
   return loss;
 }
 
-NamedTensors DqnLearner::Export() const { return dgn::ExportTensors(impl_->online); }
+NamedTensors DqnLearner::Export() const { return model::ExportTensors(impl_->online); }
 
 absl::Status DqnLearner::Import(const NamedTensors& tensors) {
   std::string error;
-  if (!dgn::ImportTensors(impl_->online, tensors, &error)) {
+  if (!model::ImportTensors(impl_->online, tensors, &error)) {
     return absl::InvalidArgumentError(absl::StrCat("importing weights: ", error));
   }
   impl_->CopyOnlineToTarget();

@@ -1,4 +1,4 @@
-// The LibTorch learner (autograd on core/dgn/network.h's DgnNet): the reference
+// The LibTorch learner (autograd on model/torch/network.h's DgnNet): the reference
 // implementation of trainer/learner.h. This header has no LibTorch include (pimpl): only
 // dqn_learner.cc compiles torch headers.
 #ifndef UAVCR_TRAINER_DQN_LEARNER_H_

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "core/dgn/weights_file.h"
+#include "model/weights_file.h"
 
 namespace uavcr::trainer {
 namespace {
@@ -388,11 +388,11 @@ absl::Status EigenLearner::SaveCheckpoint(const std::filesystem::path& dir) cons
   all.emplace("adam_step_lo", step);
   step(0, 0) = static_cast<float>(impl_->step >> 20);
   all.emplace("adam_step_hi", step);
-  return dgn::WriteWeightsFile(dir / "learner.bin", all);
+  return model::WriteWeightsFile(dir / "learner.bin", all);
 }
 
 absl::Status EigenLearner::LoadCheckpoint(const std::filesystem::path& dir) {
-  auto all = dgn::ReadWeightsFile(dir / "learner.bin");
+  auto all = model::ReadWeightsFile(dir / "learner.bin");
   if (!all.ok()) return all.status();
   auto get = [&](const std::string& name, auto* out) -> absl::Status {
     auto it = all->find(name);

@@ -8,13 +8,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/dgn/model_store.h"
-#include "core/dgn/scenario_file.h"
-#include "core/dgn/text_file.h"
-#include "core/episode_svg.h"
+#include "model/model_store.h"
+#include "io/scenario_file.h"
+#include "io/text_file.h"
+#include "report/episode_svg.h"
 #include "core/mvp.h"
 #include "trainer/evaluation.h"
-#include "trainer/report.h"
+#include "report/summary.h"
 
 namespace uavcr::trainer {
 
@@ -47,7 +47,7 @@ static absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Sce
     return absl::InvalidArgumentError(absl::StrCat("cannot create ", dir, ": ", ec.message()));
   const size_t n = std::min(scenarios.size(), static_cast<size_t>(std::max(0LL, count)));
   for (size_t e = 0; e < n; ++e) {
-    EpisodeSvgOptions svg;
+    report::EpisodeSvgOptions svg;
     const std::string name =
         scenarios[e].name.empty() ? absl::StrCat("eval seed ", f.Str("seed")) : scenarios[e].name;
     svg.title = absl::StrCat(name, " - episode ", e, " (", policy.Name(), ")");
@@ -55,7 +55,7 @@ static absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Sce
     svg.episode_length_s = sim.episode_length_s;
     const EpisodeResult result = RunEpisode(scenarios[e].traffic, policy, sim, /*keep_trace=*/true);
     const std::string path = absl::StrFormat("%s/episode_%04d.svg", dir, e);
-    if (auto st = proto_io::WriteTextFile(path, RenderEpisodeSvg(result, svg)); !st.ok()) return st;
+    if (auto st = io::WriteTextFile(path, report::RenderEpisodeSvg(result, svg)); !st.ok()) return st;
   }
   std::printf("wrote %zu SVG files to %s\n", n, dir.c_str());
   return absl::OkStatus();
@@ -104,7 +104,7 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
           absl::StrCat("--non-cooperative=", setup.non_cooperative, " must be in [0, --agents)"));
     }
   }
-  auto model = dgn::LoadModel(f.Str("model"));
+  auto model = model::LoadModel(f.Str("model"));
   if (!model.ok()) return model.status();
   SimOptions sim;
   sim.separation.radius_m = model->info.radius_m();
@@ -115,7 +115,7 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
   if (file.empty()) {
     scenarios = EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
   } else {
-    auto read = proto_io::ReadScenarioFile(file);
+    auto read = io::ReadScenarioFile(file);
     if (!read.ok()) return read.status();
     scenarios = *std::move(read);
     if (scenarios.empty()) return absl::InvalidArgumentError(absl::StrCat(file, ": no scenarios"));
@@ -129,7 +129,7 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
   }
 
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<PolicyResult> results;
+  std::vector<report::PolicyResult> results;
   results.push_back(EvaluatePolicy(*model->policy, scenarios, sim));
   for (const char* name : {"mvp", "mvp_continuous", "none"}) {
     std::unique_ptr<Policy> p = MakeBaselinePolicy(name, sim.separation);
@@ -140,7 +140,7 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
     b.separation.lookahead_s = baseline_lookahead;
     for (const char* name : {"mvp", "mvp_continuous"}) {
       std::unique_ptr<Policy> p = MakeBaselinePolicy(name, b.separation);
-      PolicyResult r = EvaluatePolicy(*p, scenarios, b);
+      report::PolicyResult r = EvaluatePolicy(*p, scenarios, b);
       r.policy = absl::StrFormat("%s_la%gs", name, baseline_lookahead);
       results.push_back(r);
     }
@@ -149,21 +149,21 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
   std::printf("model %s/%lld (%s features, look-ahead %g s)\n", model->info.name().c_str(),
               static_cast<long long>(model->info.version()), model->info.feature_set().c_str(),
               sim.separation.lookahead_s);
-  EvalReport report;
+  report::EvalReport report;
   report.agents = setup.agents;
   report.episodes = setup.episodes;
   report.seed = setup.seed;
   report.non_cooperative = setup.non_cooperative;
   report.scenarios = file.empty() ? "generated" : file;
   report.policies = results;
-  std::fputs(FormatEvalTable({report}).c_str(), stdout);
+  std::fputs(report::FormatEvalTable({report}).c_str(), stdout);
   std::printf("(%zu policies x %d episodes of %s in %.2f s)\n", results.size(), setup.episodes,
               file.empty() ? "generated scenarios" : file.c_str(), wall);
   if (!f.Str("svg").empty()) {
     if (auto st = WriteEpisodeSvgs(*model->policy, scenarios, sim, f); !st.ok()) return st;
   }
   if (!f.Str("json").empty()) {
-    return proto_io::WriteTextFile(f.Str("json"), EvalReportsJson({report}));
+    return io::WriteTextFile(f.Str("json"), report::EvalReportsJson({report}));
   }
   return absl::OkStatus();
 }

@@ -12,7 +12,7 @@
 #include "core/policy.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
-#include "trainer/report.h"
+#include "report/summary.h"
 
 namespace uavcr::trainer {
 
@@ -25,7 +25,7 @@ struct EvalSetup {
 };
 
 // Flies `policy` on every scenario with `options` (its separation builds the graph).
-PolicyResult EvaluatePolicy(const Policy& policy, const std::vector<Scenario>& scenarios,
+report::PolicyResult EvaluatePolicy(const Policy& policy, const std::vector<Scenario>& scenarios,
                             const SimOptions& options);
 
 }  // namespace uavcr::trainer

@@ -12,7 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/dgn/model_writer.h"
+#include "model/model_writer.h"
 #include "core/dgn_eigen.h"
 #include "core/episode.h"
 #include "core/mvp.h"
@@ -117,7 +117,7 @@ double Epsilon(const TrainOptions& o, int stage, int stage_episode) {
   return std::max(o.eps_end, start + (o.eps_end - start) * f);
 }
 
-uavcr::v1::EvaluationFigures Figures(const PolicyResult& r, const EvalSetup& setup) {
+uavcr::v1::EvaluationFigures Figures(const report::PolicyResult& r, const EvalSetup& setup) {
   uavcr::v1::EvaluationFigures f;
   f.set_policy(r.policy);
   f.set_agents(setup.agents);
@@ -394,7 +394,7 @@ absl::Status Trainer::FinishStage(int s) {
       EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
   DgnPolicy dgn(acting_, o_.env.features, o_.env.separation);
   MvpPolicy mvp(MvpOptions{false, 1.05, o_.env.separation});
-  std::vector<PolicyResult> results;
+  std::vector<report::PolicyResult> results;
   if (setup.episodes > 0) {
     results.push_back(EvaluatePolicy(dgn, scenarios, sim));
     results.push_back(EvaluatePolicy(mvp, scenarios, sim));
@@ -403,7 +403,7 @@ absl::Status Trainer::FinishStage(int s) {
   std::string summary =
       absl::StrFormat("stage %d (%d UAVs, %d episodes) greedy eval on %d held-out scenarios:\n",
                       s + 1, stage.agents, stage.episodes, setup.episodes);
-  for (const PolicyResult& r : results) {
+  for (const report::PolicyResult& r : results) {
     absl::StrAppendFormat(&summary,
                           "  %-5s solved %.3f  LoS/ep %.3f  LoS steps/ep %.2f  NMAC eps %d  "
                           "|dev| %.1f deg\n",
@@ -427,7 +427,7 @@ absl::Status Trainer::FinishStage(int s) {
   if (o_.first_version > 0) {
     version = o_.first_version + s;
   } else {
-    version = dgn::NextFreeVersion(o_.model_root, o_.name);
+    version = model::NextFreeVersion(o_.model_root, o_.name);
   }
   info.set_version(version);
   info.set_kind("dgn");
@@ -465,14 +465,14 @@ absl::Status Trainer::FinishStage(int s) {
   tr->set_wall_time_s(Wall());
   for (const std::string& h : o_.hyperparameters) tr->add_hyperparameters(h);
   tr->set_parent_version(static_cast<int32_t>(s > 0 ? last_published_ : 0));
-  for (const PolicyResult& r : results) *info.add_evaluation() = Figures(r, setup);
+  for (const report::PolicyResult& r : results) *info.add_evaluation() = Figures(r, setup);
   info.set_description(absl::StrFormat(
       "DGN trained by uavcr-train: stage %d of %d (%d UAVs), %d episodes in total; %d / %d "
       "training episodes of this stage without LoS",
       s + 1, o_.curriculum.size(), stage.agents, episodes, solved_in_training, stage.episodes));
-  dgn::WriteModelOptions wo;
+  model::WriteModelOptions wo;
   wo.overwrite = o_.first_version > 0;
-  auto dir = dgn::WriteModelVersion(o_.model_root, info, learner_->Export(), wo);
+  auto dir = model::WriteModelVersion(o_.model_root, info, learner_->Export(), wo);
   if (!dir.ok()) return dir.status();
   std::fprintf(stderr, "published %s\n", dir->string().c_str());
   last_published_ = version;

@@ -6,7 +6,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
-#include "core/dgn/flags.h"
+#include "cli/flags.h"
 #include "trainer/dqn_learner.h"
 #include "trainer/eval_command.h"
 #include "trainer/train.h"

@@ -1,11 +1,10 @@
 # One benchmark binary, <build>/bin/uavcr-bench; each component adds a *_bench.cc here.
-file(GLOB UAVCR_BENCH_CORE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core_*_bench.cc)
-file(GLOB UAVCR_BENCH_DGN CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dgn_*_bench.cc)
-set(UAVCR_BENCH_SOURCES ${UAVCR_BENCH_CORE})
+set(UAVCR_BENCH_SOURCES core_detect_bench.cc)
 set(UAVCR_BENCH_LIBS uavcr::core)
-if(TARGET uavcr::dgn)
-  list(APPEND UAVCR_BENCH_SOURCES ${UAVCR_BENCH_DGN})
-  list(APPEND UAVCR_BENCH_LIBS uavcr::dgn)
+# The DGN benchmarks compare the Eigen inference with LibTorch's.
+if(TARGET uavcr::model_torch)
+  list(APPEND UAVCR_BENCH_SOURCES dgn_eigen_bench.cc)
+  list(APPEND UAVCR_BENCH_LIBS uavcr::model_torch)
 endif()
 add_executable(uavcr-bench ${UAVCR_BENCH_SOURCES})
 target_link_libraries(uavcr-bench PRIVATE ${UAVCR_BENCH_LIBS} benchmark::benchmark benchmark::benchmark_main uavcr_warnings)

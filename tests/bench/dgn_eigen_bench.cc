@@ -6,7 +6,7 @@
 
 #include <chrono>
 
-#include "core/dgn/network.h"
+#include "model/torch/network.h"
 #include "core/dgn_eigen.h"
 #include "core/features.h"
 
@@ -40,11 +40,11 @@ std::unique_ptr<DgnEigen> MakeEigen(const DgnConfig& config) {
   return net;
 }
 
-dgn::DgnNet MakeTorch(const DgnConfig& config) {
+model::DgnNet MakeTorch(const DgnConfig& config) {
   torch::set_num_threads(1);
-  dgn::DgnNet net(config);
+  model::DgnNet net(config);
   std::string error;
-  if (!dgn::ImportTensors(net, RandomDgnTensors(config, kSeed), &error)) {
+  if (!model::ImportTensors(net, RandomDgnTensors(config, kSeed), &error)) {
     throw std::runtime_error(error);
   }
   net->eval();
@@ -67,11 +67,11 @@ BENCHMARK(BM_DgnEigen)->Arg(4)->Arg(16)->Arg(64);
 
 void BM_DgnTorch(benchmark::State& state) {
   const DgnConfig config = BenchConfig();
-  dgn::DgnNet net = MakeTorch(config);
+  model::DgnNet net = MakeTorch(config);
   const int n = static_cast<int>(state.range(0));
   const Inputs in = MakeInputs(n, config.obs_dim);
-  const torch::Tensor obs = dgn::ToTensor(in.obs).view({1, n, config.obs_dim});
-  const torch::Tensor adjacency = dgn::ToTensor(in.adjacency).view({1, n, n});
+  const torch::Tensor obs = model::ToTensor(in.obs).view({1, n, config.obs_dim});
+  const torch::Tensor adjacency = model::ToTensor(in.adjacency).view({1, n, n});
   c10::InferenceMode inference;
   for (auto _ : state) {
     torch::Tensor q = net->forward(obs, adjacency);
@@ -86,11 +86,11 @@ BENCHMARK(BM_DgnTorch)->Arg(4)->Arg(16)->Arg(64);
 void BM_DgnTorchOverEigen(benchmark::State& state) {
   const DgnConfig config = BenchConfig();
   const auto eigen = MakeEigen(config);
-  dgn::DgnNet torch_net = MakeTorch(config);
+  model::DgnNet torch_net = MakeTorch(config);
   const int n = static_cast<int>(state.range(0));
   const Inputs in = MakeInputs(n, config.obs_dim);
-  const torch::Tensor obs = dgn::ToTensor(in.obs).view({1, n, config.obs_dim});
-  const torch::Tensor adjacency = dgn::ToTensor(in.adjacency).view({1, n, n});
+  const torch::Tensor obs = model::ToTensor(in.obs).view({1, n, config.obs_dim});
+  const torch::Tensor adjacency = model::ToTensor(in.adjacency).view({1, n, n});
   c10::InferenceMode inference;
   FeatureMatrix q;
   using Clock = std::chrono::steady_clock;

@@ -1,6 +1,6 @@
 // The flag parser of uavcr-sim and uavcr-train: both value forms, switches, positionals,
 // --help, typed getters, and errors that name the flag.
-#include "core/dgn/flags.h"
+#include "cli/flags.h"
 
 #include <gtest/gtest.h>
 

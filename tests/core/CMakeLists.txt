@@ -1,6 +1,17 @@
-# One test binary per *_test.cc file.
-file(GLOB UAVCR_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-foreach(src ${UAVCR_CORE_TESTS})
-  get_filename_component(stem ${src} NAME_WE)
-  uavcr_add_test(core_${stem} SOURCES ${src} LIBS uavcr::core)
+# One test binary per file of core/.
+foreach(stem
+    angles_test
+    bluesky_vectors_test
+    conflict_graph_test
+    cpa_test
+    detection_test
+    dgn_eigen_test
+    episode_test
+    features_test
+    geodesy_test
+    mvp_test
+    reward_test
+    scenario_test
+    simulator_test)
+  uavcr_add_test(core_${stem} SOURCES ${stem}.cc LIBS uavcr::core)
 endforeach()

@@ -1,20 +1,20 @@
 # --- Prometheus end to end (deploy/): the real uavcr-server and a real Prometheus on
 # loopback; skips itself when prometheus/promtool are not installed.
-if(TARGET uavcr-server AND TARGET uavcr::test_models)
+if(TARGET uavcr-server)
   find_package(gRPC CONFIG REQUIRED)
   find_package(absl CONFIG REQUIRED)
   uavcr_add_test(prometheus_e2e_test
     SOURCES prometheus_e2e_test.cc
-    LIBS uavcr::test_process uavcr::test_models uavcr::proto gRPC::grpc++ absl::strings
+    LIBS uavcr::test_process uavcr::test_models uavcr::proto_grpc gRPC::grpc++ absl::strings
          absl::time absl::status absl::statusor)
   add_dependencies(prometheus_e2e_test uavcr-server)
 endif()
 
 # --- uavcr-server end to end: the real binary, SIGTERM, exit status, logs.
-if(TARGET uavcr-server AND TARGET uavcr::test_models)
+if(TARGET uavcr-server)
   find_package(gRPC CONFIG REQUIRED)
   uavcr_add_test(server_e2e_test
     SOURCES server_e2e_test.cc
-    LIBS uavcr::test_process uavcr::test_models uavcr::proto gRPC::grpc++)
+    LIBS uavcr::test_process uavcr::test_models uavcr::proto_grpc gRPC::grpc++)
   add_dependencies(server_e2e_test uavcr-server)
 endif()

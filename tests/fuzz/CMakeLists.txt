@@ -32,10 +32,8 @@ set(UAVCR_FUZZERS)
 # Snapshot detection pipeline on core types (always available).
 uavcr_add_fuzzer(traffic_pipeline LIBS uavcr::core)
 # Model-file loader: the weights reader and the whole version directory.
-if(TARGET uavcr::dgn_store)
-  uavcr_add_fuzzer(weights_file LIBS uavcr::dgn_store)
-  uavcr_add_fuzzer(model_dir LIBS uavcr::dgn_store)
-endif()
+uavcr_add_fuzzer(weights_file LIBS uavcr::model)
+uavcr_add_fuzzer(model_dir LIBS uavcr::model)
 # A GetAdvisoriesRequest from the wire through the service's validation and pipeline.
 if(TARGET uavcr::server)
   uavcr_add_fuzzer(advisories_request LIBS uavcr::server)

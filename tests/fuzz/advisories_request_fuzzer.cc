@@ -26,11 +26,9 @@
 #include "server/pipeline.h"
 #include "tests/fuzz/fuzz_check.h"
 #include "uavcr/v1/advisory_service.pb.h"
-#ifdef UAVCR_HAVE_DGN_STORE
-#include "core/dgn/model_store.h"
-#include "core/dgn/model_writer.h"
+#include "model/model_store.h"
+#include "model/model_writer.h"
 #include "core/features.h"
-#endif
 
 namespace uavcr::server {
 namespace {
@@ -55,7 +53,6 @@ AdvisoryPipeline::Options PipelineOptions(FallbackPolicy fallback) {
   return options;
 }
 
-#ifdef UAVCR_HAVE_DGN_STORE
 // A small DGN (relative features, 16 wide) written to a temporary model root and activated.
 void ActivateSmallModel(ModelRegistry* registry) {
   std::string tmpl = (fs::temp_directory_path() / "uavcr-fuzz-models-XXXXXX").string();
@@ -69,12 +66,12 @@ void ActivateSmallModel(ModelRegistry* registry) {
   uavcr::v1::ModelInfo info;
   info.set_name("dgn");
   info.set_version(1);
-  *info.mutable_architecture() = dgn::ArchitectureFromDgnConfig(config);
+  *info.mutable_architecture() = model::ArchitectureFromDgnConfig(config);
   info.set_feature_set("relative");
   info.set_radius_m(kSelfSeparationRadiusM);
   info.set_half_height_m(kDefaultHalfHeightM);
   info.set_lookahead_s(kDefaultLookaheadS);
-  absl::StatusOr<fs::path> dir = dgn::WriteModelVersion(tmpl, info, RandomDgnTensors(config, 11));
+  absl::StatusOr<fs::path> dir = model::WriteModelVersion(tmpl, info, RandomDgnTensors(config, 11));
   UAVCR_FUZZ_CHECK(dir.ok(), "WriteModelVersion: %s", std::string(dir.status().message()).c_str());
   auto loaded = registry->LoadDir(*dir);
   UAVCR_FUZZ_CHECK(loaded.ok(), "LoadDir: %s", std::string(loaded.status().message()).c_str());
@@ -82,7 +79,6 @@ void ActivateSmallModel(ModelRegistry* registry) {
   UAVCR_FUZZ_CHECK(active.ok(), "Activate: %s", std::string(active.status().message()).c_str());
   fs::remove_all(tmpl);  // the model is in memory now
 }
-#endif
 
 const Fixture& GetFixture() {
   static const Fixture* fixture = [] {
@@ -92,9 +88,7 @@ const Fixture& GetFixture() {
     auto loader = std::make_shared<DgnModelLoader>();
     f->model_registry = std::make_unique<ModelRegistry>(ModelRegistry::Options{}, loader);
     f->empty_registry = std::make_unique<ModelRegistry>(ModelRegistry::Options{}, loader);
-#ifdef UAVCR_HAVE_DGN_STORE
     ActivateSmallModel(f->model_registry.get());
-#endif
     f->with_model = std::make_unique<AdvisoryPipeline>(PipelineOptions(FallbackPolicy::kMvp),
                                                        f->model_registry.get(), nullptr);
     f->fallback_mvp = std::make_unique<AdvisoryPipeline>(PipelineOptions(FallbackPolicy::kMvp),

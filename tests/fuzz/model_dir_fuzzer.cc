@@ -1,4 +1,4 @@
-// Fuzzes the model loader (LoadModel of core/dgn/model_store.h) on a version directory made
+// Fuzzes the model loader (LoadModel of model/model_store.h) on a version directory made
 // from the input: the bytes before the first weights-file magic ("UAVCRW01") are model.json,
 // the rest is weights.bin, so a seed is simply the two files concatenated. LoadModel must
 // refuse anything wrong with a status that names the file, never crash. A model it accepts
@@ -14,8 +14,8 @@
 #include <string_view>
 
 #include "core/conflict_graph.h"
-#include "core/dgn/model_store.h"
-#include "core/dgn/weights_file.h"
+#include "model/model_store.h"
+#include "model/weights_file.h"
 #include "core/traffic.h"
 #include "tests/fuzz/fuzz_check.h"
 
@@ -59,7 +59,7 @@ uavcr::Traffic HeadOn() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  using namespace uavcr::dgn;
+  using namespace uavcr::model;
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
   const size_t split = std::min(bytes.find(kWeightsMagic), bytes.size());
   const fs::path& dir = ScratchVersionDir();

@@ -1,4 +1,4 @@
-// Fuzzes the weights-file reader (core/dgn/weights_file.h) with arbitrary bytes: it must
+// Fuzzes the weights-file reader (model/weights_file.h) with arbitrary bytes: it must
 // return a status for anything malformed, never crash or allocate beyond the input. What it
 // accepts must survive a round trip: serializing the parsed tensors and parsing that again
 // gives the same bytes.
@@ -7,11 +7,11 @@
 #include <string>
 #include <string_view>
 
-#include "core/dgn/weights_file.h"
+#include "model/weights_file.h"
 #include "tests/fuzz/fuzz_check.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  using namespace uavcr::dgn;
+  using namespace uavcr::model;
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
   const absl::StatusOr<uavcr::NamedTensors> parsed = ParseWeights(bytes, "fuzz-input");
   if (!parsed.ok()) {

@@ -16,12 +16,6 @@ set(UAVCR_SERVER_TEST_SOURCES
   model_registry_test.cc
   tls_test.cc
   validate_test.cc)
-set(UAVCR_SERVER_TEST_LIBS uavcr::server uavcr::test_server uavcr::test_process)
-if(TARGET uavcr::test_models)
-  list(APPEND UAVCR_SERVER_TEST_LIBS uavcr::test_models)
-else()
-  # Without the model store there are no real models to swap.
-  list(REMOVE_ITEM UAVCR_SERVER_TEST_SOURCES hot_swap_test.cc admin_service_test.cc
-       metrics_test.cc)
-endif()
+set(UAVCR_SERVER_TEST_LIBS uavcr::server uavcr::test_server uavcr::test_process
+    uavcr::test_models)
 uavcr_add_test(server_test SOURCES ${UAVCR_SERVER_TEST_SOURCES} LIBS ${UAVCR_SERVER_TEST_LIBS})

@@ -10,7 +10,7 @@ foreach(name bluesky_scn json_writer latency_histogram traffic_mapping)
                  LIBS uavcr::simclient uavcr::test_process)
 endforeach()
 
-if(TARGET uavcr::test_server AND TARGET uavcr::test_models)
+if(TARGET uavcr::test_server)
   foreach(name admin_command load fly swap_drill)
     uavcr_add_test(simclient_${name}_test SOURCES ${name}_test.cc
                    LIBS uavcr::simclient uavcr::test_server uavcr::test_models)
@@ -19,7 +19,7 @@ endif()
 
 # End to end with the binaries (uavcr-server, uavcr-sim, and the in-process evaluations
 # uavcr-train eval / uavcr-baselines when they are part of the build).
-if(TARGET uavcr-server AND TARGET uavcr::test_models)
+if(TARGET uavcr-server)
   uavcr_add_test(simclient_fly_eval_e2e_test SOURCES fly_eval_e2e_test.cc
                  LIBS uavcr::simclient uavcr::test_process uavcr::test_models)
   add_dependencies(simclient_fly_eval_e2e_test uavcr-server uavcr-sim)

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "core/dgn/text_file.h"
+#include "io/text_file.h"
 #include "tests/support/json_lite.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"
@@ -37,7 +37,7 @@ bool RunToExit(const std::vector<std::string>& argv) {
   return ok;
 }
 
-Json ReadJson(const fs::path& path) { return Json::Parse(*proto_io::ReadTextFile(path.string())); }
+Json ReadJson(const fs::path& path) { return Json::Parse(*io::ReadTextFile(path.string())); }
 
 // The figures both front doors print with 10 significant digits or more.
 void ExpectSameFigures(const Json& fly, const Json& eval, const std::string& what) {
@@ -69,7 +69,7 @@ class FlyEvalE2eTest : public ::testing::Test {
         [](const std::string& l) { return l.find("event=model_activated") != std::string::npos; },
         absl::Seconds(60)))
         << server_->Stderr();
-    const std::string text = proto_io::ReadTextFile(ports.string()).value_or("");
+    const std::string text = io::ReadTextFile(ports.string()).value_or("");
     const size_t at = text.find("listen=");
     ASSERT_NE(at, std::string::npos) << text;
     target_ = text.substr(at + 7, text.find('\n', at) - at - 7);

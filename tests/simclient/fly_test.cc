@@ -6,8 +6,8 @@
 
 #include <filesystem>
 
-#include "core/dgn/model_store.h"
-#include "core/dgn/text_file.h"
+#include "model/model_store.h"
+#include "io/text_file.h"
 #include "core/mvp.h"
 #include "simclient/commands.h"
 #include "tests/support/json_lite.h"
@@ -116,7 +116,7 @@ TEST_F(FlyTest, MvpThroughTheServiceGivesTheInProcessFigures) {
 }
 
 TEST_F(FlyTest, DgnModelThroughTheServiceGivesTheInProcessFigures) {
-  auto loaded = dgn::LoadModel(root_->path() / "dgn" / "1");
+  auto loaded = model::LoadModel(root_->path() / "dgn" / "1");
   ASSERT_TRUE(loaded.ok()) << loaded.status();
   const std::vector<Traffic> initial = Initial(EvalScenarios(3, 20, 5, 0));
   RemoteDecider remote(server_->channel(), RemoteOptions{"", 30.0, false});
@@ -149,7 +149,7 @@ TEST_F(FlyTest, CommandWritesFiguresJsonAndOnePicturePerEpisode) {
   ASSERT_EQ(FlyCommand(static_cast<int>(std::size(argv)), argv, out, err), 0) << err.str();
   EXPECT_NE(out.str().find("service:mvp"), std::string::npos) << out.str();
 
-  auto text = proto_io::ReadTextFile(json_path);
+  auto text = io::ReadTextFile(json_path);
   ASSERT_TRUE(text.ok());
   const Json j = Json::Parse(*text);
   EXPECT_EQ(j["agents"].AsNumber(), 3);
@@ -182,7 +182,7 @@ TEST_F(FlyTest, CommandFliesAScenarioFile) {
   const char* fly[] = {"fly",      "--target", target.c_str(), "--scenarios",     file.c_str(),
                        "--policy", "mvp",      "--json",       json_path.c_str(), "--quiet"};
   ASSERT_EQ(FlyCommand(static_cast<int>(std::size(fly)), fly, out, err), 0) << err.str();
-  const Json j = Json::Parse(*proto_io::ReadTextFile(json_path));
+  const Json j = Json::Parse(*io::ReadTextFile(json_path));
   EXPECT_EQ(j["episodes"].AsNumber(), 5);
   EXPECT_EQ(j["agents"].AsNumber(), 4);
   // The file holds exactly the generated evaluation scenarios.
@@ -201,7 +201,7 @@ TEST_F(FlyTest, CityRunReportsServiceAndUnmitigatedFigures) {
   std::ostringstream out, err;
   ASSERT_EQ(FlyCommand(static_cast<int>(std::size(argv)), argv, out, err), 0) << err.str();
   EXPECT_NE(out.str().find("local:none"), std::string::npos) << out.str();
-  const Json j = Json::Parse(*proto_io::ReadTextFile(json_path));
+  const Json j = Json::Parse(*io::ReadTextFile(json_path));
   EXPECT_TRUE(j["city"].AsBool());
   EXPECT_EQ(j["agents"].AsNumber(), 300);
   for (const char* run : {"service", "unmitigated"}) {

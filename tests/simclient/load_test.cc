@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/dgn/text_file.h"
+#include "io/text_file.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
 #include "simclient/request_pool.h"
@@ -178,7 +178,7 @@ TEST_F(LoadTest, CommandWritesTheJsonReportWithTheHealthRatio) {
   ASSERT_EQ(LoadCommand(static_cast<int>(std::size(argv)), argv, out, err), 0) << err.str();
   EXPECT_NE(out.str().find("latency histogram"), std::string::npos) << out.str();
   EXPECT_NE(out.str().find("advisories / health throughput"), std::string::npos);
-  auto text = proto_io::ReadTextFile(json_path);
+  auto text = io::ReadTextFile(json_path);
   ASSERT_TRUE(text.ok());
   const Json j = Json::Parse(*text);
   EXPECT_EQ(j["method"].AsString(), "advisories");
@@ -272,7 +272,7 @@ TEST(LoadTlsTest, MutualTlsWithTheClientCertificateAndRefusedWithout) {
                         key.c_str(),  "--json",   json_path.c_str()};
   std::ostringstream out, err;
   ASSERT_EQ(LoadCommand(static_cast<int>(std::size(with)), with, out, err), 0) << err.str();
-  const Json j = Json::Parse(*proto_io::ReadTextFile(json_path));
+  const Json j = Json::Parse(*io::ReadTextFile(json_path));
   EXPECT_GT(j["ok"].AsNumber(), 0);
   EXPECT_EQ(j["errors"].AsNumber(), 0);
 

@@ -6,7 +6,7 @@
 
 #include <fstream>
 
-#include "core/dgn/text_file.h"
+#include "io/text_file.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
 #include "simclient/load_test.h"
@@ -66,7 +66,7 @@ TEST(SwapDrillTest, TwoVersionsSwapInTurnWithZeroFailedRequests) {
   ASSERT_EQ(LoadCommand(static_cast<int>(std::size(argv)), argv, out, err), 0)
       << err.str() << out.str();
   EXPECT_NE(out.str().find("hot-swap drill:"), std::string::npos);
-  const Json j = Json::Parse(*proto_io::ReadTextFile(json_path));
+  const Json j = Json::Parse(*io::ReadTextFile(json_path));
   EXPECT_EQ(j["errors"].AsNumber(), 0);
   EXPECT_GT(j["ok"].AsNumber(), 0);
   EXPECT_EQ(j["failed_requests"].AsNumber(), 0);

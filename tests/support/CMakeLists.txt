@@ -13,11 +13,9 @@ target_link_libraries(uavcr_test_process
   PRIVATE uavcr_warnings)
 
 # Small random-weight model versions written through the model store's writer.
-if(TARGET uavcr::dgn_store)
-  add_library(uavcr_test_models STATIC test_models.cc)
-  add_library(uavcr::test_models ALIAS uavcr_test_models)
-  target_link_libraries(uavcr_test_models PUBLIC uavcr::dgn_store PRIVATE uavcr_warnings)
-endif()
+add_library(uavcr_test_models STATIC test_models.cc)
+add_library(uavcr::test_models ALIAS uavcr_test_models)
+target_link_libraries(uavcr_test_models PUBLIC uavcr::model PRIVATE uavcr_warnings)
 
 # An in-process uavcr-server on 127.0.0.1:0 ports, its clients and helpers.
 if(TARGET uavcr::server)

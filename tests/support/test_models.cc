@@ -6,8 +6,8 @@
 #include <system_error>
 
 #include "absl/strings/str_cat.h"
-#include "core/dgn/model_store.h"
-#include "core/dgn/model_writer.h"
+#include "model/model_store.h"
+#include "model/model_writer.h"
 #include "core/dgn_eigen.h"
 #include "core/features.h"
 #include "core/params.h"
@@ -32,7 +32,7 @@ uavcr::v1::ModelInfo SmallModelInfo(const std::string& name, int64_t version) {
   uavcr::v1::ModelInfo info;
   info.set_name(name);
   info.set_version(version);
-  *info.mutable_architecture() = dgn::ArchitectureFromDgnConfig(SmallConfig());
+  *info.mutable_architecture() = model::ArchitectureFromDgnConfig(SmallConfig());
   info.set_feature_set("relative");
   info.set_radius_m(kSelfSeparationRadiusM);
   info.set_half_height_m(kDefaultHalfHeightM);
@@ -44,9 +44,9 @@ uavcr::v1::ModelInfo SmallModelInfo(const std::string& name, int64_t version) {
 absl::StatusOr<std::filesystem::path> WriteRandomModel(const std::filesystem::path& root,
                                                        const std::string& name, int64_t version,
                                                        uint64_t seed) {
-  dgn::WriteModelOptions options;
+  model::WriteModelOptions options;
   options.golden_agents = {1, 3};
-  return dgn::WriteModelVersion(root, SmallModelInfo(name, version),
+  return model::WriteModelVersion(root, SmallModelInfo(name, version),
                                 RandomDgnTensors(SmallConfig(), seed), options);
 }
 

@@ -1,5 +1,5 @@
 // Real model versions for tests, written through the model store's writer
-// (core/dgn/model_writer.h) with deterministic random weights: small (hidden width 16), so
+// (model/model_writer.h) with deterministic random weights: small (hidden width 16), so
 // loading and warm-up take milliseconds. Different seeds give different Q values, which is
 // all the swap tests need.
 #ifndef UAVCR_TESTS_SUPPORT_TEST_MODELS_H_

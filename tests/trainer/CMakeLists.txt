@@ -1,10 +1,9 @@
 # Trainer tests: units (no LibTorch in the test sources), the Eigen learner against LibTorch
 # autograd, and short end-to-end training runs.
-# Torch targets are imported per directory (uavcr::trainer_train links LibTorch).
+# uavcr::trainer_train exists only with UAVCR_WITH_TORCH.
 if(NOT TARGET uavcr::trainer_train)
   return()
 endif()
-find_package(Torch REQUIRED)
 uavcr_add_test(trainer_units_test SOURCES units_test.cc LIBS uavcr::trainer_train)
 uavcr_add_test(trainer_eigen_learner_test SOURCES eigen_learner_test.cc LIBS uavcr::trainer_train)
 uavcr_add_test(trainer_train_run_test SOURCES train_run_test.cc LIBS uavcr::trainer_train)

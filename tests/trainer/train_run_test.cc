@@ -8,10 +8,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/dgn/message_json.h"
-#include "core/dgn/model_store.h"
-#include "core/dgn/scenario_file.h"
-#include "core/dgn/text_file.h"
+#include "io/message_json.h"
+#include "model/model_store.h"
+#include "io/scenario_file.h"
+#include "io/text_file.h"
 #include "core/mvp.h"
 #include "gtest/gtest.h"
 #include "trainer/episode_log.h"
@@ -66,7 +66,7 @@ std::vector<std::string> Rows(const std::filesystem::path& csv) {
 TEST(TrainRun, ShortTrainingBeatsNoResolutionOnHeldOutScenarios) {
   const auto dir = TempDir("improves");
   ASSERT_TRUE(RunTraining(Tiny(dir, "3:200")).ok());
-  auto model = dgn::LoadModel(dir / "models" / "dgn" / "1");
+  auto model = model::LoadModel(dir / "models" / "dgn" / "1");
   ASSERT_TRUE(model.ok()) << model.status();
   EXPECT_EQ(model->info.training().episodes(), 200);
   EXPECT_EQ(model->info.lookahead_s(), 20.0);
@@ -79,8 +79,8 @@ TEST(TrainRun, ShortTrainingBeatsNoResolutionOnHeldOutScenarios) {
       EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
   SimOptions sim;
   sim.separation.lookahead_s = 20.0;
-  const PolicyResult dgn = EvaluatePolicy(*model->policy, scenarios, sim);
-  const PolicyResult none = EvaluatePolicy(NonePolicy(), scenarios, sim);
+  const report::PolicyResult dgn = EvaluatePolicy(*model->policy, scenarios, sim);
+  const report::PolicyResult none = EvaluatePolicy(NonePolicy(), scenarios, sim);
   EXPECT_GT(none.summary.los_per_episode, 1.0);
   EXPECT_LT(dgn.summary.los_per_episode, 0.5 * none.summary.los_per_episode);
   EXPECT_GT(dgn.summary.solved_rate, none.summary.solved_rate + 0.3);
@@ -129,7 +129,7 @@ TEST(TrainRun, ResumeContinuesWhereTheCheckpointStopped) {
   auto rows = ReadEpisodeCsv(dir / "episodes.csv");
   for (int i = 0; i < 50; ++i) EXPECT_EQ((*rows)[i].episode, i);
   EXPECT_EQ((*rows)[45].agents, 4);
-  auto model = dgn::LoadModel(dir / "models" / "dgn" / "2");
+  auto model = model::LoadModel(dir / "models" / "dgn" / "2");
   ASSERT_TRUE(model.ok()) << model.status();
   EXPECT_EQ(model->info.training().parent_version(), 1);
   EXPECT_EQ(model->info.training().episodes(), 50);
@@ -212,38 +212,38 @@ TEST(TrainRun, EvalFliesTheScenariosOfAFile) {
                                EvalScenarios(4, 1, 7, 0)[0]};
   set[1].name = "five";
   const std::string file = (dir / "set.json").string();
-  ASSERT_TRUE(proto_io::WriteScenarioFile(file, set).ok());
+  ASSERT_TRUE(io::WriteScenarioFile(file, set).ok());
   const std::string json = (dir / "eval.json").string();
   ASSERT_TRUE(
       Eval({"--model", model, "--scenarios", file, "--episodes", "2", "--json", json}).ok());
   google::protobuf::Struct doc;
   ASSERT_TRUE(
-      google::protobuf::util::JsonStringToMessage(*proto_io::ReadTextFile(json), &doc).ok());
+      google::protobuf::util::JsonStringToMessage(*io::ReadTextFile(json), &doc).ok());
   const auto& f = doc.fields();
   EXPECT_EQ(f.at("episodes").number_value(), 2);  // --episodes caps the file's three
   EXPECT_EQ(f.at("agents").number_value(), 5);
   EXPECT_EQ(f.at("non_cooperative").number_value(), 2);
   EXPECT_EQ(f.at("scenarios").string_value(), file);
   // The figures are those of the file's first two scenarios flown in process.
-  auto loaded = dgn::LoadModel(model);
+  auto loaded = model::LoadModel(model);
   ASSERT_TRUE(loaded.ok()) << loaded.status();
   SimOptions sim;
   sim.separation.radius_m = loaded->info.radius_m();
   sim.separation.half_height_m = loaded->info.half_height_m();
   sim.separation.lookahead_s = loaded->info.lookahead_s();
-  auto read = proto_io::ReadScenarioFile(file);
+  auto read = io::ReadScenarioFile(file);
   ASSERT_TRUE(read.ok()) << read.status();
   read->resize(2);
-  const PolicyResult mvp = EvaluatePolicy(*MakeBaselinePolicy("mvp", sim.separation), *read, sim);
+  const report::PolicyResult mvp = EvaluatePolicy(*MakeBaselinePolicy("mvp", sim.separation), *read, sim);
   const auto& m = f.at("policies").struct_value().fields().at("mvp").struct_value().fields();
   EXPECT_EQ(m.at("los_steps_per_episode").number_value(), mvp.summary.los_steps_per_episode);
   EXPECT_EQ(m.at("solved").number_value(), mvp.summary.solved);
 
   // A bad file is refused with the file, scenario, UAV and field in the message.
-  v1::Scenario bad = proto_io::ScenarioToProto(set[1]);
+  v1::Scenario bad = io::ScenarioToProto(set[1]);
   bad.mutable_uavs(3)->set_ground_speed_mps(-1.0);
   const std::string bad_file = (dir / "bad.json").string();
-  ASSERT_TRUE(proto_io::WriteTextFile(bad_file, proto_io::MessageToJson(bad)).ok());
+  ASSERT_TRUE(io::WriteTextFile(bad_file, io::MessageToJson(bad)).ok());
   const absl::Status refused = Eval({"--model", model, "--scenarios", bad_file});
   EXPECT_EQ(refused.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(refused.message().find(bad_file), std::string::npos) << refused;

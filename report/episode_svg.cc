@@ -1,0 +1,383 @@
+#include "report/episode_svg.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <set>
+#include <utility>
+
+#include "core/angles.h"
+#include "core/detection.h"
+
+namespace uavcr::report {
+namespace {
+
+constexpr int kLegendWidthPx = 290;
+constexpr int kMarginPx = 30;
+
+std::string Fmt(const char* format, ...) {
+  char buf[512];
+  va_list args;
+  va_start(args, format);
+  va_list copy;
+  va_copy(copy, args);
+  const int len = std::vsnprintf(buf, sizeof(buf), format, args);
+  va_end(args);
+  std::string out;
+  if (len < static_cast<int>(sizeof(buf))) {
+    out.assign(buf, std::max(len, 0));
+  } else {
+    out.resize(len + 1);
+    std::vsnprintf(out.data(), out.size(), format, copy);
+    out.resize(len);
+  }
+  va_end(copy);
+  return out;
+}
+
+std::string Escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out.push_back(c);
+    }
+  }
+  return out;
+}
+
+// Ten well-separated colours (matplotlib's tab10), then golden-angle hues.
+std::string UavColour(int i) {
+  static const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                                   "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"};
+  if (i < 10) return kPalette[i];
+  return Fmt("hsl(%d,65%%,42%%)", static_cast<int>(std::fmod(i * 137.508, 360.0)));
+}
+
+// 1, 2 or 5 times a power of ten, close to `target`.
+double NiceLength(double target) {
+  const double p = std::pow(10.0, std::floor(std::log10(std::max(target, 1e-3))));
+  for (double m : {5.0, 2.0, 1.0}) {
+    if (m * p <= target) return m * p;
+  }
+  return p;
+}
+
+struct Frame {
+  double min_e, max_n, scale;
+  double X(double east_m) const { return kMarginPx + (east_m - min_e) * scale; }
+  double Y(double north_m) const { return kMarginPx + (max_n - north_m) * scale; }
+};
+
+}  // namespace
+
+std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOptions& options) {
+  // Positions per UAV: the decision times, then the end.
+  std::vector<const Traffic*> frames;
+  for (const DecisionRecord& r : result.trace) frames.push_back(&r.traffic);
+  if (!result.final_traffic.uavs.empty()) frames.push_back(&result.final_traffic);
+  const Traffic empty;
+  const Traffic& initial = frames.empty() ? empty : *frames.front();
+  const int n = initial.size();
+  const double radius = options.separation.radius_m;
+  // Markers shrink for crowded (city) pictures.
+  const double mark = n > 40 ? 0.5 : 1.0;
+
+  // Routes of the initial states.
+  std::vector<Eigen::Vector2d> route_end(n);
+  for (int i = 0; i < n; ++i) {
+    const UavState& u = initial.uavs[i];
+    route_end[i] = u.position() +
+                   VelocityFromTrack(u.intended_track_deg, u.speed_mps) * options.episode_length_s;
+  }
+
+  // Losses of separation where first seen (again after a break).
+  struct LosMark {
+    Eigen::Vector2d a, b;
+    int ia, ib;
+    double t_s;
+    bool nmac;
+  };
+  std::vector<LosMark> los_marks;
+  std::set<std::pair<int, int>> in_los;
+  auto note_los = [&](const Traffic& t, const std::vector<Conflict>& pairs, double t_s) {
+    std::set<std::pair<int, int>> now;
+    for (const Conflict& c : pairs) {
+      if (!c.geometry.los || c.a >= t.size() || c.b >= t.size()) continue;
+      now.emplace(c.a, c.b);
+      if (in_los.count({c.a, c.b}) == 0) {
+        los_marks.push_back(
+            {t.uavs[c.a].position(), t.uavs[c.b].position(), c.a, c.b, t_s, c.geometry.nmac});
+      }
+    }
+    in_los = std::move(now);
+  };
+  for (const DecisionRecord& r : result.trace) note_los(r.traffic, r.conflicts, r.time_s);
+  if (!result.final_traffic.uavs.empty()) {
+    const double t_end =
+        result.trace.empty()
+            ? 0.0
+            : result.trace.back().time_s + (result.trace.size() > 1
+                                                ? result.trace[1].time_s - result.trace[0].time_s
+                                                : kDecisionIntervalS);
+    note_los(result.final_traffic, DetectLos(result.final_traffic, options.separation), t_end);
+  }
+
+  // Bounds of everything drawn.
+  double min_e = 1e300, max_e = -1e300, min_n = 1e300, max_n = -1e300;
+  auto grow = [&](const Eigen::Vector2d& p, double pad) {
+    min_e = std::min(min_e, p.x() - pad);
+    max_e = std::max(max_e, p.x() + pad);
+    min_n = std::min(min_n, p.y() - pad);
+    max_n = std::max(max_n, p.y() + pad);
+  };
+  for (const Traffic* t : frames) {
+    for (const UavState& u : t->uavs) grow(u.position(), 0.0);
+  }
+  for (int i = 0; i < n; ++i) grow(route_end[i], 0.0);
+  for (const LosMark& m : los_marks) grow(m.a, radius);
+  if (min_e > max_e) {
+    min_e = min_n = -radius;
+    max_e = max_n = radius;
+  }
+  const double pad = 0.04 * std::max(max_e - min_e, max_n - min_n) + 20.0;
+  min_e -= pad;
+  max_e += pad;
+  min_n -= pad;
+  max_n += pad;
+  const double span = std::max(max_e - min_e, max_n - min_n);
+  const int map_w = std::max(200, options.width_px);
+  Frame f{min_e, max_n, map_w / span};
+  const int map_h = static_cast<int>(std::ceil((max_n - min_n) * f.scale));
+  const int width = map_w + 2 * kMarginPx + kLegendWidthPx;
+  const int height = std::max(map_h + 2 * kMarginPx, 420 + 16 * std::min(n, 20));
+
+  std::string svg;
+  svg +=
+      Fmt("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+          "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"%d\" height=\"%d\" "
+          "viewBox=\"0 0 %d %d\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\">\n",
+          width, height, width, height);
+  svg += Fmt("<rect x=\"0\" y=\"0\" width=\"%d\" height=\"%d\" fill=\"white\"/>\n", width, height);
+  svg +=
+      Fmt("<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"#fbfbf8\" stroke=\"#999\" "
+          "stroke-width=\"1\"/>\n",
+          kMarginPx, kMarginPx, map_w, map_h);
+
+  // Light grid at the scale bar's step.
+  const double step_m = NiceLength(span / 5.0);
+  svg += "<g stroke=\"#e6e6e0\" stroke-width=\"1\">\n";
+  for (double e = std::ceil(min_e / step_m) * step_m; e < max_e; e += step_m) {
+    svg += Fmt("<line x1=\"%.1f\" y1=\"%d\" x2=\"%.1f\" y2=\"%d\"/>\n", f.X(e), kMarginPx, f.X(e),
+               kMarginPx + map_h);
+  }
+  for (double no = std::ceil(min_n / step_m) * step_m; no < max_n; no += step_m) {
+    svg += Fmt("<line x1=\"%d\" y1=\"%.1f\" x2=\"%d\" y2=\"%.1f\"/>\n", kMarginPx, f.Y(no),
+               kMarginPx + map_w, f.Y(no));
+  }
+  svg += "</g>\n";
+
+  auto colour = [&](int i) {
+    return initial.uavs[i].cooperative ? UavColour(i) : std::string("#8a8a8a");
+  };
+
+  // Losses of separation, first the pale discs (solid colours: some renderers ignore
+  // opacity), then, above the routes, their outlines and the pair's line.
+  svg += "<g fill=\"#fde9e9\" stroke=\"none\">\n";
+  for (const LosMark& m : los_marks) {
+    svg += Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\"/>\n", f.X(m.a.x()), f.Y(m.a.y()),
+               radius * f.scale);
+  }
+  svg += "</g>\n";
+
+  // Original routes, dashed.
+  svg += "<g fill=\"none\" stroke-width=\"1.5\" stroke-dasharray=\"7 5\" opacity=\"0.7\">\n";
+  for (int i = 0; i < n; ++i) {
+    const UavState& u = initial.uavs[i];
+    svg += Fmt("<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\"/>\n",
+               f.X(u.east_m), f.Y(u.north_m), f.X(route_end[i].x()), f.Y(route_end[i].y()),
+               colour(i).c_str());
+  }
+  svg += "</g>\n";
+
+  svg += "<g fill=\"none\" stroke=\"#d62728\">\n";
+  for (const LosMark& m : los_marks) {
+    svg +=
+        Fmt("<g><title>LoS %s-%s at t=%.0f s</title><circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" "
+            "stroke-width=\"1.2\"/><line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
+            "stroke-width=\"1.5\"/></g>\n",
+            Escape(initial.uavs[m.ia].id).c_str(), Escape(initial.uavs[m.ib].id).c_str(), m.t_s,
+            f.X(m.a.x()), f.Y(m.a.y()), radius * f.scale, f.X(m.a.x()), f.Y(m.a.y()), f.X(m.b.x()),
+            f.Y(m.b.y()));
+  }
+  svg += "</g>\n";
+
+  // Flown tracks.
+  svg += Fmt("<g fill=\"none\" stroke-width=\"%.1f\" stroke-linejoin=\"round\">\n", 2.2 * mark);
+  for (int i = 0; i < n; ++i) {
+    std::string points;
+    for (const Traffic* t : frames) {
+      if (i >= t->size()) continue;
+      points += Fmt("%.1f,%.1f ", f.X(t->uavs[i].east_m), f.Y(t->uavs[i].north_m));
+    }
+    svg += Fmt("<polyline points=\"%s\" stroke=\"%s\"/>\n", points.c_str(), colour(i).c_str());
+  }
+  svg += "</g>\n";
+
+  // Advisories where given.
+  int advised_left = 0, advised_right = 0, advised_none = 0;
+  svg += "<g stroke=\"#222\" stroke-width=\"0.6\">\n";
+  for (const DecisionRecord& r : result.trace) {
+    for (int i = 0; i < r.traffic.size() && i < static_cast<int>(r.decision.uavs.size()); ++i) {
+      const UavDecision& d = r.decision.uavs[i];
+      if (!d.advised) continue;
+      const UavState& u = r.traffic.uavs[i];
+      const double x = f.X(u.east_m), y = f.Y(u.north_m);
+      const double turn = AngleDiffDeg(d.target_track_deg, u.track_deg);
+      if (std::abs(turn) < 1e-9) {
+        ++advised_none;
+        svg += Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"%s\" stroke=\"none\"/>\n", x,
+                   y, 1.8 * mark, colour(i).c_str());
+        continue;
+      }
+      const double th = u.track_deg * kDegToRad;
+      // Screen vectors (y down): forward and left of the track.
+      const double fx = std::sin(th), fy = -std::cos(th);
+      const double lx = -std::cos(th), ly = -std::sin(th);
+      const double side = turn < 0.0 ? 1.0 : -1.0;  // left turn points left
+      const double tip = 9.0 * mark, half = 4.5 * mark;
+      (turn < 0.0 ? advised_left : advised_right) += 1;
+      svg +=
+          Fmt("<g><title>%s t=%.0f s: %s %+.0f deg</title><polygon points=\"%.1f,%.1f %.1f,%.1f "
+              "%.1f,%.1f\" fill=\"%s\"/></g>\n",
+              Escape(u.id).c_str(), r.time_s, turn < 0.0 ? "L" : "R", turn, x + side * lx * tip,
+              y + side * ly * tip, x + fx * half, y + fy * half, x - fx * half, y - fy * half,
+              colour(i).c_str());
+    }
+  }
+  svg += "</g>\n";
+
+  // Start markers, ids, end dots.
+  svg += "<g font-size=\"11\">\n";
+  for (int i = 0; i < n; ++i) {
+    const UavState& u = initial.uavs[i];
+    svg +=
+        Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"white\" stroke=\"%s\" "
+            "stroke-width=\"%.1f\"/>\n",
+            f.X(u.east_m), f.Y(u.north_m), 5.0 * mark, colour(i).c_str(), 2.0 * mark);
+    if (options.label_ids) {
+      svg += Fmt("<text x=\"%.1f\" y=\"%.1f\" fill=\"%s\">%s</text>\n", f.X(u.east_m) + 7,
+                 f.Y(u.north_m) - 7, colour(i).c_str(), Escape(u.id).c_str());
+    }
+    const Traffic& last = *frames.back();
+    if (i < last.size()) {
+      svg +=
+          Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"%s\"/>\n",
+              f.X(last.uavs[i].east_m), f.Y(last.uavs[i].north_m), 2.5 * mark, colour(i).c_str());
+    }
+  }
+  svg += "</g>\n";
+
+  // NMAC: a black cross between the pair.
+  for (const LosMark& m : los_marks) {
+    if (!m.nmac) continue;
+    const double x = f.X(0.5 * (m.a.x() + m.b.x())), y = f.Y(0.5 * (m.a.y() + m.b.y()));
+    svg +=
+        Fmt("<path d=\"M %.1f %.1f l 10 10 m 0 -10 l -10 10\" stroke=\"black\" "
+            "stroke-width=\"2.5\"/>\n",
+            x - 5, y - 5);
+  }
+
+  // North arrow and scale bar.
+  svg +=
+      Fmt("<g font-size=\"12\" fill=\"#333\"><path d=\"M %d %d l 6 16 l -6 -5 l -6 5 z\" "
+          "fill=\"#333\"/><text x=\"%d\" y=\"%d\" text-anchor=\"middle\">N</text></g>\n",
+          kMarginPx + 18, kMarginPx + 22, kMarginPx + 18, kMarginPx + 50);
+  const double bar_px = step_m * f.scale;
+  const double bx = kMarginPx + 14, by = kMarginPx + map_h - 16;
+  svg +=
+      Fmt("<g stroke=\"#222\" stroke-width=\"2\" fill=\"none\"><path d=\"M %.1f %.1f v 6 h %.1f v "
+          "-6\"/></g>\n",
+          bx, by - 6, bar_px);
+  svg += Fmt("<text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\">%g m</text>\n",
+             bx + bar_px / 2, by - 9, step_m);
+
+  // Legend.
+  const EpisodeStats& s = result.stats;
+  const int lx0 = map_w + 2 * kMarginPx;
+  int ly = kMarginPx + 14;
+  auto line = [&](const std::string& text, const char* style = "") {
+    svg += Fmt("<text x=\"%d\" y=\"%d\" font-size=\"12\" %s>%s</text>\n", lx0, ly, style,
+               Escape(text).c_str());
+    ly += 17;
+  };
+  if (!options.title.empty()) line(options.title, "font-weight=\"bold\"");
+  for (const std::string& note : options.notes) line(note);
+  ly += 4;
+  line(s.solved() ? "solved (no loss of separation)" : "NOT solved",
+       s.solved() ? "fill=\"#2ca02c\" font-weight=\"bold\""
+                  : "fill=\"#d62728\" font-weight=\"bold\"");
+  line(Fmt("UAVs: %d   decisions: %d", n, s.decisions));
+  line(Fmt("LoS events: %d   LoS steps: %d", s.los_events, s.los_steps));
+  line(Fmt("NMAC events: %d", s.nmac_events));
+  line(s.min_separation_m < 1e299 ? Fmt("min separation: %.1f m", s.min_separation_m)
+                                  : std::string("min separation: -"));
+  line(Fmt("|deviation| mean %.2f deg, max %.1f deg", s.mean_abs_deviation_deg,
+           s.max_abs_deviation_deg));
+  line(Fmt("advised L/none/R: %d / %d / %d", s.action_counts[0], s.action_counts[1],
+           s.action_counts[2]));
+  line(Fmt("R = %.0f m, half-height %.0f m, look-ahead %.0f s", options.separation.radius_m,
+           options.separation.half_height_m, options.separation.lookahead_s));
+  ly += 8;
+  // Symbol key.
+  auto key = [&](const std::string& symbol, const std::string& text) {
+    svg += Fmt("<g transform=\"translate(%d,%d)\">%s</g>\n", lx0, ly - 4, symbol.c_str());
+    svg += Fmt("<text x=\"%d\" y=\"%d\" font-size=\"12\">%s</text>\n", lx0 + 34, ly,
+               Escape(text).c_str());
+    ly += 18;
+  };
+  key("<line x1=\"0\" y1=\"0\" x2=\"26\" y2=\"0\" stroke=\"#555\" stroke-width=\"2.2\"/>",
+      "flown track");
+  key("<line x1=\"0\" y1=\"0\" x2=\"26\" y2=\"0\" stroke=\"#555\" stroke-width=\"1.5\" "
+      "stroke-dasharray=\"7 5\"/>",
+      "original route");
+  key("<circle cx=\"8\" cy=\"0\" r=\"5\" fill=\"white\" stroke=\"#555\" stroke-width=\"2\"/>",
+      "start (end: dot)");
+  key("<polygon points=\"4,0 13,-4.5 13,4.5\" fill=\"#999\" stroke=\"#222\" "
+      "stroke-width=\"0.6\"/><polygon points=\"26,0 17,-4.5 17,4.5\" fill=\"#999\" "
+      "stroke=\"#222\" stroke-width=\"0.6\"/>",
+      Fmt("advisory L / R (%d / %d)", advised_left, advised_right));
+  key("<circle cx=\"13\" cy=\"0\" r=\"1.8\" fill=\"#555\"/>",
+      Fmt("advised: keep heading (%d)", advised_none));
+  key("<circle cx=\"13\" cy=\"0\" r=\"7\" fill=\"#fde9e9\" stroke=\"#d62728\"/><line "
+      "x1=\"13\" y1=\"0\" x2=\"24\" y2=\"-4\" stroke=\"#d62728\" stroke-width=\"1.5\"/>",
+      Fmt("loss of separation, radius R (%d drawn)", static_cast<int>(los_marks.size())));
+  key("<path d=\"M 8 -5 l 10 10 m 0 -10 l -10 10\" stroke=\"black\" stroke-width=\"2.5\"/>",
+      "NMAC");
+  if (n <= 20) {
+    ly += 6;
+    for (int i = 0; i < n; ++i) {
+      const UavState& u = initial.uavs[i];
+      key(Fmt("<line x1=\"0\" y1=\"0\" x2=\"26\" y2=\"0\" stroke=\"%s\" stroke-width=\"3\"/>",
+              colour(i).c_str()),
+          Fmt("%s  %.1f m/s%s", u.id.c_str(), u.speed_mps, u.cooperative ? "" : "  non-coop"));
+    }
+  }
+  svg += "</svg>\n";
+  return svg;
+}
+
+}  // namespace uavcr::report

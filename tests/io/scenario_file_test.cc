@@ -1,0 +1,123 @@
+#include "io/scenario_file.h"
+
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+
+#include "io/message_json.h"
+#include "core/scenario.h"
+#include "tests/support/temp_dir.h"
+
+namespace uavcr::io {
+namespace {
+
+using google::protobuf::util::MessageDifferencer;
+
+std::vector<Scenario> SomeScenarios() {
+  std::vector<Scenario> s = EvalScenarios(4, 3, 11, 1);
+  s[0].traffic.uavs[1].vertical_speed_mps = 1.5;
+  s[0].traffic.uavs[2].intended_track_deg = 33.0;
+  return s;
+}
+
+TEST(ScenarioFileTest, ProtoToJsonToProtoIsExact) {
+  for (const Scenario& s : SomeScenarios()) {
+    const v1::Scenario proto = ScenarioToProto(s);
+    v1::Scenario back;
+    ASSERT_TRUE(JsonToMessage(MessageToJson(proto), &back).ok());
+    EXPECT_TRUE(MessageDifferencer::Equals(proto, back)) << MessageToJson(proto);
+  }
+}
+
+TEST(ScenarioFileTest, FileRoundTripKeepsEveryStateToTheProjectionsPrecision) {
+  test_support::ScopedTempDir dir("uavcr-proto-io");
+  const std::string path = (dir.path() / "set.json").string();
+  const std::vector<Scenario> in = SomeScenarios();
+  ASSERT_TRUE(WriteScenarioFile(path, in).ok());
+  auto out = ReadScenarioFile(path);
+  ASSERT_TRUE(out.ok()) << out.status();
+  ASSERT_EQ(out->size(), in.size());
+  for (size_t k = 0; k < in.size(); ++k) {
+    const Scenario& a = in[k];
+    const Scenario& b = (*out)[k];
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.seed, b.seed);
+    EXPECT_EQ(a.traffic.origin.lat_deg, b.traffic.origin.lat_deg);
+    EXPECT_EQ(a.traffic.origin.lon_deg, b.traffic.origin.lon_deg);
+    ASSERT_EQ(a.traffic.size(), b.traffic.size());
+    for (int i = 0; i < a.traffic.size(); ++i) {
+      const UavState& u = a.traffic.uavs[i];
+      const UavState& v = b.traffic.uavs[i];
+      EXPECT_EQ(u.id, v.id);
+      EXPECT_NEAR(u.east_m, v.east_m, 1e-6);
+      EXPECT_NEAR(u.north_m, v.north_m, 1e-6);
+      EXPECT_NEAR(u.alt_m, v.alt_m, 1e-6);
+      EXPECT_NEAR(u.track_deg, v.track_deg, 1e-9);
+      EXPECT_NEAR(u.intended_track_deg, v.intended_track_deg, 1e-9);
+      EXPECT_EQ(u.speed_mps, v.speed_mps);
+      EXPECT_EQ(u.vertical_speed_mps, v.vertical_speed_mps);
+      EXPECT_EQ(u.cooperative, v.cooperative);
+    }
+    ASSERT_EQ(a.intended.size(), b.intended.size());
+    for (size_t c = 0; c < a.intended.size(); ++c) {
+      EXPECT_EQ(a.intended[c].target, b.intended[c].target);
+      EXPECT_EQ(a.intended[c].intruder, b.intended[c].intruder);
+      EXPECT_EQ(a.intended[c].severity, b.intended[c].severity);
+      EXPECT_EQ(a.intended[c].cpa_m, b.intended[c].cpa_m);
+    }
+  }
+  // The last UAV of each scenario was generated non-cooperative.
+  EXPECT_FALSE((*out)[0].traffic.uavs.back().cooperative);
+  EXPECT_TRUE((*out)[0].traffic.uavs.front().cooperative);
+}
+
+TEST(ScenarioFileTest, ASingleScenarioFileIsAccepted) {
+  const Scenario s = SomeScenarios()[1];
+  auto out = ScenariosFromJson(MessageToJson(ScenarioToProto(s)));
+  ASSERT_TRUE(out.ok()) << out.status();
+  ASSERT_EQ(out->size(), 1u);
+  EXPECT_EQ((*out)[0].traffic.size(), s.traffic.size());
+}
+
+TEST(ScenarioFileTest, ErrorsNameTheScenarioUavAndField) {
+  v1::Scenario p = ScenarioToProto(SomeScenarios()[0]);
+  p.set_name("bad");
+  p.mutable_uavs(2)->set_ground_speed_mps(-2.0);
+  auto r = ScenarioFromProto(p);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(
+      r.status().message().find("scenario \"bad\" uav[2] \"U2\": ground_speed_mps=-2 is negative"),
+      std::string::npos)
+      << r.status();
+
+  p = ScenarioToProto(SomeScenarios()[0]);
+  p.mutable_uavs(1)->set_id("U0");
+  r = ScenarioFromProto(p);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("repeats uav[0]"), std::string::npos) << r.status();
+
+  p = ScenarioToProto(SomeScenarios()[0]);
+  p.mutable_intended(0)->set_target_id("nobody");
+  EXPECT_FALSE(ScenarioFromProto(p).ok());
+
+  EXPECT_FALSE(ScenariosFromJson("{\"scenarios\": [{\"bogus\": 1}]}").ok());
+  EXPECT_FALSE(ScenariosFromJson("not json").ok());
+  // A single scenario with a typo is reported as a Scenario, naming the bad field.
+  const auto typo = ScenariosFromJson(R"({"name": "x", "uavz": []})");
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.status().message().find("uavcr.v1.Scenario:"), std::string::npos) << typo.status();
+  EXPECT_NE(typo.status().message().find("uavz"), std::string::npos) << typo.status();
+  EXPECT_FALSE(ReadScenarioFile("/nonexistent/file.json").ok());
+}
+
+TEST(MessageJsonTest, UnknownFieldsAreRejectedUnlessAskedToIgnore) {
+  v1::GeoPoint p;
+  const std::string json = R"({"latitude_deg": 41.5, "altitude_ft": 3})";
+  const absl::Status strict = JsonToMessage(json, &p);
+  EXPECT_EQ(strict.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(strict.message().find("uavcr.v1.GeoPoint"), std::string::npos) << strict;
+  ASSERT_TRUE(JsonToMessage(json, &p, UnknownFields::kIgnore).ok());
+  EXPECT_EQ(p.latitude_deg(), 41.5);
+}
+
+}  // namespace
+}  // namespace uavcr::io

@@ -1,0 +1,64 @@
+#include "report/episode_svg.h"
+
+#include <gtest/gtest.h>
+
+#include "core/mvp.h"
+#include "core/scenario.h"
+
+namespace uavcr {
+namespace {
+
+int Count(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (size_t pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + 1)) ++n;
+  return n;
+}
+
+// The first of the evaluation scenarios for which `policy` gives an episode with (or
+// without) a loss of separation.
+EpisodeResult FirstEpisode(const Policy& policy, bool with_los) {
+  for (const Scenario& s : EvalScenarios(4, 40, 9, 0)) {
+    EpisodeResult r = RunEpisode(s.traffic, policy, SimOptions{}, /*keep_trace=*/true);
+    if ((r.stats.los_events > 0) == with_los) return r;
+  }
+  ADD_FAILURE() << "no such episode among 40";
+  return {};
+}
+
+TEST(EpisodeSvgTest, DrawsEveryTrackRouteAdvisoryAndLoss) {
+  const NonePolicy none;
+  const EpisodeResult r = FirstEpisode(none, /*with_los=*/true);
+  ASSERT_FALSE(r.trace.empty());
+  report::EpisodeSvgOptions options;
+  options.title = "test <episode> & more";
+  const std::string svg = report::RenderEpisodeSvg(r, options);
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
+  EXPECT_EQ(svg.substr(svg.size() - 7), "</svg>\n");
+  EXPECT_EQ(Count(svg, "<polyline"), 4);
+  EXPECT_EQ(Count(svg, "stroke-dasharray=\"7 5\""), 2);  // the routes' group and the legend key
+  EXPECT_GE(Count(svg, "<title>LoS "), 1);
+  EXPECT_EQ(Count(svg, "<g"), Count(svg, "</g>"));
+  EXPECT_NE(svg.find("test &lt;episode&gt; &amp; more"), std::string::npos);
+  EXPECT_NE(svg.find("NOT solved"), std::string::npos);
+  EXPECT_NE(svg.find(" m</text>"), std::string::npos);  // scale bar label
+}
+
+TEST(EpisodeSvgTest, MarksEachTurnAdvisoryWhereItWasGiven) {
+  const MvpPolicy mvp;
+  const EpisodeResult r = FirstEpisode(mvp, /*with_los=*/false);
+  int turns = 0;
+  for (const DecisionRecord& d : r.trace) {
+    for (const UavDecision& u : d.decision.uavs) {
+      if (u.advised && u.action != Action::kNone) ++turns;
+    }
+  }
+  ASSERT_GT(turns, 0);
+  const std::string svg = report::RenderEpisodeSvg(r);
+  // One titled triangle per turn advisory, plus the two of the legend's key.
+  EXPECT_EQ(Count(svg, "<polygon points=") - 2, turns);
+  EXPECT_EQ(Count(svg, "<title>LoS "), 0);
+  EXPECT_NE(svg.find("solved (no loss of separation)"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace uavcr
