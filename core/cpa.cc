@@ -26,6 +26,18 @@ bool Finite(const Kinematics& k) {
 
 }  // namespace
 
+TimeWindow VerticalOverlapWindow(double dalt_m, double dvs_mps, double half_height_m) {
+  if (std::abs(dvs_mps) < kMinRelVerticalSpeedMps) {
+    const bool inside = std::abs(dalt_m) < half_height_m;
+    return inside ? TimeWindow{-kUnboundedWindowS, kUnboundedWindowS}
+                  : TimeWindow{kUnboundedWindowS, -kUnboundedWindowS};
+  }
+  // The gap crosses +h and -h at these times; which comes first depends on the sign of dvs.
+  const double t_hi = (dalt_m + half_height_m) / -dvs_mps;
+  const double t_lo = (dalt_m - half_height_m) / -dvs_mps;
+  return {std::min(t_hi, t_lo), std::max(t_hi, t_lo)};
+}
+
 // Symmetry is exact, not approximate: swapping a and b negates d, v, dalt and dvs exactly,
 // which leaves d.v, |d|^2 and |v|^2 bit-identical and only exchanges the two vertical
 // crossing times (fl(H - x) == -fl(x - H) under round-to-nearest).
@@ -59,21 +71,9 @@ PairGeometry ComputePair(const Kinematics& a, const Kinematics& b, const Separat
     t_out_h = g.t_cpa_s + dt;
   }
 
-  // Vertical window: the gap dalt + dvs t stays inside (-h, h).
-  double t_in_v, t_out_v;
-  if (std::abs(dvs) < kMinRelVerticalSpeedMps) {
-    const bool inside = std::abs(dalt) < h;
-    t_in_v = inside ? -kUnboundedWindowS : kUnboundedWindowS;
-    t_out_v = inside ? kUnboundedWindowS : -kUnboundedWindowS;
-  } else {
-    const double t_hi = (dalt + h) / -dvs;
-    const double t_lo = (dalt - h) / -dvs;
-    t_in_v = std::min(t_hi, t_lo);
-    t_out_v = std::max(t_hi, t_lo);
-  }
-
-  g.t_in_s = std::max(t_in_h, t_in_v);
-  g.t_out_s = std::min(t_out_h, t_out_v);
+  const TimeWindow vertical = VerticalOverlapWindow(dalt, dvs, h);
+  g.t_in_s = std::max(t_in_h, vertical.t_in_s);
+  g.t_out_s = std::min(t_out_h, vertical.t_out_s);
   // Clamp fast/slow geometry into the representable range (|v| floored at 1e-3 m/s gives
   // windows of R/1e-3 s; a huge R could exceed the bound).
   // + 0.0: a crossing time of exactly zero carries the sign of dvs, which flips with the order.

@@ -48,6 +48,18 @@ inline constexpr double kMinRelSpeedSq = 1e-6;           // m^2/s^2, BlueSky's f
 inline constexpr double kMinRelVerticalSpeedMps = 1e-6;  // below: vertical gap held
 inline constexpr double kUnboundedWindowS = 1e9;         // stands for +-infinity in windows
 
+// An open interval of time (t_in_s, t_out_s), seconds from now; empty when t_in_s >= t_out_s.
+struct TimeWindow {
+  double t_in_s = 0.0;
+  double t_out_s = 0.0;
+};
+
+// ComputePair's vertical rule: when the altitude gap dalt_m + dvs_mps t (b - a) lies strictly
+// inside (-half_height_m, half_height_m). A gap held (|dvs| < kMinRelVerticalSpeedMps) gives
+// (-kUnboundedWindowS, kUnboundedWindowS) when inside and (kUnboundedWindowS,
+// -kUnboundedWindowS) when not. Swapping a and b (negating both) gives the same window.
+TimeWindow VerticalOverlapWindow(double dalt_m, double dvs_mps, double half_height_m);
+
 // Straight-line kinematics of one UAV in the local frame: what ComputePair reads from a
 // UavState. Detection precomputes these once per UAV.
 struct Kinematics {

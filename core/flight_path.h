@@ -35,10 +35,15 @@ struct FlightPath {
 FlightPath PlanFlight(const UavState& uav, double commanded_track_deg, double yaw_rate_deg_per_s,
                       double duration_s);
 
-// Position and track at time t in [0, duration_s] (exact on the arc).
+// Position and track at time t in [0, duration_s] (exact on the arc, in the closed form
+// d_east = v/w (cos psi0 - cos psi1), d_north = v/w (sin psi1 - sin psi0), evaluated as a
+// chord so that short arcs lose no digits). PositionAt(path, 0) is start_m exactly. Track in
+// [0, 360). A turn_rate_deg_per_s of 0 or a turn_s of 0 is straight flight.
 Eigen::Vector2d PositionAt(const FlightPath& path, double t_s);
 double TrackAt(const FlightPath& path, double t_s);
 // The state at the end of the path (position, track, altitude; the rest copied from `uav`).
+// Its position is PositionAt(path, duration_s) bit for bit, so the next stretch starts where
+// this one's accounting ended.
 UavState EndState(const UavState& uav, const FlightPath& path);
 
 // Two paths flown over the same [0, duration] (the shorter of the two durations).
@@ -51,15 +56,36 @@ struct PairPassage {
   // [0, duration]; likewise for the NMAC volume.
   bool los = false;
   bool nmac = false;
+  // Stretches of LoS (NMAC) that begin after t = 0: a pair inside at t = 0 and staying in has
+  // none (it entered before), a pair entering and leaving inside the passage has one. So
+  // summing these over consecutive passages, plus the pairs inside at the very start, counts
+  // every entry once. los == (los_entries > 0 || inside at t = 0); likewise for NMAC.
+  int los_entries = 0;
+  int nmac_entries = 0;
+
+  bool operator==(const PairPassage&) const = default;
 };
 
 // Exact on straight pieces (closed-form CPA per pair of straight pieces, clipped to the
-// vertical-overlap window); on arcs within kArcDistanceTolM of the true minimum.
-// Symmetric: PassPair(a, b, p) == PassPair(b, a, p).
+// vertical-overlap window of core/cpa.h's VerticalOverlapWindow). While either UAV is on an
+// arc, not exact but sub-stepped: each arc piece is cut into n equal sub-steps and the
+// relative motion is taken as straight within each (its chord). Linear interpolation of a
+// path with acceleration of magnitude v |w| errs by at most tau^2/8 * max |acceleration| over a
+// sub-step of tau seconds, so the relative path errs by at most
+// tau^2/8 * (v_a |w_a| + v_b |w_b|); n is the smallest that keeps this below
+// kArcDistanceTolM / 2, and the minimum distance and the LoS/NMAC flags are decided on the
+// sub-stepped path (a pass grazing the boundary by less than the bound during a turn may go
+// either way). Every UAV of the paper (15 m/s, 90 deg/s) needs at most 16 sub-steps in a 1 s
+// arc. n is capped at kMaxArcSubsteps, beyond which ((v_a |w_a| + v_b |w_b|) tau^2 above about
+// 2e11 m, far from any aircraft) the bound no longer holds.
+// Durations must be finite and >= 0; with a duration of 0 only t = 0 is looked at.
+// Non-finite positions give no LoS and an infinite minimum.
+// Symmetric: PassPair(a, b, p) == PassPair(b, a, p), bit for bit.
 PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationParams& params);
 
 // Error bound of PassPair's minimum distance while either UAV is on an arc.
 inline constexpr double kArcDistanceTolM = 0.05;
+inline constexpr int kMaxArcSubsteps = 1 << 20;
 
 }  // namespace uavcr
 

@@ -1,0 +1,237 @@
+#include "core/flight_path.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/angles.h"
+
+namespace uavcr {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// sin(x) / x, 1 at 0: the chord of an arc is v t sinc(w t / 2), which stays accurate as w -> 0
+// where v/w (cos psi0 - cos psi1) would cancel.
+double Sinc(double x) { return x == 0.0 ? 1.0 : std::sin(x) / x; }
+
+// One path with its trigonometry done once, so PassPair evaluates many instants cheaply.
+// PositionAt, EndState and PassPair all evaluate positions here: the same instant gives the
+// same bits whichever asks.
+class PathEval {
+ public:
+  explicit PathEval(const FlightPath& p) : p_(p) {
+    const bool turning = p.turn_rate_deg_per_s != 0.0 && p.turn_s > 0.0;
+    turn_s_ = turning ? std::min(p.turn_s, p.duration_s) : 0.0;
+    w_rad_ = turning ? p.turn_rate_deg_per_s * kDegToRad : 0.0;
+    psi0_rad_ = p.track_deg * kDegToRad;
+    turn_end_m_ = Arc(turn_s_);
+    velocity_mps_ = VelocityFromTrack(p.track_deg + p.turn_rate_deg_per_s * turn_s_, p.speed_mps);
+  }
+
+  double turn_s() const { return turn_s_; }
+  // Magnitude of the acceleration on the arc, v |w| (m/s^2); 0 when straight.
+  double ArcAccelerationMps2() const { return p_.speed_mps * std::abs(w_rad_); }
+
+  Eigen::Vector2d At(double t_s) const {
+    if (t_s <= turn_s_) return Arc(t_s);
+    return turn_end_m_ + velocity_mps_ * (t_s - turn_s_);
+  }
+  double AltAt(double t_s) const { return p_.alt_m + p_.vertical_speed_mps * t_s; }
+  double TrackAt(double t_s) const {
+    return WrapDeg360(p_.track_deg + p_.turn_rate_deg_per_s * std::clamp(t_s, 0.0, turn_s_));
+  }
+
+ private:
+  // d_east = v/w (cos psi0 - cos psi1) = 2 v/w sin(psi0 + wt/2) sin(wt/2), and likewise
+  // north: a chord of length v t sinc(wt/2) along the mean track psi0 + wt/2.
+  Eigen::Vector2d Arc(double t_s) const {
+    const double half = 0.5 * w_rad_ * t_s;
+    const double chord = p_.speed_mps * t_s * Sinc(half);
+    const double dir = psi0_rad_ + half;
+    return p_.start_m + Eigen::Vector2d(chord * std::sin(dir), chord * std::cos(dir));
+  }
+
+  FlightPath p_;
+  double turn_s_ = 0.0;
+  double w_rad_ = 0.0;
+  double psi0_rad_ = 0.0;
+  Eigen::Vector2d turn_end_m_;
+  Eigen::Vector2d velocity_mps_;
+};
+
+// One protected volume: a horizontal radius and the window in which the pair overlaps
+// vertically.
+struct Volume {
+  double radius_m = 0.0;
+  double half_height_m = 0.0;
+  TimeWindow vertical;
+};
+
+// The pair at one instant: b - a.
+struct Sample {
+  double t_s = 0.0;
+  Eigen::Vector2d rel_m;
+  double distance_m = 0.0;
+  double gap_m = 0.0;  // |alt_b - alt_a|
+};
+
+Sample SampleAt(const PathEval& a, const PathEval& b, double t_s) {
+  Sample s;
+  s.t_s = t_s;
+  s.rel_m = b.At(t_s) - a.At(t_s);
+  // The same arithmetic as ComputePair's distance, so LoS at an instant agrees with it.
+  s.distance_m = std::sqrt(s.rel_m.x() * s.rel_m.x() + s.rel_m.y() * s.rel_m.y());
+  s.gap_m = std::abs(b.AltAt(t_s) - a.AltAt(t_s));
+  return s;
+}
+
+bool Inside(const Sample& s, const Volume& v) {
+  return s.distance_m < v.radius_m && s.gap_m < v.half_height_m;
+}
+
+// The smallest distance over the part of [s0.t, s1.t] inside the volume's vertical window,
+// the relative motion taken as straight from s0 to s1. Endpoints are evaluated from their
+// samples, not from the line, so a minimum at a step boundary is the same number whichever
+// passage it is looked at from. Returns false when the window misses the segment.
+bool SegmentMinimum(const Sample& s0, const Sample& s1, const Volume& v, double* distance_m,
+                    double* t_s) {
+  const TimeWindow& w = v.vertical;
+  if (!(w.t_in_s < s1.t_s && w.t_out_s > s0.t_s && w.t_in_s < w.t_out_s)) return false;
+  const double lo = std::max(s0.t_s, w.t_in_s);
+  const double hi = std::min(s1.t_s, w.t_out_s);
+  const double tau = s1.t_s - s0.t_s;
+  const Eigen::Vector2d vel = (s1.rel_m - s0.rel_m) / tau;
+  const double v2 = vel.squaredNorm();
+  const double t_cpa = v2 > 0.0 ? s0.t_s - s0.rel_m.dot(vel) / v2 : s0.t_s;
+  const double t = std::clamp(t_cpa, lo, hi);
+  *t_s = t;
+  if (t == s0.t_s) {
+    *distance_m = s0.distance_m;
+  } else if (t == s1.t_s) {
+    *distance_m = s1.distance_m;
+  } else {
+    const Eigen::Vector2d p = s0.rel_m + vel * (t - s0.t_s);
+    *distance_m = std::sqrt(p.x() * p.x() + p.y() * p.y());
+  }
+  return true;
+}
+
+// Entries and occupancy of one volume, segment by segment.
+struct VolumeTally {
+  bool any = false;
+  int entries = 0;
+};
+
+// Within one straight segment the set of instants inside the volume is one interval (a
+// quadratic below R^2 intersected with the vertical window). It holds some instant when an
+// endpoint is inside or when the clipped minimum is below the radius; it is a new entry unless
+// it starts inside. Deciding the endpoints by their samples alone means a stretch crossing a
+// segment boundary is seen as one stretch from both sides.
+void Tally(const Sample& s0, const Sample& s1, const Volume& v, VolumeTally* tally) {
+  const bool in0 = Inside(s0, v);
+  bool some = in0 || Inside(s1, v);
+  if (!some) {
+    double d = 0.0, t = 0.0;
+    some = SegmentMinimum(s0, s1, v, &d, &t) && d < v.radius_m;
+  }
+  if (!some) return;
+  tally->any = true;
+  if (!in0) ++tally->entries;
+}
+
+// Sub-steps of an arc piece of tau seconds: (tau / n)^2 / 8 * acceleration <= tol / 2.
+int ArcSubsteps(double tau_s, double acceleration_mps2) {
+  if (acceleration_mps2 <= 0.0) return 1;
+  const double n = std::ceil(tau_s * std::sqrt(acceleration_mps2 / (4.0 * kArcDistanceTolM)));
+  if (!(n >= 1.0)) return 1;
+  return n >= kMaxArcSubsteps ? kMaxArcSubsteps : static_cast<int>(n);
+}
+
+}  // namespace
+
+FlightPath PlanFlight(const UavState& uav, double commanded_track_deg, double yaw_rate_deg_per_s,
+                      double duration_s) {
+  FlightPath p;
+  p.start_m = uav.position();
+  p.alt_m = uav.alt_m;
+  p.track_deg = uav.track_deg;
+  p.speed_mps = uav.speed_mps;
+  p.vertical_speed_mps = uav.vertical_speed_mps;
+  p.duration_s = duration_s;
+  const double delta_deg = AngleDiffDeg(commanded_track_deg, uav.track_deg);
+  if (delta_deg != 0.0) {
+    p.turn_rate_deg_per_s = delta_deg > 0.0 ? yaw_rate_deg_per_s : -yaw_rate_deg_per_s;
+    p.turn_s = std::min(std::abs(delta_deg) / yaw_rate_deg_per_s, duration_s);
+  }
+  return p;
+}
+
+Eigen::Vector2d PositionAt(const FlightPath& path, double t_s) { return PathEval(path).At(t_s); }
+
+double TrackAt(const FlightPath& path, double t_s) { return PathEval(path).TrackAt(t_s); }
+
+UavState EndState(const UavState& uav, const FlightPath& path) {
+  const PathEval e(path);
+  UavState out = uav;
+  const Eigen::Vector2d p = e.At(path.duration_s);
+  out.east_m = p.x();
+  out.north_m = p.y();
+  out.alt_m = e.AltAt(path.duration_s);
+  out.track_deg = e.TrackAt(path.duration_s);
+  return out;
+}
+
+PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationParams& params) {
+  const PathEval ea(a), eb(b);
+  const double dalt = b.alt_m - a.alt_m;
+  const double dvs = b.vertical_speed_mps - a.vertical_speed_mps;
+  const Volume los{params.radius_m, params.half_height_m,
+                   VerticalOverlapWindow(dalt, dvs, params.half_height_m)};
+  const Volume nmac{params.nmac_radius_m, params.nmac_half_height_m,
+                    VerticalOverlapWindow(dalt, dvs, params.nmac_half_height_m)};
+
+  PairPassage out;
+  out.min_distance_m = kInf;
+  const double duration = std::max(0.0, std::min(a.duration_s, b.duration_s));
+  Sample prev = SampleAt(ea, eb, 0.0);
+  if (prev.gap_m < params.half_height_m && prev.distance_m < kInf) {
+    out.min_distance_m = prev.distance_m;
+  }
+  VolumeTally los_tally{Inside(prev, los), 0};
+  VolumeTally nmac_tally{Inside(prev, nmac), 0};
+
+  // Pieces between the two turn ends; on each, every UAV is either turning or straight.
+  const double t1 = std::min({ea.turn_s(), eb.turn_s(), duration});
+  const double t2 = std::min(std::max(ea.turn_s(), eb.turn_s()), duration);
+  const double piece_end[3] = {t1, t2, duration};
+  double piece_start = 0.0;
+  for (double end : piece_end) {
+    const double tau = end - piece_start;
+    if (!(tau > 0.0)) continue;
+    double acceleration = 0.0;
+    if (ea.turn_s() >= end) acceleration += ea.ArcAccelerationMps2();
+    if (eb.turn_s() >= end) acceleration += eb.ArcAccelerationMps2();
+    const int n = ArcSubsteps(tau, acceleration);
+    for (int k = 1; k <= n; ++k) {
+      const double t = k == n ? end : piece_start + tau * k / n;
+      const Sample next = SampleAt(ea, eb, t);
+      double d = 0.0, t_min = 0.0;
+      if (SegmentMinimum(prev, next, los, &d, &t_min) && d < out.min_distance_m) {
+        out.min_distance_m = d;
+        out.t_min_s = t_min;
+      }
+      Tally(prev, next, los, &los_tally);
+      Tally(prev, next, nmac, &nmac_tally);
+      prev = next;
+    }
+    piece_start = end;
+  }
+  out.los = los_tally.any;
+  out.los_entries = los_tally.entries;
+  out.nmac = nmac_tally.any;
+  out.nmac_entries = nmac_tally.entries;
+  return out;
+}
+
+}  // namespace uavcr
