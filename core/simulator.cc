@@ -7,12 +7,15 @@
 
 #include "core/angles.h"
 #include "core/detection.h"
+#include "core/flight_path.h"
 
 namespace uavcr {
 namespace {
 
 // Times within this of a boundary count as on it (sums of non-dyadic steps drift).
 constexpr double kTimeEpsS = 1e-9;
+// Added to broad-phase reaches so that rounding in positions never drops a pair.
+constexpr double kBroadPhaseMarginM = 1e-3;
 
 bool PairCounts(const Traffic& traffic, int a, int b) {
   return traffic.uavs[a].cooperative || traffic.uavs[b].cooperative;
@@ -56,9 +59,9 @@ Simulator::Simulator(Traffic initial, SimOptions options)
     u.track_deg = WrapDeg360(u.track_deg);
     commanded_track_deg_.push_back(u.track_deg);
   }
-  // A pair already in LoS at t = 0 counts as one event; no step has ended yet.
-  UpdateSeparationStats();
-  stats_.los_steps = 0;
+  // A pair already in LoS at t = 0 counts as one event; no step has been flown yet.
+  PlanPaths(0.0);
+  AccountSeparation(/*count_inside_at_start=*/true);
 }
 
 bool Simulator::Done() const { return time_s_ >= options_.episode_length_s - kTimeEpsS; }
@@ -92,34 +95,15 @@ void Simulator::Step(double dt_s) {
     throw std::invalid_argument("Simulator::Step: dt_s=" + std::to_string(dt_s) +
                                 " must be positive");
   }
-  const double yaw_rate = options_.yaw_rate_deg_per_s;
+  PlanPaths(dt_s);
+  AccountSeparation(/*count_inside_at_start=*/false);
   for (size_t i = 0; i < traffic_.uavs.size(); ++i) {
     UavState& u = traffic_.uavs[i];
-    double straight_s = dt_s;
-    const double delta_deg = AngleDiffDeg(commanded_track_deg_[i], u.track_deg);
-    if (delta_deg != 0.0) {
-      // Turn at the yaw-rate limit along a circular arc, then fly straight for the rest of
-      // the step. With track psi clockwise from north and psi' = w:
-      //   east' = v sin(psi), north' = v cos(psi)
-      //   => d_east = v/w (cos psi0 - cos psi1), d_north = v/w (sin psi1 - sin psi0).
-      const double turn_time_s = std::abs(delta_deg) / yaw_rate;
-      const double t = std::min(turn_time_s, dt_s);
-      const double rate_deg = delta_deg > 0.0 ? yaw_rate : -yaw_rate;
-      const double w = rate_deg * kDegToRad;
-      const double psi0 = u.track_deg * kDegToRad;
-      const double psi1 = psi0 + w * t;
-      u.east_m += u.speed_mps / w * (std::cos(psi0) - std::cos(psi1));
-      u.north_m += u.speed_mps / w * (std::sin(psi1) - std::sin(psi0));
-      u.track_deg =
-          t >= turn_time_s ? commanded_track_deg_[i] : WrapDeg360(u.track_deg + rate_deg * t);
-      straight_s = dt_s - t;
-    }
-    if (straight_s > 0.0) {
-      const Eigen::Vector2d v = VelocityFromTrack(u.track_deg, u.speed_mps);
-      u.east_m += v.x() * straight_s;
-      u.north_m += v.y() * straight_s;
-    }
-    u.alt_m += u.vertical_speed_mps * dt_s;
+    const FlightPath& path = paths_[i];
+    u = EndState(u, path);
+    // A turn that ends within the step lands on the commanded track exactly: track + rate *
+    // turn_s may miss it by an ulp, which would leave a turn of 1e-14 deg for the next step.
+    if (path.turn_s < dt_s) u.track_deg = commanded_track_deg_[i];
   }
   time_s_ += dt_s;
 
@@ -133,7 +117,6 @@ void Simulator::Step(double dt_s) {
   if (stats_.deviation_samples > 0) {
     stats_.mean_abs_deviation_deg = stats_.deviation_sum_deg / stats_.deviation_samples;
   }
-  UpdateSeparationStats();
 }
 
 void Simulator::StepToNextDecision() {
@@ -145,39 +128,59 @@ void Simulator::StepToNextDecision() {
   }
 }
 
-void Simulator::UpdateSeparationStats() {
-  // Broad phase: only pairs within R are looked at, so city-scale traffic stays cheap.
-  const std::vector<Conflict> los = DetectLos(traffic_, options_.separation);
-  std::set<std::pair<int, int>> now_los;
-  std::set<std::pair<int, int>> now_nmac;
-  for (const Conflict& c : los) {
-    if (!PairCounts(traffic_, c.a, c.b)) continue;
-    const std::pair<int, int> key{c.a, c.b};
-    now_los.insert(key);
-    if (!in_los_.contains(key)) ++stats_.los_events;
-    if (c.geometry.nmac) {
-      now_nmac.insert(key);
-      if (!in_nmac_.contains(key)) ++stats_.nmac_events;
-    }
-    stats_.min_separation_m = std::min(stats_.min_separation_m, c.geometry.distance_m);
+void Simulator::PlanPaths(double dt_s) {
+  paths_.resize(traffic_.uavs.size());
+  for (size_t i = 0; i < traffic_.uavs.size(); ++i) {
+    paths_[i] =
+        PlanFlight(traffic_.uavs[i], commanded_track_deg_[i], options_.yaw_rate_deg_per_s, dt_s);
   }
-  if (!now_los.empty()) ++stats_.los_steps;
-  in_los_ = std::move(now_los);
-  in_nmac_ = std::move(now_nmac);
+}
 
-  // Small traffic: the minimum separation beyond R as well (all pairs is cheap here).
+void Simulator::AccountSeparation(bool count_inside_at_start) {
+  const SeparationParams& sep = options_.separation;
+  const double dt = paths_.empty() ? 0.0 : paths_.front().duration_s;
+  bool any_los = false;
+  const auto account = [&](int a, int b) {
+    const PairPassage p = PassPair(paths_[a], paths_[b], sep);
+    stats_.min_separation_m = std::min(stats_.min_separation_m, p.min_distance_m);
+    // Entries after t = 0 only: a pair inside at the start of a step was inside at the end of
+    // the one before, and counted when it entered.
+    stats_.los_events += p.los_entries + (count_inside_at_start && p.los ? 1 : 0);
+    stats_.nmac_events += p.nmac_entries + (count_inside_at_start && p.nmac ? 1 : 0);
+    any_los = any_los || p.los;
+  };
+
   const int n = traffic_.size();
-  if (n > kExactMinSeparationMaxUavs) return;
-  const double half_height = options_.separation.half_height_m;
-  for (int a = 0; a < n; ++a) {
-    const UavState& ua = traffic_.uavs[a];
-    for (int b = a + 1; b < n; ++b) {
-      const UavState& ub = traffic_.uavs[b];
-      if (!PairCounts(traffic_, a, b) || std::abs(ua.alt_m - ub.alt_m) >= half_height) continue;
-      const double d = std::hypot(ua.east_m - ub.east_m, ua.north_m - ub.north_m);
-      stats_.min_separation_m = std::min(stats_.min_separation_m, d);
+  if (n <= kExactMinSeparationMaxUavs) {
+    // Every pair, but PassPair only where the step could bring it within R or below the
+    // smallest separation seen so far: it closes by at most (v_a + v_b) dt.
+    for (int a = 0; a < n; ++a) {
+      const UavState& ua = traffic_.uavs[a];
+      for (int b = a + 1; b < n; ++b) {
+        if (!PairCounts(traffic_, a, b)) continue;
+        const UavState& ub = traffic_.uavs[b];
+        const double reach = (ua.speed_mps + ub.speed_mps) * dt + kBroadPhaseMarginM;
+        const double d0 = std::hypot(ub.east_m - ua.east_m, ub.north_m - ua.north_m);
+        if (d0 - reach >= std::max(sep.radius_m, stats_.min_separation_m)) continue;
+        account(a, b);
+      }
+    }
+  } else {
+    // City scale: the detection grid, with R and the half-height grown by what two UAVs can
+    // close in one step, gives every pair that can be inside the LoS volume during it.
+    double max_speed = 0.0, max_vertical_speed = 0.0;
+    for (const UavState& u : traffic_.uavs) {
+      max_speed = std::max(max_speed, u.speed_mps);
+      max_vertical_speed = std::max(max_vertical_speed, std::abs(u.vertical_speed_mps));
+    }
+    SeparationParams reach = sep;
+    reach.radius_m += 2.0 * max_speed * dt + kBroadPhaseMarginM;
+    reach.half_height_m += 2.0 * max_vertical_speed * dt + kBroadPhaseMarginM;
+    for (const Conflict& c : DetectLos(traffic_, reach)) {
+      if (PairCounts(traffic_, c.a, c.b)) account(c.a, c.b);
     }
   }
+  if (any_los && !count_inside_at_start) ++stats_.los_steps;
 }
 
 }  // namespace uavcr

@@ -1,27 +1,30 @@
 // Kinematic simulator in the local frame (SPEC §4). UAVs fly straight at constant speed and
 // vertical speed; a commanded track is reached at the yaw-rate limit (90 deg/s: a 15 deg
-// turn takes 1/6 s), integrated exactly along the arc. Records the paper's per-episode
-// figures as it steps.
+// turn takes 1/6 s) along a circular arc. The motion is core/flight_path.h's, the one the
+// shield predicts with. Records the paper's per-episode figures as it steps, in continuous
+// time (SPEC §1): every step looks at the whole flown paths, not at their end points.
 //
 // Not thread-safe; deterministic (no randomness, no clock).
 #ifndef UAVCR_CORE_SIMULATOR_H_
 #define UAVCR_CORE_SIMULATOR_H_
 
 #include <array>
-#include <set>
-#include <utility>
 #include <vector>
 
 #include "core/cpa.h"
+#include "core/flight_path.h"
 #include "core/params.h"
 #include "core/policy.h"
 #include "core/traffic.h"
 
 namespace uavcr {
 
-// Up to this many UAVs the minimum separation is exact over all vertically overlapping pairs;
-// above it (city-scale traffic) only pairs within R are looked at (broad phase), so
-// min_separation_m stays at its initial 1e300 while no pair is in LoS.
+// Up to this many UAVs, min_separation_m is exact over all counting, vertically overlapping
+// pairs, whatever their distance. Above it (city-scale traffic) only pairs within a step's
+// reach of R are looked at (a broad phase on core/detection.h's grid with R grown by
+// 2 x max speed x dt): min_separation_m is then exact whenever it is below R, and otherwise
+// the smallest separation among those pairs (1e300 when there are none). LoS and NMAC
+// figures are exact at every size.
 inline constexpr int kExactMinSeparationMaxUavs = 256;
 
 struct SimOptions {
@@ -32,13 +35,19 @@ struct SimOptions {
   SeparationParams separation{};
 };
 
-// Per-episode figures (SPEC §9). Pairs of two non-cooperative UAVs never count.
+// Per-episode figures (SPEC §9), in continuous time along the flown paths (PassPair of
+// core/flight_path.h: exact on straight flight, within kArcDistanceTolM during turns).
+// Pairs of two non-cooperative UAVs never count.
 struct EpisodeStats {
-  int los_events = 0;   // pairs entering LoS (a pair already in LoS at t = 0 counts once)
-  int los_steps = 0;    // simulation steps that end with at least one pair in LoS
-  int nmac_events = 0;  // pairs entering NMAC
-  // Smallest horizontal distance of a vertically overlapping pair, at t = 0 and at the end
-  // of every step (see kExactMinSeparationMaxUavs).
+  // Entries of a pair into the LoS volume at any instant: a pair already in LoS at t = 0
+  // counts once, a pair staying in across steps once, a pair entering and leaving within one
+  // step once, a pair leaving and coming back twice.
+  int los_events = 0;
+  // Simulation steps (the paper's seconds) holding at least one instant of LoS.
+  int los_steps = 0;
+  int nmac_events = 0;  // entries into the NMAC volume, counted like los_events
+  // Smallest horizontal distance of a vertically overlapping pair at any instant (see
+  // kExactMinSeparationMaxUavs); 1e300 when no pair ever overlaps vertically.
   double min_separation_m = 1e300;
   std::array<int, kNumActions> action_counts{};  // advised actions, by Action
   int decisions = 0;                             // decision steps taken
@@ -54,7 +63,8 @@ struct EpisodeStats {
 class Simulator {
  public:
   // Throws std::invalid_argument on non-positive times or yaw rate, an NMAC volume not inside
-  // the LoS volume, or a negative speed. Pairs in LoS at t = 0 are counted as LoS events.
+  // the LoS volume, or a negative speed. Pairs in LoS (NMAC) at t = 0 are counted as LoS
+  // (NMAC) events.
   Simulator(Traffic initial, SimOptions options = {});
 
   const Traffic& traffic() const { return traffic_; }
@@ -68,7 +78,8 @@ class Simulator {
   void Apply(const Decision& decision);
   // Commands a track directly (non-counted; e.g. scripted traffic).
   void CommandTrack(int uav, double track_deg);
-  // Advances by dt (default options().step_s) and updates the figures.
+  // Advances by dt (default options().step_s) along PlanFlight's paths and updates the
+  // figures over the whole of [t, t + dt].
   void Step(double dt_s);
   void Step() { Step(options_.step_s); }
   // Steps until the next decision time (decision_interval_s / step_s steps), never past the
@@ -76,15 +87,18 @@ class Simulator {
   void StepToNextDecision();
 
  private:
-  void UpdateSeparationStats();
+  // paths_ = every UAV's flight over the next dt_s from its current command.
+  void PlanPaths(double dt_s);
+  // Separation figures over paths_. With count_inside_at_start (t = 0 of the episode) a pair
+  // inside a volume at the start counts as an event; otherwise only entries after it do.
+  void AccountSeparation(bool count_inside_at_start);
 
   Traffic traffic_;
   SimOptions options_;
   std::vector<double> commanded_track_deg_;
+  std::vector<FlightPath> paths_;  // scratch, reused every step
   double time_s_ = 0.0;
   EpisodeStats stats_;
-  std::set<std::pair<int, int>> in_los_;
-  std::set<std::pair<int, int>> in_nmac_;
 };
 
 }  // namespace uavcr

@@ -89,7 +89,8 @@ TEST(SimulatorTest, LeftTurnDecreasesTrackAndLargeTurnsTakeSeveralSteps) {
 
 TEST(SimulatorTest, HeadOnPairCountsOneLosAndOneNmac) {
   // 2 m lateral offset, 20 m/s closing from 800 m: distance^2 = 4 + (800 - 20 t)^2, below
-  // 240 m for 28.0004 < t < 51.9996 (steps ending at 29..51) and below 4 m at t = 40.
+  // 240 m for 28.0004 < t < 51.9996 (the 24 steps from [28, 29] to [51, 52] hold some of it)
+  // and below 4 m at t = 40.
   Simulator sim(Make({Uav("A", 0.0, -400.0, 0.0, 10.0), Uav("B", 2.0, 400.0, 180.0, 10.0)}));
   EXPECT_EQ(sim.stats().los_events, 0);
   int steps = 0;
@@ -106,7 +107,7 @@ TEST(SimulatorTest, HeadOnPairCountsOneLosAndOneNmac) {
   }
   EXPECT_EQ(steps, 60);
   EXPECT_EQ(sim.stats().los_events, 1);
-  EXPECT_EQ(sim.stats().los_steps, 23);
+  EXPECT_EQ(sim.stats().los_steps, 24);
   EXPECT_EQ(sim.stats().nmac_events, 1);
   EXPECT_NEAR(sim.stats().min_separation_m, 2.0, 1e-9);
   EXPECT_FALSE(sim.stats().solved());
