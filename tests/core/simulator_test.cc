@@ -2,17 +2,24 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <stdexcept>
+#include <string>
 
 #include "core/angles.h"
+#include "core/cpa.h"
+#include "core/detection.h"
+#include "core/flight_path.h"
+#include "core/scenario.h"
 
 namespace uavcr {
 namespace {
 
 UavState Uav(const char* id, double east, double north, double track, double speed) {
   UavState u;
-  u.id = id;
+  u.id = std::string(id);  // assigning the char* directly trips GCC 12's -Wrestrict
   u.east_m = east;
   u.north_m = north;
   u.alt_m = 100.0;
@@ -222,6 +229,199 @@ TEST(SimulatorTest, RejectsInvalidOptions) {
   Simulator ok(Make({Uav("A", 0.0, 0.0, 0.0, 1.0)}));
   EXPECT_THROW(ok.Step(-1.0), std::invalid_argument);
   EXPECT_THROW(ok.CommandTrack(1, 0.0), std::out_of_range);
+}
+
+// What sampling at step ends sees: no counting pair inside `params`'s volume at any step end.
+// The tests below assert it first, so they are cases that 1 s sampling gets wrong.
+bool NoPairInsideAtAnyStepEnd(Simulator sim, double nmac_only) {
+  const SeparationParams& sep = sim.options().separation;
+  while (!sim.Done()) {
+    sim.Step();
+    for (const Conflict& c : DetectLos(sim.traffic(), sep)) {
+      if (!nmac_only || c.geometry.nmac) return false;
+    }
+  }
+  return true;
+}
+
+TEST(SimulatorTest, GrazingPassBetweenTwoSamplesIsOneLos) {
+  // 30 m/s closing, CPA 239.7 m at t = 30.5 s: in LoS for 30.1 s < t < 30.9 s, 240.2 m apart
+  // at t = 30 s and 31 s.
+  const Traffic t =
+      Make({Uav("A", -15.0 * 30.5, 0.0, 90.0, 15.0), Uav("B", 15.0 * 30.5, 239.7, 270.0, 15.0)});
+  ASSERT_TRUE(NoPairInsideAtAnyStepEnd(Simulator(t), false));
+  Simulator sim(t);
+  while (!sim.Done()) sim.Step();
+  EXPECT_EQ(sim.stats().los_events, 1);
+  EXPECT_EQ(sim.stats().los_steps, 1);
+  EXPECT_EQ(sim.stats().nmac_events, 0);
+  EXPECT_NEAR(sim.stats().min_separation_m, 239.7, 1e-9);
+}
+
+TEST(SimulatorTest, GrazingPassAt239mCountsEverySecondItTouches) {
+  // 30 m/s closing, CPA 239 m at t = 30.5 s: in LoS for 29.77 s < t < 31.23 s. Sampling saw
+  // it at t = 30 s and 31 s only (2 steps); it touches the steps [29, 30], [30, 31], [31, 32].
+  Simulator sim(
+      Make({Uav("A", -15.0 * 30.5, 0.0, 90.0, 15.0), Uav("B", 15.0 * 30.5, 239.0, 270.0, 15.0)}));
+  while (!sim.Done()) sim.Step();
+  EXPECT_EQ(sim.stats().los_events, 1);
+  EXPECT_EQ(sim.stats().los_steps, 3);
+  EXPECT_NEAR(sim.stats().min_separation_m, 239.0, 1e-9);
+}
+
+TEST(SimulatorTest, NmacCircleCrossedBetweenTwoSamplesIsOneNmac) {
+  // CPA 2 m at t = 40.5 s; the 4 m circle's chord, 2 sqrt(12) m, takes 0.3 s at this closing
+  // speed: NMAC for 40.35 s < t < 40.65 s, 11.7 m apart at t = 40 s and 41 s.
+  const double closing = 2.0 * std::sqrt(12.0) / 0.3;
+  const double start = closing / 2.0 * 40.5;
+  const Traffic t =
+      Make({Uav("A", 0.0, -start, 0.0, closing / 2.0), Uav("B", 2.0, start, 180.0, closing / 2.0)});
+  ASSERT_TRUE(NoPairInsideAtAnyStepEnd(Simulator(t), true));
+  Simulator sim(t);
+  while (!sim.Done()) sim.Step();
+  EXPECT_EQ(sim.stats().nmac_events, 1);
+  EXPECT_EQ(sim.stats().los_events, 1);
+  EXPECT_NEAR(sim.stats().min_separation_m, 2.0, 1e-9);
+}
+
+TEST(SimulatorTest, LosStartingAndEndingWithinOneStepIsOneEvent) {
+  // B passes a hovering A at 239.9 m, 15 m/s, abeam at t = 10.5 s: in LoS for
+  // |t - 10.5| < sqrt(240^2 - 239.9^2) / 15 = 0.46 s, all inside the step [10, 11].
+  const Traffic t = Make({Uav("A", 0.0, 0.0, 0.0, 0.0), Uav("B", -15.0 * 10.5, 239.9, 90.0, 15.0)});
+  ASSERT_TRUE(NoPairInsideAtAnyStepEnd(Simulator(t), false));
+  Simulator sim(t);
+  for (int i = 0; i < 10; ++i) sim.Step();
+  EXPECT_EQ(sim.stats().los_events, 0);
+  sim.Step();
+  EXPECT_EQ(sim.stats().los_events, 1);
+  EXPECT_EQ(sim.stats().los_steps, 1);
+  while (!sim.Done()) sim.Step();
+  EXPECT_EQ(sim.stats().los_events, 1);
+  EXPECT_EQ(sim.stats().los_steps, 1);
+  EXPECT_NEAR(sim.stats().min_separation_m, 239.9, 1e-9);
+}
+
+TEST(SimulatorTest, LosDuringATurnArcIsCounted) {
+  // A turns right from north to east in the first second, on a circle of radius
+  // r = 15 / (pi / 2) about (r, 0); B hovers 239 m outside the arc's midpoint. Only the arc
+  // comes within R (for |t - 0.5| < 0.29 s): 241.9 m at t = 0 and 1 s, then A flies away.
+  const double r = 15.0 / (kPi / 2.0);
+  const double out = r + 239.0;
+  const Traffic t = Make({Uav("A", 0.0, 0.0, 0.0, 15.0), Uav("B", r - out * std::cos(kPi / 4.0),
+                                                             out * std::sin(kPi / 4.0), 0.0, 0.0)});
+  Simulator sampled(t);
+  sampled.CommandTrack(0, 90.0);
+  ASSERT_TRUE(NoPairInsideAtAnyStepEnd(sampled, false));
+  Simulator sim(t);
+  sim.CommandTrack(0, 90.0);
+  sim.Step();
+  EXPECT_NEAR(sim.traffic().uavs[0].track_deg, 90.0, 1e-9);
+  EXPECT_EQ(sim.stats().los_events, 1);
+  EXPECT_EQ(sim.stats().los_steps, 1);
+  EXPECT_NEAR(sim.stats().min_separation_m, 239.0, kArcDistanceTolM);
+  while (!sim.Done()) sim.Step();
+  EXPECT_EQ(sim.stats().los_events, 1);
+  EXPECT_EQ(sim.stats().los_steps, 1);
+}
+
+// The exact figures of straight flight over [0, T], pair by pair from ComputePair's CPA and
+// windows at t = 0: a pair enters a volume at most once, and does so iff the volume's window
+// meets [0, T].
+struct StraightTruth {
+  int los_events = 0;
+  int nmac_events = 0;
+  double min_separation_m = 1e300;
+};
+
+StraightTruth StraightFlightTruth(const Traffic& traffic, const SeparationParams& sep, double t_s) {
+  SeparationParams nmac = sep;
+  nmac.radius_m = sep.nmac_radius_m;
+  nmac.half_height_m = sep.nmac_half_height_m;
+  SeparationParams overlap = sep;  // a radius that every pair is within: the vertical window
+  overlap.radius_m = 1e12;
+  const auto meets = [t_s](const PairGeometry& g) {
+    return g.t_in_s < g.t_out_s && g.t_in_s < t_s && g.t_out_s > 0.0;
+  };
+  StraightTruth truth;
+  for (int a = 0; a < traffic.size(); ++a) {
+    for (int b = a + 1; b < traffic.size(); ++b) {
+      const UavState& ua = traffic.uavs[a];
+      const UavState& ub = traffic.uavs[b];
+      if (!ua.cooperative && !ub.cooperative) continue;
+      truth.los_events += meets(ComputePair(ua, ub, sep)) ? 1 : 0;
+      truth.nmac_events += meets(ComputePair(ua, ub, nmac)) ? 1 : 0;
+      const PairGeometry v = ComputePair(ua, ub, overlap);
+      if (!meets(v)) continue;
+      const double t = std::clamp(v.t_cpa_s, std::max(0.0, v.t_in_s), std::min(t_s, v.t_out_s));
+      const Eigen::Vector2d d =
+          ub.position() + ub.velocity() * t - ua.position() - ua.velocity() * t;
+      truth.min_separation_m = std::min(truth.min_separation_m, d.norm());
+    }
+  }
+  return truth;
+}
+
+Simulator FlyStraight(const Traffic& traffic, double t_s) {
+  SimOptions options;
+  options.episode_length_s = t_s;
+  Simulator sim(traffic, options);
+  while (!sim.Done()) sim.Step();
+  return sim;
+}
+
+// Policy "none" on Algorithm 1 scenarios: every UAV holds its track, so the exact figures
+// follow from each pair's CPA over the 60 s. Scenario intruders enter LoS at t_loss = 15 s,
+// on a step boundary: the case where counting a stretch twice or not at all would show.
+class StraightFlightTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(StraightFlightTest, EventsEqualTheExactPairwiseCount) {
+  const int agents = GetParam();
+  int los = 0, nmac = 0;
+  for (int i = 0; i < 200; ++i) {
+    ScenarioParams params;
+    params.target = agents;
+    Scenario s = GenerateScenario(params, ScenarioSeed(SeedDomain::kEval, 99, i));
+    if (i % 2 == 1) {
+      // Half of them climb and descend, so the vertical windows clip the passes.
+      std::mt19937_64 rng(i);
+      for (UavState& u : s.traffic.uavs) u.vertical_speed_mps = UniformReal(rng, -2.0, 2.0);
+    }
+    const Simulator sim = FlyStraight(s.traffic, kEpisodeLengthS);
+    const StraightTruth truth = StraightFlightTruth(s.traffic, sim.options().separation, 60.0);
+    ASSERT_EQ(sim.stats().los_events, truth.los_events) << "scenario " << i;
+    ASSERT_EQ(sim.stats().nmac_events, truth.nmac_events) << "scenario " << i;
+    ASSERT_NEAR(sim.stats().min_separation_m, truth.min_separation_m, 1e-6) << "scenario " << i;
+    los += truth.los_events;
+    nmac += truth.nmac_events;
+  }
+  // Not vacuous: Algorithm 1 puts every scenario in conflict, and a few pass within 4 m.
+  EXPECT_GE(los, 200);
+  EXPECT_GT(nmac, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Agents, StraightFlightTest, ::testing::Values(4, 8));
+
+TEST(SimulatorTest, CityScaleBroadPhaseMissesNoEvent) {
+  // Above kExactMinSeparationMaxUavs the accounting goes through the detection grid.
+  std::mt19937_64 rng(5);
+  std::vector<UavState> uavs;
+  for (int i = 0; i < 400; ++i) {
+    UavState u = Uav("U", UniformReal(rng, 0.0, 4000.0), UniformReal(rng, 0.0, 4000.0),
+                     UniformReal(rng, 0.0, 360.0), UniformReal(rng, 0.0, 15.0));
+    u.alt_m = UniformReal(rng, 60.0, 140.0);
+    u.vertical_speed_mps = UniformReal(rng, -1.0, 1.0);
+    u.cooperative = i % 5 != 0;
+    uavs.push_back(u);
+  }
+  const Traffic traffic = Make(uavs);
+  ASSERT_GT(traffic.size(), kExactMinSeparationMaxUavs);
+  const Simulator sim = FlyStraight(traffic, 20.0);
+  const StraightTruth truth = StraightFlightTruth(traffic, sim.options().separation, 20.0);
+  EXPECT_GT(truth.los_events, 50);
+  EXPECT_EQ(sim.stats().los_events, truth.los_events);
+  EXPECT_EQ(sim.stats().nmac_events, truth.nmac_events);
+  ASSERT_LT(truth.min_separation_m, 240.0);  // exact below R at this size
+  EXPECT_NEAR(sim.stats().min_separation_m, truth.min_separation_m, 1e-6);
 }
 
 }  // namespace
