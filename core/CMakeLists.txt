@@ -8,6 +8,7 @@ add_library(uavcr_core STATIC
   dgn_eigen.cc
   episode.cc
   features.cc
+  flight_path.cc
   geodesy.cc
   json_text.cc
   mvp.cc

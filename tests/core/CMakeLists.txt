@@ -8,6 +8,7 @@ foreach(stem
     dgn_eigen_test
     episode_test
     features_test
+    flight_path_test
     geodesy_test
     mvp_test
     reward_test
