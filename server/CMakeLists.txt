@@ -11,6 +11,7 @@ add_library(uavcr_server STATIC
   admin_service.cc
   advisory_service.cc
   config.cc
+  fallback_policy.cc
   convert.cc
   log.cc
   metrics.cc

@@ -13,7 +13,7 @@
 
 #include "absl/status/status.h"
 #include "absl/time/time.h"
-#include "server/config.h"
+#include "server/fallback_policy.h"
 #include "server/model_registry.h"
 #include "server/model_source.h"
 #include "uavcr/v1/admin_service.grpc.pb.h"

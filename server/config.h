@@ -1,27 +1,19 @@
-// uavcr-server's configuration: flags and their environment variables (the flag wins over
-// the variable, the variable over the default). `uavcr-server --help` prints HelpText().
+// uavcr-server's configuration: a table of flags over the one parser of cli/flag_table.h,
+// each with its UAVCR_* environment variable (the flag wins over the variable, the variable
+// over the default). `uavcr-server --help` prints HelpText().
 #ifndef UAVCR_SERVER_CONFIG_H_
 #define UAVCR_SERVER_CONFIG_H_
 
-#include <cstdint>
-#include <functional>
-#include <optional>
 #include <string>
-#include <string_view>
-#include <vector>
 
 #include "absl/status/statusor.h"
-#include "absl/strings/string_view.h"
 #include "absl/time/time.h"
+#include "cli/flag_table.h"
+#include "server/fallback_policy.h"
 #include "server/log.h"
 #include "server/validate.h"
 
 namespace uavcr::server {
-
-// What answers a request for the active model when none is active.
-enum class FallbackPolicy { kMvp, kNone, kUnavailable };
-std::optional<FallbackPolicy> ParseFallbackPolicy(std::string_view name);
-std::string_view FallbackPolicyName(FallbackPolicy policy);  // "mvp", "none", "unavailable"
 
 struct ServerConfig {
   // Model root (<root>/<name>/<version>); "" = serve the fallback only.
@@ -52,16 +44,16 @@ struct ServerConfig {
   bool help = false;  // --help was given
 };
 
+// The flags: every one with the variable UAVCR_<FLAG> (`--max-uavs`: UAVCR_MAX_UAVS).
+const cli::FlagTable<ServerConfig>& ServerFlags();
+
 // Reads `env` (null = the process environment) for each flag's variable, then argv[1..argc).
 // Accepts --name=value and --name value. Errors name the flag or variable and the value.
-using EnvLookup = std::function<const char*(const char* name)>;
+using EnvLookup = cli::EnvLookup;
 absl::StatusOr<ServerConfig> ParseServerConfig(int argc, const char* const* argv,
                                                const EnvLookup& env = nullptr);
 
 std::string HelpText();
-
-// "10s", "500ms", "1m30s" (absl::ParseDuration) or a plain number of seconds; >= 0.
-absl::StatusOr<absl::Duration> ParseDurationFlag(absl::string_view text);
 
 }  // namespace uavcr::server
 

@@ -23,7 +23,7 @@
 #include "absl/time/time.h"
 #include "core/cpa.h"
 #include "core/policy.h"
-#include "server/config.h"
+#include "server/fallback_policy.h"
 #include "server/metrics.h"
 #include "server/model_registry.h"
 #include "server/servable.h"

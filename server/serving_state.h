@@ -16,7 +16,7 @@
 
 #include <mutex>
 
-#include "server/config.h"
+#include "server/fallback_policy.h"
 #include "server/metrics.h"
 
 namespace uavcr::server {

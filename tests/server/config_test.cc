@@ -72,6 +72,14 @@ TEST(ServerConfig, ErrorsNameTheFlagOrVariable) {
   EXPECT_FALSE(c.ok());
 }
 
+TEST(ServerConfig, PollIntervalHasAFloorAndLogLevelsKeepTheirSpellings) {
+  EXPECT_EQ(Parse({"--poll-interval=5ms"}).status().message(),
+            "--poll-interval: \"5ms\" is below 10ms");
+  const auto c = Parse({"--log-level", "WARNING"});
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->log_level, LogLevel::kWarn);
+}
+
 TEST(ServerConfig, TlsFlagsMustBeConsistent) {
   EXPECT_FALSE(Parse({"--tls-cert=a.pem"}).ok());
   EXPECT_FALSE(Parse({"--tls-client-ca=ca.pem"}).ok());
@@ -117,6 +125,21 @@ TEST(ServerConfig, HelpExplainsEveryFlagWithItsVariable) {
   }
   for (const char* env : {"UAVCR_MODEL_DIR", "UAVCR_LISTEN", "UAVCR_ADMIN_TOKEN_FILE"}) {
     EXPECT_NE(help.find(env), std::string::npos) << env;
+  }
+}
+
+TEST(ServerConfig, HelpShowsEachDefaultFromTheConfig) {
+  const std::string help = HelpText();
+  for (const char* line :
+       {"  --poll-interval=DURATION   [$UAVCR_POLL_INTERVAL]  default: 2s\n",
+        "  --max-uavs=N   [$UAVCR_MAX_UAVS]  default: 20000\n",
+        "  --max-snapshot-skew=DURATION   [$UAVCR_MAX_SNAPSHOT_SKEW]  default: 24h\n",
+        "  --max-extent-m=METRES   [$UAVCR_MAX_EXTENT_M]  default: 200000\n",
+        "  --threads=N   [$UAVCR_THREADS]  default: 0 (one per core)\n",
+        "  --model-dir=DIR   [$UAVCR_MODEL_DIR]  default: (none)\n",
+        "  --fallback-policy=mvp|none|unavailable   [$UAVCR_FALLBACK_POLICY]  default: mvp\n",
+        "  --log-level=debug|info|warn|error   [$UAVCR_LOG_LEVEL]  default: info\n"}) {
+    EXPECT_NE(help.find(line), std::string::npos) << line << help;
   }
 }
 
