@@ -3,65 +3,113 @@
 //   uavcr-model list ROOT     complete versions under ROOT, one "name version dir" a line
 //   uavcr-model check DIR...  loads each version directory; exit 1 if any is refused
 //   uavcr-model info DIR      model.json of a version (after validation) as JSON
-#include <cstdio>
+#include <iostream>
 #include <string>
-#include <string_view>
+#include <vector>
 
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "cli/dispatch.h"
+#include "cli/flag_table.h"
 #include "model/model_store.h"
 
+namespace uavcr::model {
 namespace {
 
-int Usage(bool asked = false) {
-  std::fprintf(asked ? stdout : stderr,
-               "usage: uavcr-model list ROOT\n"
-               "       uavcr-model check VERSION_DIR...\n"
-               "       uavcr-model info VERSION_DIR\n");
-  return asked ? 0 : 2;
+constexpr char kUsage[] =
+    "uavcr-model: lists and validates model directories with the service's loader.\n"
+    "\n"
+    "usage: uavcr-model list ROOT\n"
+    "       uavcr-model check VERSION_DIR...\n"
+    "       uavcr-model info VERSION_DIR\n"
+    "`uavcr-model <command> --help` describes a command.\n";
+
+struct ModelToolOptions {
+  std::vector<std::string> paths;
+};
+
+// A command of positional paths only: exactly one, or (`many`) one or more.
+cli::FlagTable<ModelToolOptions> PathsTable(const std::string& command, const std::string& about,
+                                            const std::string& placeholder, bool many) {
+  cli::FlagTable<ModelToolOptions> t("uavcr-model " + command, about);
+  t.Positionals(placeholder, many ? "one or more model version directories" : "one directory",
+                &ModelToolOptions::paths)
+      .Finally([placeholder, many](const cli::ParseContext&, ModelToolOptions& o) {
+        if (o.paths.empty() || (!many && o.paths.size() > 1)) {
+          return absl::InvalidArgumentError(
+              absl::StrCat("want ", many ? "one or more " : "exactly one ", placeholder));
+        }
+        return absl::OkStatus();
+      });
+  return t;
+}
+
+int RunList(const ModelToolOptions& o, std::ostream& out, std::ostream&) {
+  for (const auto& ref : ScanModelRoot(o.paths.front())) {
+    out << absl::StrFormat("%s %d %s\n", ref.name, ref.version, ref.dir.string());
+  }
+  return cli::kExitOk;
+}
+
+int RunCheck(const ModelToolOptions& o, std::ostream& out, std::ostream&) {
+  int failures = 0;
+  for (const std::string& dir : o.paths) {
+    const auto model = LoadModel(dir);
+    if (model.ok()) {
+      out << absl::StrFormat("OK %s: %s v%d, feature_set %s, %d golden cases reproduced\n", dir,
+                             model->info.name(), model->info.version(), model->info.feature_set(),
+                             model->info.golden_size());
+    } else {
+      ++failures;
+      out << "REFUSED " << dir << ": " << model.status().ToString() << "\n";
+    }
+  }
+  return failures == 0 ? cli::kExitOk : cli::kExitFailed;
+}
+
+int RunInfo(const ModelToolOptions& o, std::ostream& out, std::ostream& err) {
+  const auto model = LoadModel(o.paths.front());
+  if (!model.ok()) {
+    err << model.status().ToString() << "\n";
+    return cli::kExitFailed;
+  }
+  const auto json = ModelInfoToJson(model->info);
+  if (!json.ok()) {
+    err << json.status().ToString() << "\n";
+    return cli::kExitFailed;
+  }
+  out << *json << "\n";
+  return cli::kExitOk;
+}
+
+int ModelMain(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  static const auto* list = new cli::FlagTable<ModelToolOptions>(PathsTable(
+      "list",
+      "uavcr-model list: the complete versions under ROOT, one \"name version dir\" a line.",
+      "ROOT", false));
+  static const auto* check = new cli::FlagTable<ModelToolOptions>(PathsTable(
+      "check",
+      "uavcr-model check: loads each version directory as the service would; exit 1 if any is "
+      "refused.",
+      "VERSION_DIR...", true));
+  static const auto* info = new cli::FlagTable<ModelToolOptions>(
+      PathsTable("info", "uavcr-model info: model.json of a version (after validation) as JSON.",
+                 "VERSION_DIR", false));
+  auto command = [](const cli::FlagTable<ModelToolOptions>* table, auto run) -> cli::CommandFn {
+    return [table, run](int c, const char* const* v, std::ostream& out, std::ostream& err) {
+      return cli::Main(*table, c, v, 1, out, err, run);
+    };
+  };
+  return cli::Dispatch("uavcr-model", kUsage,
+                       {{"list", command(list, RunList)},
+                        {"check", command(check, RunCheck)},
+                        {"info", command(info, RunInfo)}},
+                       argc, argv, out, err);
 }
 
 }  // namespace
+}  // namespace uavcr::model
 
 int main(int argc, char** argv) {
-  if (argc == 2 && (std::string_view(argv[1]) == "--help" || std::string_view(argv[1]) == "-h")) {
-    return Usage(/*asked=*/true);
-  }
-  if (argc < 3) return Usage();
-  const std::string_view command = argv[1];
-  if (command == "list" && argc == 3) {
-    for (const auto& ref : uavcr::model::ScanModelRoot(argv[2])) {
-      std::printf("%s %lld %s\n", ref.name.c_str(), static_cast<long long>(ref.version),
-                  ref.dir.string().c_str());
-    }
-    return 0;
-  }
-  if (command == "check") {
-    int failures = 0;
-    for (int i = 2; i < argc; ++i) {
-      const auto model = uavcr::model::LoadModel(argv[i]);
-      if (model.ok()) {
-        std::printf("OK %s: %s v%lld, feature_set %s, %d golden cases reproduced\n", argv[i],
-                    model->info.name().c_str(), static_cast<long long>(model->info.version()),
-                    model->info.feature_set().c_str(), model->info.golden_size());
-      } else {
-        ++failures;
-        std::printf("REFUSED %s: %s\n", argv[i], model.status().ToString().c_str());
-      }
-    }
-    return failures == 0 ? 0 : 1;
-  }
-  if (command == "info" && argc == 3) {
-    const auto model = uavcr::model::LoadModel(argv[2]);
-    if (!model.ok()) {
-      std::fprintf(stderr, "%s\n", model.status().ToString().c_str());
-      return 1;
-    }
-    const auto json = uavcr::model::ModelInfoToJson(model->info);
-    if (!json.ok()) {
-      std::fprintf(stderr, "%s\n", json.status().ToString().c_str());
-      return 1;
-    }
-    std::printf("%s\n", json->c_str());
-    return 0;
-  }
-  return Usage();
+  return uavcr::model::ModelMain(argc, argv, std::cout, std::cerr);
 }

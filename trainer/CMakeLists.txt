@@ -5,7 +5,7 @@ find_package(absl CONFIG REQUIRED)
 # uavcr-baselines: none / mvp / mvp_continuous on generated scenarios (the main job for now).
 add_executable(uavcr-baselines baselines_main.cc)
 target_link_libraries(uavcr-baselines
-  PRIVATE uavcr::report uavcr::io uavcr::core uavcr_warnings)
+  PRIVATE uavcr::report uavcr::io uavcr::core uavcr::cli uavcr_warnings)
 
 if(NOT UAVCR_WITH_TORCH)
   return()

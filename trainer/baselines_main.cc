@@ -1,43 +1,33 @@
 // uavcr-baselines: evaluates the baseline policies (none, mvp, mvp_continuous) on the same
 // generated scenarios (paper Algorithm 1, evaluation seed domain) and prints the paper's
 // figures (SPEC §9). Core only: no LibTorch.
-#include <charconv>
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <memory>
 #include <string>
-#include <string_view>
 #include <vector>
 
-#include "io/text_file.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "cli/flag_table.h"
 #include "core/episode.h"
 #include "core/mvp.h"
 #include "core/scenario.h"
+#include "io/text_file.h"
 #include "report/summary.h"
 
+namespace uavcr {
 namespace {
 
-constexpr char kUsage[] = R"(Usage: uavcr-baselines [flags]
+constexpr char kAbout[] =
+    "uavcr-baselines: evaluates the baseline resolvers on generated scenarios (paper\n"
+    "Algorithm 1; seeds from the evaluation domain, disjoint from training): every policy\n"
+    "flies the same E scenarios for each agent count. Prints a table on stdout; progress goes\n"
+    "to stderr.\n";
 
-Evaluates the baseline resolvers on generated scenarios (paper Algorithm 1; seeds from the
-evaluation domain, disjoint from training): every policy flies the same E scenarios for each
-agent count. Prints a table on stdout; progress goes to stderr.
-
-Flags:
-  --agents LIST           comma-separated UAV counts, each >= 2 (default 3,4)
-  --episodes E            scenarios per agent count (default 1000)
-  --seed S                base seed of the evaluation scenarios (default 1)
-  --non-cooperative C     the last C UAVs of each scenario hold their track (default 0)
-  --policies LIST         comma-separated subset of none,mvp,mvp_continuous (default all)
-  --json FILE             also write the figures as JSON: one object for one agent count,
-                          an array of objects (one per agent count, in order) for several
-  --help                  this text
-)";
-
-struct Flags {
+struct BaselinesOptions {
   std::vector<int> agents = {3, 4};
   int episodes = 1000;
   uint64_t seed = 1;
@@ -46,140 +36,124 @@ struct Flags {
   std::string json_path;
 };
 
-[[noreturn]] void UsageError(const std::string& message) {
-  std::cerr << "uavcr-baselines: " << message << "\n(see --help)\n";
-  std::exit(2);
-}
-
-template <typename T>
-T ParseNumber(std::string_view flag, std::string_view text) {
-  T value{};
-  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || ptr != text.data() + text.size()) {
-    UsageError(std::string(flag) + "=\"" + std::string(text) + "\" is not a valid number");
+absl::Status SetAgents(absl::string_view text, BaselinesOptions& o) {
+  o.agents.clear();
+  for (absl::string_view item : absl::StrSplit(text, ',', absl::SkipEmpty())) {
+    absl::StatusOr<int64_t> k = cli::ParseInt(item, {.lo = 2});
+    if (!k.ok()) return k.status();
+    o.agents.push_back(static_cast<int>(*k));
   }
-  return value;
+  if (o.agents.empty()) return absl::InvalidArgumentError("is empty");
+  return absl::OkStatus();
 }
 
-std::vector<std::string> SplitList(std::string_view text) {
-  std::vector<std::string> items;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = text.find(',', start);
-    const size_t end = comma == std::string_view::npos ? text.size() : comma;
-    if (end > start) items.emplace_back(text.substr(start, end - start));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
+absl::Status SetPolicies(absl::string_view text, BaselinesOptions& o) {
+  o.policies = absl::StrSplit(text, ',', absl::SkipEmpty());
+  if (o.policies.empty()) return absl::InvalidArgumentError("is empty");
+  for (const std::string& p : o.policies) {
+    if (!MakeBaselinePolicy(p)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("\"", p, "\" is not a baseline policy (none, mvp, mvp_continuous)"));
+    }
   }
-  return items;
+  return absl::OkStatus();
 }
 
-Flags ParseFlags(int argc, char** argv) {
-  Flags flags;
-  for (int i = 1; i < argc; ++i) {
-    std::string_view arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
+absl::Status CheckNonCooperative(const cli::ParseContext&, BaselinesOptions& o) {
+  for (int k : o.agents) {
+    if (o.non_cooperative > k) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--non-cooperative=", o.non_cooperative, " exceeds --agents ", k));
     }
-    std::string_view value;
-    const size_t eq = arg.find('=');
-    std::string_view name = arg.substr(0, eq);
-    if (eq != std::string_view::npos) {
-      value = arg.substr(eq + 1);
-    } else {
-      if (i + 1 >= argc) UsageError(std::string(arg) + " needs a value");
-      value = argv[++i];
-    }
-    if (name == "--agents") {
-      flags.agents.clear();
-      for (const std::string& item : SplitList(value)) {
-        const int k = ParseNumber<int>(name, item);
-        if (k < 2) UsageError("--agents: " + item + " is below 2");
-        flags.agents.push_back(k);
+  }
+  return absl::OkStatus();
+}
+
+const cli::FlagTable<BaselinesOptions>& BaselinesFlags() {
+  static const auto* table = [] {
+    auto* t = new cli::FlagTable<BaselinesOptions>("uavcr-baselines", kAbout);
+    t->Custom("agents", "LIST", "comma-separated UAV counts, each >= 2", SetAgents,
+              [](const BaselinesOptions& o) { return absl::StrJoin(o.agents, ","); })
+        .Int("episodes", "E", "scenarios per agent count", &BaselinesOptions::episodes, {.lo = 1})
+        .Int("seed", "S", "base seed of the evaluation scenarios", &BaselinesOptions::seed)
+        .Int("non-cooperative", "C", "the last C UAVs of each scenario hold their track",
+             &BaselinesOptions::non_cooperative, {.lo = 0})
+        .Custom("policies", "LIST", "comma-separated subset of none,mvp,mvp_continuous",
+                SetPolicies,
+                [](const BaselinesOptions& o) { return absl::StrJoin(o.policies, ","); })
+        .String("json", "FILE",
+                "also write the figures as JSON: one object for one agent count, an array of "
+                "objects (one per agent count, in order) for several",
+                &BaselinesOptions::json_path)
+        .DefaultMeans("(none)")
+        .Finally(CheckNonCooperative);
+    return t;
+  }();
+  return *table;
+}
+
+// The figures of every policy on the same scenarios, for one agent count.
+absl::StatusOr<report::EvalReport> EvaluateBaselines(const BaselinesOptions& o, int agents,
+                                                     std::ostream& err) {
+  const SimOptions sim_options;
+  std::vector<Scenario> scenarios;
+  try {
+    scenarios = EvalScenarios(agents, o.episodes, o.seed, o.non_cooperative);
+  } catch (const std::exception& ex) {
+    return absl::InternalError(absl::StrCat("scenario generation failed: ", ex.what()));
+  }
+  report::EvalReport report;
+  report.agents = agents;
+  report.episodes = o.episodes;
+  report.seed = o.seed;
+  report.non_cooperative = o.non_cooperative;
+  for (const std::string& name : o.policies) {
+    const std::unique_ptr<Policy> policy = MakeBaselinePolicy(name, sim_options.separation);
+    std::vector<EpisodeStats> stats;
+    stats.reserve(scenarios.size());
+    for (size_t e = 0; e < scenarios.size(); ++e) {
+      stats.push_back(RunEpisode(scenarios[e].traffic, *policy, sim_options).stats);
+      if ((e + 1) % 100 == 0 || e + 1 == scenarios.size()) {
+        err << "\r" << agents << " UAVs, " << name << ": " << (e + 1) << "/" << scenarios.size()
+            << " episodes" << std::flush;
       }
-      if (flags.agents.empty()) UsageError("--agents is empty");
-    } else if (name == "--episodes") {
-      flags.episodes = ParseNumber<int>(name, value);
-      if (flags.episodes < 1) UsageError("--episodes must be at least 1");
-    } else if (name == "--seed") {
-      flags.seed = ParseNumber<uint64_t>(name, value);
-    } else if (name == "--non-cooperative") {
-      flags.non_cooperative = ParseNumber<int>(name, value);
-      if (flags.non_cooperative < 0) UsageError("--non-cooperative is negative");
-    } else if (name == "--policies") {
-      flags.policies = SplitList(value);
-      if (flags.policies.empty()) UsageError("--policies is empty");
-      for (const std::string& p : flags.policies) {
-        if (!uavcr::MakeBaselinePolicy(p)) UsageError("--policies: unknown policy \"" + p + "\"");
-      }
-    } else if (name == "--json") {
-      flags.json_path = std::string(value);
-    } else {
-      UsageError("unknown flag " + std::string(name));
     }
+    err << "\n";
+    report.policies.push_back({name, Summarize(stats)});
   }
-  for (int k : flags.agents) {
-    if (flags.non_cooperative > k) {
-      UsageError("--non-cooperative=" + std::to_string(flags.non_cooperative) +
-                 " exceeds --agents " + std::to_string(k));
+  return report;
+}
+
+int RunBaselines(const BaselinesOptions& o, std::ostream& out, std::ostream& err) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<report::EvalReport> reports;
+  for (const int agents : o.agents) {
+    absl::StatusOr<report::EvalReport> report = EvaluateBaselines(o, agents, err);
+    if (!report.ok()) {
+      err << "uavcr-baselines: " << report.status().message() << "\n";
+      return cli::kExitFailed;
     }
+    reports.push_back(*std::move(report));
   }
-  return flags;
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  err << "done in " << seconds << " s\n";
+  out << report::FormatEvalTable(reports);
+  if (!o.json_path.empty()) {
+    if (absl::Status s = io::WriteTextFile(o.json_path, report::EvalReportsJson(reports));
+        !s.ok()) {
+      err << "uavcr-baselines: " << s.message() << "\n";
+      return cli::kExitFailed;
+    }
+    err << "wrote " << o.json_path << "\n";
+  }
+  return cli::kExitOk;
 }
 
 }  // namespace
+}  // namespace uavcr
 
 int main(int argc, char** argv) {
-  const Flags flags = ParseFlags(argc, argv);
-  const uavcr::SimOptions sim_options;
-  const auto start = std::chrono::steady_clock::now();
-
-  std::vector<uavcr::report::EvalReport> reports;
-  for (const int agents : flags.agents) {
-    std::vector<uavcr::Scenario> scenarios;
-    try {
-      scenarios = uavcr::EvalScenarios(agents, flags.episodes, flags.seed, flags.non_cooperative);
-    } catch (const std::exception& ex) {
-      std::cerr << "uavcr-baselines: scenario generation failed: " << ex.what() << "\n";
-      return 1;
-    }
-
-    uavcr::report::EvalReport report;
-    report.agents = agents;
-    report.episodes = flags.episodes;
-    report.seed = flags.seed;
-    report.non_cooperative = flags.non_cooperative;
-    for (const std::string& name : flags.policies) {
-      const std::unique_ptr<uavcr::Policy> policy =
-          uavcr::MakeBaselinePolicy(name, sim_options.separation);
-      std::vector<uavcr::EpisodeStats> stats;
-      stats.reserve(scenarios.size());
-      for (size_t e = 0; e < scenarios.size(); ++e) {
-        stats.push_back(uavcr::RunEpisode(scenarios[e].traffic, *policy, sim_options).stats);
-        if ((e + 1) % 100 == 0 || e + 1 == scenarios.size()) {
-          std::cerr << "\r" << agents << " UAVs, " << name << ": " << (e + 1) << "/"
-                    << scenarios.size() << " episodes" << std::flush;
-        }
-      }
-      std::cerr << "\n";
-      report.policies.push_back({name, uavcr::Summarize(stats)});
-    }
-    reports.push_back(std::move(report));
-  }
-
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cerr << "done in " << seconds << " s\n";
-  std::cout << uavcr::report::FormatEvalTable(reports);
-  if (!flags.json_path.empty()) {
-    const absl::Status status =
-        uavcr::io::WriteTextFile(flags.json_path, uavcr::report::EvalReportsJson(reports));
-    if (!status.ok()) {
-      std::cerr << "uavcr-baselines: " << status.message() << "\n";
-      return 1;
-    }
-    std::cerr << "wrote " << flags.json_path << "\n";
-  }
-  return 0;
+  return uavcr::cli::Main(uavcr::BaselinesFlags(), argc, argv, 1, std::cout, std::cerr,
+                          uavcr::RunBaselines);
 }
