@@ -24,7 +24,8 @@ add_library(uavcr_trainer_train STATIC
   learner.cc
   plots.cc
   replay_buffer.cc
-  train.cc)
+  train.cc
+  train_command.cc)
 add_library(uavcr::trainer_train ALIAS uavcr_trainer_train)
 target_compile_features(uavcr_trainer_train PUBLIC cxx_std_20)
 target_include_directories(uavcr_trainer_train PUBLIC ${PROJECT_SOURCE_DIR})

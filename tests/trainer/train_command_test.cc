@@ -1,0 +1,119 @@
+// `uavcr-train train`'s flag table: the hyper-parameters recorded in model.json come from the
+// flags tagged as provenance, with the names, order and "name=value" form models have always
+// carried; the trainer's old boolean forms (`--double-dqn true`) still parse.
+#include "trainer/train_command.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace uavcr::trainer {
+namespace {
+
+absl::StatusOr<TrainCommandOptions> Parse(std::vector<std::string> args) {
+  args.insert(args.begin(), "train");
+  std::vector<const char*> argv;
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  auto parsed = TrainFlags().Parse(static_cast<int>(argv.size()), argv.data(), 1,
+                                   [](const char*) -> const char* { return nullptr; });
+  if (!parsed.ok()) return parsed.status();
+  return parsed->options;
+}
+
+std::vector<std::string> Names(const std::vector<std::string>& hyperparameters) {
+  std::vector<std::string> names;
+  for (const std::string& h : hyperparameters) names.push_back(h.substr(0, h.find('=')));
+  return names;
+}
+
+TEST(TrainCommand, ProvenanceNamesTheHyperParametersModelsHaveAlwaysRecorded) {
+  const auto o = Parse({});
+  ASSERT_TRUE(o.ok()) << o.status();
+  // The list of deploy/models/dgn/*/model.json, in its order.
+  EXPECT_EQ(Names(o->train.hyperparameters), (std::vector<std::string>{"gamma",
+                                                                       "lr",
+                                                                       "batch",
+                                                                       "replay",
+                                                                       "learn-start",
+                                                                       "beta",
+                                                                       "eps-start",
+                                                                       "eps-end",
+                                                                       "eps-decay-episodes",
+                                                                       "eps-start-finetune",
+                                                                       "train-every",
+                                                                       "updates-per-step",
+                                                                       "double-dqn",
+                                                                       "bootstrap-unadvised",
+                                                                       "huber",
+                                                                       "grad-clip",
+                                                                       "reward-scale",
+                                                                       "w-conflicts",
+                                                                       "w-deviation",
+                                                                       "w-severity",
+                                                                       "lookahead",
+                                                                       "non-cooperative",
+                                                                       "non-cooperative-share",
+                                                                       "threads",
+                                                                       "backend",
+                                                                       "hidden",
+                                                                       "encoder-hidden",
+                                                                       "heads",
+                                                                       "head-dim",
+                                                                       "relation-layers",
+                                                                       "features"}));
+  EXPECT_EQ(o->train.hyperparameters[0], "gamma=0.96");
+  EXPECT_EQ(o->train.hyperparameters[12], "double-dqn=false");
+  EXPECT_EQ(o->train.hyperparameters[30], "features=relative");
+}
+
+TEST(TrainCommand, ProvenanceKeepsValuesAsGiven) {
+  const auto o = Parse({"--lr", "5e-4", "--lookahead=20", "--hidden", "64", "--double-dqn"});
+  ASSERT_TRUE(o.ok()) << o.status();
+  const auto& h = o->train.hyperparameters;
+  EXPECT_EQ(h[1], "lr=5e-4");
+  EXPECT_EQ(h[12], "double-dqn=true");
+  EXPECT_EQ(h[20], "lookahead=20");
+  EXPECT_EQ(h[25], "hidden=64");
+  EXPECT_DOUBLE_EQ(o->train.learner.lr, 5e-4);
+  EXPECT_TRUE(o->train.learner.double_dqn);
+  EXPECT_EQ(o->train.learner.config.hidden_dim, 64);
+}
+
+TEST(TrainCommand, DefaultsAreThePapersRun) {
+  const auto o = Parse({});
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(CurriculumToString(o->train.curriculum), "3:10000,4:10000");
+  EXPECT_EQ(o->train.learner.config.obs_dim, FeatureDim(FeatureSet::kRelative));
+  EXPECT_TRUE(o->train.progress);
+  EXPECT_EQ(o->threads, 1);
+}
+
+TEST(TrainCommand, BooleansTakeEveryFormTheyEverTook) {
+  for (const auto& [args, value] :
+       std::vector<std::pair<std::vector<std::string>, bool>>{{{"--huber"}, true},
+                                                              {{"--huber", "true"}, true},
+                                                              {{"--huber", "1"}, true},
+                                                              {{"--huber=yes"}, true},
+                                                              {{"--huber", "false"}, false},
+                                                              {{"--huber=0"}, false}}) {
+    const auto o = Parse(args);
+    ASSERT_TRUE(o.ok()) << o.status();
+    EXPECT_EQ(o->train.learner.huber, value) << args.back();
+  }
+  const auto quiet = Parse({"--progress", "false", "--seed", "3"});
+  ASSERT_TRUE(quiet.ok()) << quiet.status();
+  EXPECT_FALSE(quiet->train.progress);
+  EXPECT_EQ(quiet->train.seed, 3u);
+  EXPECT_EQ(quiet->train.learner.seed, 3u);
+}
+
+TEST(TrainCommand, BadValuesAreNamed) {
+  EXPECT_EQ(Parse({"--batch=0"}).status().message(), "--batch: \"0\" is below 1");
+  EXPECT_EQ(Parse({"--features=raw"}).status().message(),
+            "--features: \"raw\" is not one of relative, paper");
+  EXPECT_EQ(Parse({"--lookahead=0"}).status().message(), "--lookahead must be positive");
+}
+
+}  // namespace
+}  // namespace uavcr::trainer

@@ -1,0 +1,211 @@
+#include "trainer/train_command.h"
+
+#include "absl/strings/str_cat.h"
+#include "trainer/curriculum.h"
+#include "trainer/dqn_learner.h"
+
+namespace uavcr::trainer {
+namespace {
+
+using O = TrainCommandOptions;
+
+constexpr char kAbout[] =
+    "uavcr-train train: DQN training of the DGN over a curriculum. Each stage starts from the\n"
+    "previous stage's weights and is published as the next version under --model-root; the\n"
+    "flags marked as hyper-parameters are recorded in every model's provenance.\n";
+
+// Accessors of the nested fields of TrainOptions, for the table.
+template <typename M>
+auto Train(M TrainOptions::*m) {
+  return [m](O& o) -> M& { return o.train.*m; };
+}
+template <typename M>
+auto Learner(M LearnerOptions::*m) {
+  return [m](O& o) -> M& { return o.train.learner.*m; };
+}
+template <typename M>
+auto Net(M DgnConfig::*m) {
+  return [m](O& o) -> M& { return o.train.learner.config.*m; };
+}
+template <typename M>
+auto Env(M EnvOptions::*m) {
+  return [m](O& o) -> M& { return o.train.env.*m; };
+}
+template <typename M>
+auto Separation(M SeparationParams::*m) {
+  return [m](O& o) -> M& { return o.train.env.separation.*m; };
+}
+template <typename M>
+auto Reward(M RewardWeights::*m) {
+  return [m](O& o) -> M& { return o.train.env.reward_weights.*m; };
+}
+
+// Checks across flags, the fields derived from others, and the provenance.
+absl::Status Finish(const cli::ParseContext& context, O& o) {
+  if (o.train.env.reward_scale <= 0)
+    return absl::InvalidArgumentError("--reward-scale must be > 0");
+  if (o.train.env.separation.lookahead_s <= 0) {
+    return absl::InvalidArgumentError("--lookahead must be positive");
+  }
+  o.train.learner.config.obs_dim = FeatureDim(o.train.env.features);
+  o.train.learner.seed = o.train.seed;
+  o.train.hyperparameters = context.provenance;
+  return absl::OkStatus();
+}
+
+O Defaults() {
+  O o;
+  o.train.curriculum = *ParseCurriculum(kPaperCurriculum);
+  return o;
+}
+
+// Declared in the order the hyper-parameters have always been recorded in model.json.
+cli::FlagTable<O> MakeTable() {
+  cli::FlagTable<O> t("uavcr-train train", kAbout, "", Defaults());
+  t.Custom(
+       "curriculum", "STAGES",
+       "stages agents:episodes[:non_cooperative],... or a file of such lines",
+       [](absl::string_view v, O& o) -> absl::Status {
+         auto stages = CurriculumFromArg(std::string(v));
+         if (!stages.ok()) return stages.status();
+         o.train.curriculum = *std::move(stages);
+         return absl::OkStatus();
+       },
+       [](const O& o) { return CurriculumToString(o.train.curriculum); })
+      .Int("seed", "S", "seed of scenarios, initial weights, exploration and replay sampling",
+           Train(&TrainOptions::seed))
+      .String("out", "DIR", "directory for episodes.csv, plots, checkpoints",
+              Train(&TrainOptions::out_dir))
+      .String("model-root", "DIR", "publish each stage's model under DIR/<name>/<version>",
+              Train(&TrainOptions::model_root))
+      .DefaultMeans("(do not publish)")
+      .String("name", "NAME", "model name", Train(&TrainOptions::name))
+      .Int("first-version", "V", "version of the first stage", Train(&TrainOptions::first_version))
+      .DefaultMeans("(next free)")
+      .Double("gamma", "G", "discount", Learner(&LearnerOptions::gamma))
+      .Provenance()
+      .Double("lr", "LR", "Adam learning rate", Learner(&LearnerOptions::lr))
+      .Provenance()
+      .Int("batch", "N", "minibatch size", Train(&TrainOptions::batch), {.lo = 1})
+      .Provenance()
+      .Int("replay", "N", "replay capacity, transitions", Train(&TrainOptions::replay_capacity))
+      .Provenance()
+      .Int("learn-start", "N", "transitions before the first update",
+           Train(&TrainOptions::learn_start))
+      .Provenance()
+      .Double("beta", "B", "soft target update rate", Learner(&LearnerOptions::beta))
+      .Provenance()
+      .Double("eps-start", "E", "epsilon at the start of the first stage",
+              Train(&TrainOptions::eps_start))
+      .Provenance()
+      .Double("eps-end", "E", "epsilon floor", Train(&TrainOptions::eps_end))
+      .Provenance()
+      .Int("eps-decay-episodes", "N", "episodes of the linear decay, per stage",
+           Train(&TrainOptions::eps_decay_episodes))
+      .Provenance()
+      .Double("eps-start-finetune", "E", "epsilon at the start of later stages",
+              Train(&TrainOptions::eps_start_finetune))
+      .Provenance()
+      .Int("train-every", "N", "decisions with an advised UAV between update rounds",
+           Train(&TrainOptions::train_every), {.lo = 1})
+      .Provenance()
+      .Int("updates-per-step", "N", "gradient steps per update round",
+           Train(&TrainOptions::updates_per_step), {.lo = 1})
+      .Provenance()
+      .Switch("double-dqn", "online net picks the next action, target net values it",
+              Learner(&LearnerOptions::double_dqn))
+      .Provenance()
+      .Switch("bootstrap-unadvised",
+              "bootstrap from O' also for agents no longer in conflict (the paper)",
+              Learner(&LearnerOptions::bootstrap_unadvised))
+      .Provenance()
+      .Switch("huber", "Huber instead of squared TD error", Learner(&LearnerOptions::huber))
+      .Provenance()
+      .Double("grad-clip", "NORM", "global gradient norm clip (0: off)",
+              Learner(&LearnerOptions::grad_clip))
+      .Provenance()
+      .Double("reward-scale", "F", "factor on every reward seen by the loss (> 0)",
+              Env(&EnvOptions::reward_scale))
+      .Provenance()
+      .Double("w-conflicts", "W", "reward weight w1 (degree)", Reward(&RewardWeights::conflicts))
+      .Provenance()
+      .Double("w-deviation", "W", "reward weight w2 (deviation)", Reward(&RewardWeights::deviation))
+      .Provenance()
+      .Double("w-severity", "W", "reward weight w3 (severity)", Reward(&RewardWeights::severity))
+      .Provenance()
+      .Double("lookahead", "SECONDS", "look-ahead of the conflict graph, seconds (> 0)",
+              Separation(&SeparationParams::lookahead_s))
+      .Provenance()
+      .Int("non-cooperative", "K", "mix in K non-cooperative UAVs",
+           Train(&TrainOptions::non_cooperative))
+      .Provenance()
+      .Double("non-cooperative-share", "P", "share of episodes with the K non-cooperative UAVs",
+              Train(&TrainOptions::non_cooperative_share))
+      .Provenance()
+      .Int("threads", "N", "LibTorch intra-op threads (torch backend)", &O::threads)
+      .Provenance()
+      .String("backend", "eigen|torch", "learner: eigen (hand-written backward) | torch (autograd)",
+              Train(&TrainOptions::backend))
+      .Provenance()
+      .Int("hidden", "N", "encoder output / relation layer width", Net(&DgnConfig::hidden_dim))
+      .Provenance()
+      .Int("encoder-hidden", "N", "encoder hidden layer width (0: one layer)",
+           Net(&DgnConfig::encoder_hidden_dim))
+      .Provenance()
+      .Int("heads", "N", "attention heads per relation layer", Net(&DgnConfig::heads))
+      .Provenance()
+      .Int("head-dim", "N", "width of each head", Net(&DgnConfig::head_dim))
+      .Provenance()
+      .Int("relation-layers", "N", "relation (graph convolution) layers",
+           Net(&DgnConfig::relation_layers))
+      .Provenance()
+      .Enum("features", "observation feature set", Env(&EnvOptions::features),
+            {FeatureSet::kRelative, FeatureSet::kPaper}, FeatureSetName)
+      .Provenance()
+      .Double("radius", "METRES", "self-separation radius, metres",
+              Separation(&SeparationParams::radius_m))
+      .Double("half-height", "METRES", "vertical half-height of the separation puck, metres",
+              Separation(&SeparationParams::half_height_m))
+      .Int("checkpoint-every", "N", "episodes between checkpoints (0: stage ends only)",
+           Train(&TrainOptions::checkpoint_every))
+      .String("resume", "DIR", "continue the run whose --out directory is DIR",
+              Train(&TrainOptions::resume))
+      .Int("max-episodes", "N", "stop (with a checkpoint) after N episodes of this run (0: no)",
+           Train(&TrainOptions::max_episodes))
+      .Int("stage-eval-episodes", "N", "greedy held-out episodes at the end of each stage",
+           Train(&TrainOptions::stage_eval_episodes))
+      .Int("eval-seed", "S", "seed of the held-out evaluation scenarios",
+           Train(&TrainOptions::eval_seed))
+      .Switch("progress", "live progress line on stderr (--progress=false: none)",
+              Train(&TrainOptions::progress))
+      .Finally(Finish);
+  return t;
+}
+
+}  // namespace
+
+const cli::FlagTable<TrainCommandOptions>& TrainFlags() {
+  static const auto* table = new cli::FlagTable<O>(MakeTable());
+  return *table;
+}
+
+int RunTrainCommand(const TrainCommandOptions& options, std::ostream& /*out*/, std::ostream& err) {
+  SetTorchThreads(options.threads);
+  if (absl::Status status = RunTraining(options.train); !status.ok()) {
+    err << "uavcr-train train: " << status.ToString() << "\n";
+    return cli::kExitFailed;
+  }
+  return cli::kExitOk;
+}
+
+int TrainCommand(int argc, const char* const* argv, const std::string& command_line,
+                 std::ostream& out, std::ostream& err) {
+  return cli::Main(TrainFlags(), argc, argv, 1, out, err,
+                   [&command_line](const O& parsed, std::ostream& out, std::ostream& err) {
+                     O options = parsed;
+                     options.train.command_line = command_line;
+                     return RunTrainCommand(options, out, err);
+                   });
+}
+
+}  // namespace uavcr::trainer
