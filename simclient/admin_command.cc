@@ -8,7 +8,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "cli/flags.h"
+#include "absl/time/time.h"
+#include "cli/flag_table.h"
 #include "io/message_json.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
@@ -74,138 +75,152 @@ void PrintList(const v1::ListModelsResponse& list, std::ostream& out) {
   if (list.versions_size() == 0) out << "(no versions)\n";
 }
 
-}  // namespace
+struct AdminOptions {
+  std::string action;  // status, list, load, activate, rollback
+  std::string admin = "127.0.0.1:50052";
+  std::string admin_token_file;
+  absl::Duration timeout = absl::Seconds(60);
+  absl::Duration connect_timeout = absl::Seconds(5);
+  bool json = false;
+  std::string name;     // load, activate
+  int64_t version = 0;  // load, activate
+  std::string path;     // load
+  ChannelOptions tls;
+};
 
-int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  const std::string action = argc >= 2 ? argv[1] : "";
-  if (action == "--help" || action == "-h" || action == "help") {
-    out << kUsageText;
-    return 0;
+absl::Status CheckAdmin(const cli::ParseContext&, AdminOptions& o) {
+  if (o.timeout <= absl::ZeroDuration()) return absl::InvalidArgumentError("--timeout must be > 0");
+  if (o.action == "load" && o.path.empty() && (o.name.empty() || o.version <= 0)) {
+    return absl::InvalidArgumentError("give --name and --version > 0, or --path");
   }
-  if (action != "status" && action != "list" && action != "load" && action != "activate" &&
-      action != "rollback") {
-    err << (action.empty() ? std::string("uavcr-sim admin: no action given\n")
-                           : absl::StrCat("uavcr-sim admin: unknown action \"", action, "\"\n"))
-        << kUsageText;
-    return 2;
+  if (o.action == "activate" && o.version > 0 && o.name.empty()) {
+    return absl::InvalidArgumentError("--name is required with --version > 0");
   }
-  const std::string command = "uavcr-sim admin " + action;
-  cli::Flags flags;
-  flags.Define("admin", "127.0.0.1:50052", "HOST:PORT of the ModelAdmin service");
-  flags.Define("admin-token-file", "", "file holding the admin bearer token");
-  flags.Define("timeout", "60", "deadline of the call, s (loading a version may take a while)");
-  flags.Define("connect-timeout", "5", "seconds to wait for the connection");
-  flags.DefineSwitch("json", "print the response as JSON instead of a table");
-  if (action == "load" || action == "activate") {
-    flags.Define("name", "", "model name");
-    flags.Define("version", "0", "model version");
-  }
-  if (action == "load") flags.Define("path", "", "version directory, relative to the model root");
-  DefineTls(&flags);
-  auto usage = [&](const absl::Status& s) {
-    err << command << ": " << s.message() << "\n\nFlags:\n" << flags.Help();
-    return 2;
-  };
-  if (auto s = flags.Parse(argc, argv, 2); !s.ok()) return usage(s);
-  if (flags.help()) {
-    out << command << " flags:\n" << flags.Help();
-    return 0;
-  }
-  double timeout_s = 0;
-  double connect_timeout_s = 0;
-  long long version = 0;
-  if (auto s = flags.Double("timeout", &timeout_s); !s.ok()) return usage(s);
-  if (auto s = flags.Double("connect-timeout", &connect_timeout_s); !s.ok()) return usage(s);
-  if (!(timeout_s > 0)) return usage(absl::InvalidArgumentError("--timeout must be > 0"));
-  if (action == "load" || action == "activate") {
-    if (auto s = flags.Int("version", &version); !s.ok()) return usage(s);
-    if (version < 0) return usage(absl::InvalidArgumentError("--version must be >= 0"));
-  }
-  if (action == "load" && flags.Str("path").empty() &&
-      (flags.Str("name").empty() || version <= 0)) {
-    return usage(absl::InvalidArgumentError("give --name and --version > 0, or --path"));
-  }
-  if (action == "activate" && version > 0 && flags.Str("name").empty()) {
-    return usage(absl::InvalidArgumentError("--name is required with --version > 0"));
-  }
+  return absl::OkStatus();
+}
 
+// One table per action (load and activate take more flags); all share UAVCR_SIM_ADMIN_*.
+cli::FlagTable<AdminOptions> AdminFlags(const std::string& action) {
+  AdminOptions defaults;
+  defaults.action = action;
+  cli::FlagTable<AdminOptions> t("uavcr-sim admin " + action, kUsageText, "UAVCR_SIM_ADMIN_",
+                                 defaults);
+  t.String("admin", "HOST:PORT", "the ModelAdmin service", &AdminOptions::admin)
+      .String("admin-token-file", "FILE", "file holding the admin bearer token",
+              &AdminOptions::admin_token_file)
+      .Duration("timeout", "deadline of the call (loading a version may take a while)",
+                &AdminOptions::timeout)
+      .Duration("connect-timeout", "how long to wait for the connection",
+                &AdminOptions::connect_timeout)
+      .Switch("json", "print the response as JSON instead of a table", &AdminOptions::json);
+  if (action == "load" || action == "activate") {
+    t.String("name", "NAME", "model name", &AdminOptions::name)
+        .Int("version", "V", "model version", &AdminOptions::version, {.lo = 0});
+  }
+  if (action == "load") {
+    t.String("path", "DIR", "version directory, relative to the model root", &AdminOptions::path);
+  }
+  AddTlsFlags(t, &AdminOptions::tls);
+  t.Finally(CheckAdmin);
+  return t;
+}
+
+int RunAdmin(const AdminOptions& o, std::ostream& out, std::ostream& err) {
+  const std::string command = "uavcr-sim admin " + o.action;
   auto fail = [&](const absl::Status& s) {
     err << command << ": " << s.message() << "\n";
-    return 1;
+    return cli::kExitFailed;
   };
   std::string token;
-  if (!flags.Str("admin-token-file").empty()) {
-    auto t = ReadToken(flags.Str("admin-token-file"));
+  if (!o.admin_token_file.empty()) {
+    auto t = ReadToken(o.admin_token_file);
     if (!t.ok()) return fail(t.status());
     token = *t;
   }
-  auto channel = MakeChannel(flags.Str("admin"), TlsOptions(flags));
+  auto channel = MakeChannel(o.admin, o.tls);
   if (!channel.ok()) return fail(channel.status());
   // Connect first, so that a wrong port or a TLS mismatch fails in seconds with the target
   // named, not after the call's deadline.
-  if (auto s = WaitConnected({*channel}, flags.Str("admin"), connect_timeout_s); !s.ok()) {
+  if (auto s = WaitConnected({*channel}, o.admin, absl::ToDoubleSeconds(o.connect_timeout));
+      !s.ok()) {
     return fail(s);
   }
   auto stub = v1::ModelAdmin::NewStub(*channel);
   grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() +
-                       std::chrono::milliseconds(static_cast<long long>(timeout_s * 1e3)));
+  context.set_deadline(std::chrono::system_clock::now() + absl::ToChronoNanoseconds(o.timeout));
   if (!token.empty()) context.AddMetadata("authorization", "Bearer " + token);
 
-  const bool json = flags.Switch("json");
   grpc::Status status;
-  if (action == "status") {
+  if (o.action == "status") {
     v1::GetStatusResponse r;
     status = stub->GetStatus(&context, v1::GetStatusRequest(), &r);
-    if (status.ok() && json) out << io::MessageToJson(r) << "\n";
-    if (status.ok() && !json) PrintStatus(r, out);
-  } else if (action == "list") {
+    if (status.ok() && o.json) out << io::MessageToJson(r) << "\n";
+    if (status.ok() && !o.json) PrintStatus(r, out);
+  } else if (o.action == "list") {
     v1::ListModelsResponse r;
     status = stub->ListModels(&context, v1::ListModelsRequest(), &r);
-    if (status.ok() && json) out << io::MessageToJson(r) << "\n";
-    if (status.ok() && !json) PrintList(r, out);
-  } else if (action == "load") {
+    if (status.ok() && o.json) out << io::MessageToJson(r) << "\n";
+    if (status.ok() && !o.json) PrintList(r, out);
+  } else if (o.action == "load") {
     v1::LoadModelRequest request;
-    request.set_name(flags.Str("name"));
-    request.set_version(version);
-    request.set_path(flags.Str("path"));
+    request.set_name(o.name);
+    request.set_version(o.version);
+    request.set_path(o.path);
     v1::LoadModelResponse r;
     status = stub->LoadModel(&context, request, &r);
     if (status.ok()) {
-      out << (json ? io::MessageToJson(r) : "loaded " + VersionLine(r.status())) << "\n";
+      out << (o.json ? io::MessageToJson(r) : "loaded " + VersionLine(r.status())) << "\n";
     }
-  } else if (action == "activate") {
+  } else if (o.action == "activate") {
     v1::ActivateModelRequest request;
-    request.set_name(flags.Str("name"));
-    request.set_version(version);
+    request.set_name(o.name);
+    request.set_version(o.version);
     v1::ActivateModelResponse r;
     status = stub->ActivateModel(&context, request, &r);
     if (status.ok()) {
-      if (json) {
+      if (o.json) {
         out << io::MessageToJson(r) << "\n";
       } else {
         out << "active " << VersionLine(r.active()) << "\n";
         if (r.has_previous()) out << "previous " << VersionLine(r.previous()) << "\n";
-        out << (version == 0 ? "following the latest version\n"
-                             : "pinned: `activate --version 0` follows the latest again\n");
+        out << (o.version == 0 ? "following the latest version\n"
+                               : "pinned: `activate --version 0` follows the latest again\n");
       }
     }
   } else {
     v1::RollbackResponse r;
     status = stub->Rollback(&context, v1::RollbackRequest(), &r);
     if (status.ok()) {
-      out << (json ? io::MessageToJson(r)
-                   : "active " + VersionLine(r.active()) +
-                         "\npinned: `activate --version 0` follows the latest again")
+      out << (o.json ? io::MessageToJson(r)
+                     : "active " + VersionLine(r.active()) +
+                           "\npinned: `activate --version 0` follows the latest again")
           << "\n";
     }
   }
   if (!status.ok()) {
     err << command << ": " << StatusCodeName(status.error_code()) << ": " << status.error_message()
-        << " (" << flags.Str("admin") << ")\n";
-    return 1;
+        << " (" << o.admin << ")\n";
+    return cli::kExitFailed;
   }
-  return 0;
+  return cli::kExitOk;
+}
+
+}  // namespace
+
+int AdminCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  const std::string action = argc >= 2 ? argv[1] : "";
+  if (action == "--help" || action == "-h" || action == "help") {
+    out << kUsageText;
+    return cli::kExitOk;
+  }
+  if (action != "status" && action != "list" && action != "load" && action != "activate" &&
+      action != "rollback") {
+    err << (action.empty() ? std::string("uavcr-sim admin: no action given\n")
+                           : absl::StrCat("uavcr-sim admin: unknown action \"", action, "\"\n"))
+        << kUsageText;
+    return cli::kExitUsage;
+  }
+  return cli::Main(AdminFlags(action), argc, argv, 2, out, err, RunAdmin);
 }
 
 }  // namespace uavcr::sim

@@ -7,11 +7,13 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "cli/flag_table.h"
 #include "cli/flags.h"
 
 namespace uavcr::sim {
@@ -42,6 +44,26 @@ absl::Status WaitConnected(const std::vector<std::shared_ptr<grpc::Channel>>& ch
 // The TLS flags of a command: <prefix>-ca, -cert, -key, -server-name; and their values.
 void DefineTls(cli::Flags* flags, const std::string& prefix = "tls");
 ChannelOptions TlsOptions(const cli::Flags& flags, const std::string& prefix = "tls");
+
+// Adds the TLS flags of a command, <prefix>-ca, -cert, -key and -server-name, to `table`;
+// they fill the ChannelOptions that `field` (a member pointer or accessor) reaches.
+template <typename Options, typename F>
+void AddTlsFlags(cli::FlagTable<Options>& table, F field, const std::string& prefix = "tls") {
+  auto part = [field](std::string ChannelOptions::*member) {
+    return [field, member](Options& o) -> std::string& { return std::invoke(field, o).*member; };
+  };
+  table
+      .String(prefix + "-ca", "FILE",
+              "PEM file of the CA that signed the server's certificate (enables TLS)",
+              part(&ChannelOptions::tls_ca_file))
+      .String(prefix + "-cert", "FILE", "PEM client certificate (mutual TLS)",
+              part(&ChannelOptions::tls_cert_file))
+      .String(prefix + "-key", "FILE", "PEM client private key (mutual TLS)",
+              part(&ChannelOptions::tls_key_file))
+      .String(prefix + "-server-name", "NAME",
+              "name the server certificate must carry, when it is not the target's host",
+              part(&ChannelOptions::tls_server_name));
+}
 
 // The bearer token of the admin port: the file's content without surrounding whitespace.
 absl::StatusOr<std::string> ReadToken(const std::string& path);
