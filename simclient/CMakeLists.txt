@@ -9,10 +9,10 @@ add_library(uavcr_simclient STATIC
   commands.cc
   fly.cc
   health_command.cc
-  isa.cc
+  atmosphere.cc
   json_writer.cc
   latency_histogram.cc
-  load_test.cc
+  load_generator.cc
   request_pool.cc
   swap_drill.cc
   traffic_mapping.cc)

@@ -21,7 +21,7 @@ endfunction()
 
 # Mirrors the folders of the libraries and front doors, plus e2e/ (the real binaries) and
 # bench/ (uavcr-bench).
-foreach(dir support core io cli report model trainer server simclient e2e bench layering)
+foreach(dir support core io cli report model tools trainer server simclient e2e golden bench layering)
   add_subdirectory(${dir})
 endforeach()
 

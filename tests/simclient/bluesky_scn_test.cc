@@ -6,7 +6,7 @@
 
 #include "core/angles.h"
 #include "simclient/fly.h"
-#include "simclient/isa.h"
+#include "simclient/atmosphere.h"
 
 namespace uavcr::sim {
 namespace {

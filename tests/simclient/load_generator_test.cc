@@ -1,5 +1,5 @@
 // The load test against an in-process uavcr-server (no model: the mvp fallback decides).
-#include "simclient/load_test.h"
+#include "simclient/load_generator.h"
 
 #include <gtest/gtest.h>
 
