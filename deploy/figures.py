@@ -1,0 +1,147 @@
+#!/usr/bin/env python3
+"""Measures the README's result tables with the built binaries and prints them as Markdown.
+
+  python3 deploy/figures.py [--build DIR] [--episodes N] [--seed S] [--json OUT]
+  python3 deploy/figures.py --update-model-json   re-measure every bundled model.json's
+                                                  `evaluation` (same policies, sizes, seeds)
+
+Every figure comes from `uavcr-train eval` on held-out (evaluation-domain) seeds, so the
+tables in the README are reproduced by running this once; nothing here is typed by hand.
+Policies that the eval reports with a "+shield" twin get both rows.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+MODELS = [2, 3, 4]  # the versions the README compares
+SERVED = 4
+
+
+def run_eval(build, model, agents, episodes, seed, non_cooperative=0, extra=()):
+    with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as f:
+        out = f.name
+    cmd = [os.path.join(build, "bin", "uavcr-train"), "eval", "--model", model,
+           "--agents", str(agents), "--episodes", str(episodes), "--seed", str(seed),
+           "--non-cooperative", str(non_cooperative), "--json", out, *extra]
+    print("figures: " + " ".join(cmd[1:]), file=sys.stderr)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    with open(out) as f:
+        data = json.load(f)
+    os.unlink(out)
+    return data["policies"]
+
+
+def solved_cell(p):
+    cell = f"{p['solved_rate']:.3f}"
+    if p["nmac_episodes"]:
+        cell += f" ({p['nmac_episodes']})"
+    return cell
+
+
+def detail_row(agents, name, p):
+    return (f"| {agents} | {name} | {p['solved_rate']:.3f} | {p['los_per_episode']:.3f} | "
+            f"{p['los_steps_per_episode']:.2f} | {p['nmac_episodes']} | "
+            f"{p['mean_abs_deviation_deg']:.1f}° |")
+
+
+FIGURE_KEYS = ("solved_rate", "los_per_episode", "los_steps_per_episode", "nmac_episodes",
+               "mean_abs_deviation_deg")
+
+
+def update_model_json(build, models):
+    """Re-measures each version's recorded evaluation with today's accounting, in place."""
+    for entry in sorted(os.listdir(models), key=lambda n: (len(n), n)):
+        path = os.path.join(models, entry, "model.json")
+        if not entry.isdigit() or not os.path.isfile(path):
+            continue
+        with open(path) as f:
+            info = json.load(f)
+        cache = {}
+        for fig in info.get("evaluation", []):
+            key = (fig["agents"], fig["episodes"], fig["seed"], fig.get("non_cooperative", 0))
+            if key not in cache:
+                cache[key] = run_eval(build, os.path.dirname(path), *key)
+            measured = cache[key][fig["policy"]]
+            for k in FIGURE_KEYS:
+                fig[k] = measured[k]
+        with open(path, "w") as f:
+            json.dump(info, f, indent=1)
+            f.write("\n")
+        print(f"figures: updated {path}", file=sys.stderr)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--build", default="build")
+    ap.add_argument("--models", default="deploy/models/dgn")
+    ap.add_argument("--episodes", type=int, default=1000)
+    ap.add_argument("--seed", type=int, default=2026)
+    ap.add_argument("--json", help="also write every measured figure here")
+    ap.add_argument("--update-model-json", action="store_true",
+                    help="re-measure the bundled model.json evaluations instead")
+    a = ap.parse_args()
+    if a.update_model_json:
+        update_model_json(a.build, a.models)
+        return
+    model = lambda v: os.path.join(a.models, str(v))
+    measured = {}
+
+    # 1. The paper's sizes in detail, version 2 (the paper's curriculum) and the baselines.
+    lines = ["| UAVs | policy | solved rate | LoS / episode | LoS steps / episode | "
+             "NMAC episodes | mean abs deviation |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for agents in (3, 4):
+        pol = run_eval(a.build, model(2), agents, a.episodes, a.seed,
+                       extra=("--baseline-lookahead", "8"))
+        measured[f"detail/{agents}"] = pol
+        for name, p in pol.items():
+            label = "**dgn** (v2)" if name == "dgn" else name.replace("mvp_la8s", "mvp @8s")
+            lines.append(detail_row(agents, label, p))
+    print("\n".join(lines) + "\n")
+
+    # 2. 2 to 8 UAVs, solved rate, every compared version.
+    sizes = range(2, 9)
+    per_size = {}
+    for agents in sizes:
+        row = {}
+        for v in MODELS:
+            pol = run_eval(a.build, model(v), agents, a.episodes, a.seed)
+            for name, p in pol.items():
+                key = f"dgn v{v}" + name[3:] if name.startswith("dgn") else name
+                if name.startswith("dgn") or v == SERVED:
+                    row[key] = p
+        per_size[agents] = row
+        measured[f"sizes/{agents}"] = row
+    cols = list(per_size[2].keys())
+    lines = ["| UAVs | " + " | ".join(cols) + " |", "| --- |" + " --- |" * len(cols)]
+    for agents in sizes:
+        lines.append(f"| {agents} | " + " | ".join(solved_cell(per_size[agents][c]) for c in cols)
+                     + " |")
+    print("\n".join(lines) + "\n")
+
+    # 3. One non-cooperative UAV.
+    lines = None
+    for agents in (4, 6):
+        row = {}
+        for v in MODELS:
+            pol = run_eval(a.build, model(v), agents, a.episodes, a.seed, non_cooperative=1)
+            for name, p in pol.items():
+                key = f"dgn v{v}" + name[3:] if name.startswith("dgn") else name
+                if name.startswith("dgn") or v == SERVED:
+                    row[key] = p
+        measured[f"noncoop/{agents}"] = row
+        if lines is None:
+            lines = ["| UAVs | " + " | ".join(row) + " |", "| --- |" + " --- |" * len(row)]
+        lines.append(f"| {agents}, 1 non-cooperative | " +
+                     " | ".join(solved_cell(p) for p in row.values()) + " |")
+    print("\n".join(lines) + "\n")
+
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(measured, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
