@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 
 namespace uavcr {
 namespace {
@@ -76,14 +78,21 @@ std::vector<Conflict> AllPairs(const Traffic& traffic, const SeparationParams& p
   return out;
 }
 
+// Whether the pair (i, j) is wanted: every pair when `involved` is null, else the pairs with
+// at least one flagged UAV.
+bool Wanted(const std::vector<bool>* involved, int i, int j) {
+  return involved == nullptr || (*involved)[i] || (*involved)[j];
+}
+
 // All pairs of the active UAVs only (the grid's fallback).
 void ActivePairs(const Workspace& ws, const SeparationParams& params, Mode mode,
-                 std::vector<Conflict>& out) {
+                 const std::vector<bool>* involved, std::vector<Conflict>& out) {
   const int m = static_cast<int>(ws.active.size());
   for (int p = 0; p < m; ++p) {
     const int i = ws.active[p];
     for (int q = p + 1; q < m; ++q) {
       const int j = ws.active[q];
+      if (!Wanted(involved, i, j)) continue;
       const PairGeometry g = ComputePair(ws.kin[i], ws.kin[j], params);
       if (Accept(g, mode)) out.push_back({i, j, g});
     }
@@ -114,7 +123,7 @@ constexpr int kMaxCellsPerAxisLog2 = 16;
 constexpr double kMaxCellsPerAxis = double{1 << kMaxCellsPerAxisLog2};
 
 std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& params,
-                           double lookahead_s, Mode mode) {
+                           double lookahead_s, Mode mode, const std::vector<bool>* involved) {
   std::vector<Conflict> out;
   if (traffic.size() < 2) return out;
   Workspace& ws = ThreadWorkspace();
@@ -162,7 +171,7 @@ std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& param
   double cell = max_side + 2.0 * inflate;
   const double ext_x = gx1 - gx0, ext_y = gy1 - gy0;
   if (!std::isfinite(cell) || !std::isfinite(ext_x) || !std::isfinite(ext_y)) {
-    ActivePairs(ws, params, mode, out);
+    ActivePairs(ws, params, mode, involved, out);
     return out;
   }
   // Bound the grid: cells grow until each axis has at most 2^16 of them.
@@ -217,6 +226,7 @@ std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& param
     for (int p = 0; p < count; ++p) {
       const Box bi = boxes[p].box;
       for (int q = p + 1; q < count && boxes[q].box.x0 <= bi.x1; ++q) {
+        if (!Wanted(involved, boxes[p].index, boxes[q].index)) continue;
         const Box& bj = boxes[q].box;
         if (bi.y0 > bj.y1 || bj.y0 > bi.y1) continue;
         // Test each overlapping pair only in the lowest cell both boxes cover.
@@ -264,11 +274,21 @@ std::vector<Conflict> DetectAllPairs(const Traffic& traffic, const SeparationPar
 }
 
 std::vector<Conflict> DetectConflicts(const Traffic& traffic, const SeparationParams& params) {
-  return Grid(traffic, params, params.lookahead_s, Mode::kConflict);
+  return Grid(traffic, params, params.lookahead_s, Mode::kConflict, nullptr);
+}
+
+std::vector<Conflict> DetectConflictsInvolving(const Traffic& traffic,
+                                               const std::vector<bool>& involved,
+                                               const SeparationParams& params) {
+  if (involved.size() != traffic.uavs.size()) {
+    throw std::invalid_argument("DetectConflictsInvolving: " + std::to_string(involved.size()) +
+                                " flags for " + std::to_string(traffic.uavs.size()) + " UAVs");
+  }
+  return Grid(traffic, params, params.lookahead_s, Mode::kConflict, &involved);
 }
 
 std::vector<Conflict> DetectLos(const Traffic& traffic, const SeparationParams& params) {
-  return Grid(traffic, params, 0.0, Mode::kLos);
+  return Grid(traffic, params, 0.0, Mode::kLos, nullptr);
 }
 
 std::vector<Conflict> DetectLosAllPairs(const Traffic& traffic, const SeparationParams& params) {

@@ -22,14 +22,23 @@ struct Conflict {
 std::vector<Conflict> DetectAllPairs(const Traffic& traffic, const SeparationParams& params);
 std::vector<Conflict> DetectConflicts(const Traffic& traffic, const SeparationParams& params);
 
+// The conflicts of DetectConflicts among the pairs with at least one UAV flagged in
+// `involved` (one flag per traffic index, else std::invalid_argument), through the same broad
+// phase: pairs of two unflagged UAVs are skipped before the narrow phase, so a few flagged
+// UAVs in a city cost little more than building the grid. Equal to filtering
+// DetectAllPairs' result.
+std::vector<Conflict> DetectConflictsInvolving(const Traffic& traffic,
+                                               const std::vector<bool>& involved,
+                                               const SeparationParams& params);
+
 // Pairs currently in loss of separation (PairGeometry::los), sorted by (a, b); broad phase
 // with zero look-ahead. Every LoS pair is also a conflict.
 std::vector<Conflict> DetectLos(const Traffic& traffic, const SeparationParams& params);
 // The O(N^2) reference for DetectLos.
 std::vector<Conflict> DetectLosAllPairs(const Traffic& traffic, const SeparationParams& params);
 
-// Broad phase (both Detect* functions above): every UAV's straight path over
-// [0, look-ahead] as a box inflated by R/2 (plus a rounding margin) in a uniform grid whose
+// Broad phase (DetectConflicts, DetectConflictsInvolving, DetectLos): every UAV's straight path
+// over [0, look-ahead] as a box inflated by R/2 (plus a rounding margin) in a uniform grid whose
 // cell is as large as the largest box, so each box covers at most 2 x 2 cells; a pair whose
 // boxes overlap is tested once, in the lowest cell the two boxes share. Cost is about
 // O(N + candidate pairs). The grid is bounded (at most 2^16 cells per axis, cells grow to fit

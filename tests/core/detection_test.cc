@@ -8,6 +8,7 @@
 #include <limits>
 #include <ostream>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include "core/city.h"
@@ -257,6 +258,34 @@ TEST(DetectionTest, RepeatedCallsGiveTheSameResult) {
   const std::vector<Conflict> first = DetectConflicts(big, WithLookahead(30));
   DetectConflicts(small, WithLookahead(8));  // reuses (and shrinks into) the scratch space
   ExpectSameConflicts(DetectConflicts(big, WithLookahead(30)), first, "repeat");
+}
+
+// The grid restricted to pairs with a flagged UAV equals the all-pairs reference filtered the
+// same way, also with the large radius and look-ahead the shield asks for.
+TEST(DetectionTest, InvolvingEqualsFilteredAllPairs) {
+  const Traffic t = RandomTraffic(2000, 8000, 15, true, 41);
+  std::vector<bool> involved(t.uavs.size(), false);
+  for (size_t i = 0; i < involved.size(); i += 37) involved[i] = true;
+  for (double r : {240.0, 1100.0}) {
+    SeparationParams p = WithLookahead(24);
+    p.radius_m = r;
+    std::vector<Conflict> want;
+    for (const Conflict& c : DetectAllPairs(t, p)) {
+      if (involved[c.a] || involved[c.b]) want.push_back(c);
+    }
+    EXPECT_GT(want.size(), 0u);
+    ExpectSameConflicts(DetectConflictsInvolving(t, involved, p), want,
+                        "involving r=" + std::to_string(r));
+  }
+  // No flag: nothing; every flag: everything.
+  EXPECT_TRUE(
+      DetectConflictsInvolving(t, std::vector<bool>(t.uavs.size(), false), WithLookahead(30))
+          .empty());
+  ExpectSameConflicts(
+      DetectConflictsInvolving(t, std::vector<bool>(t.uavs.size(), true), WithLookahead(30)),
+      DetectConflicts(t, WithLookahead(30)), "all flagged");
+  EXPECT_THROW(DetectConflictsInvolving(t, std::vector<bool>(3, true), WithLookahead(30)),
+               std::invalid_argument);
 }
 
 // --- City traffic ------------------------------------------------------------------------
