@@ -3,6 +3,7 @@
 #ifndef UAVCR_CORE_CONFLICT_GRAPH_H_
 #define UAVCR_CORE_CONFLICT_GRAPH_H_
 
+#include <optional>
 #include <vector>
 
 #include "core/detection.h"
@@ -13,10 +14,15 @@ class ConflictGraph {
  public:
   ConflictGraph() = default;
   // `edges` must have 0 <= a < b < num_nodes (std::invalid_argument otherwise) and no
-  // duplicates; they are kept in the given order.
-  ConflictGraph(int num_nodes, std::vector<Conflict> edges);
+  // duplicates; they are kept in the given order. `separation` is the standard they were
+  // detected with, when known.
+  ConflictGraph(int num_nodes, std::vector<Conflict> edges,
+                std::optional<SeparationParams> separation = std::nullopt);
 
   int num_nodes() const { return num_nodes_; }
+  // The separation standard of the edges: set by BuildConflictGraph, so stages after it (the
+  // shield) judge separation by the same standard as detection did.
+  const std::optional<SeparationParams>& separation() const { return separation_; }
   const std::vector<Conflict>& edges() const { return edges_; }
   // Indices into edges() of the conflicts of `node`, ascending.
   const std::vector<int>& EdgesOf(int node) const { return node_edges_[node]; }
@@ -32,6 +38,7 @@ class ConflictGraph {
   int num_nodes_ = 0;
   std::vector<Conflict> edges_;
   std::vector<std::vector<int>> node_edges_;
+  std::optional<SeparationParams> separation_;
 };
 
 // Detects conflicts (broad phase) and builds the graph.

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -34,10 +35,19 @@ struct UavDecision {
   // Scores behind the choice, indexed by Action (Q values for the DGN, minus the distance
   // to the resolver's heading for mvp). Zeros when not advised.
   std::array<float, kNumActions> scores{};
+  // Set by the verifying shield (core/shield.h) for advised UAVs, untouched otherwise:
+  // whether it sent something other than the inner policy's proposal, and the predicted
+  // minimum horizontal distance to any vertically overlapping UAV over its horizon along the
+  // plan it chose (+infinity when no UAV comes within reach).
+  bool shield_changed = false;
+  std::optional<double> predicted_min_separation_m;
 };
 
 struct Decision {
   std::vector<UavDecision> uavs;  // one per traffic index
+  // Shielded decisions only: conflict-graph components for which every alternative the
+  // shield examined is predicted to lose separation ("unresolvable at decision time").
+  int unresolvable_components = 0;
 };
 
 class Policy {
