@@ -1,0 +1,867 @@
+#include "core/shield.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/angles.h"
+#include "core/detection.h"
+#include "core/flight_path.h"
+
+namespace uavcr {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// 12 turns of 15 deg reach 180 deg: longer plans only come back round.
+constexpr int kMaxTurnsLimit = 12;
+// Slack on the broad phase's reach and on the distance bounds, for rounding.
+constexpr double kReachSlackM = 1.0;
+constexpr double kBoundSlackM = 1e-6;
+
+// What a pair (or a UAV against a set of UAVs) does over the horizon.
+struct Outcome {
+  double min_m = kInf;  // smallest horizontal distance while vertically overlapping
+  // Pairs predicted to lose separation: to enter LoS after t = 0 or to come inside the NMAC
+  // volume. A pair already in LoS now only counts when it leaves and re-enters: its loss of
+  // separation has happened and no plan can undo it.
+  int violations = 0;
+};
+
+bool Violates(const PairPassage& p) { return p.los_entries > 0 || p.nmac; }
+
+// One piece of a pair's passage. Consecutive pieces count a stretch of LoS that crosses their
+// boundary once (PairPassage::los_entries), so a pair violates when any piece does.
+void Merge(const PairPassage& p, Outcome* o) {
+  o->min_m = std::min(o->min_m, p.min_distance_m);
+  o->violations = (o->violations > 0 || Violates(p)) ? 1 : 0;
+}
+
+// Combines the outcomes of different pairs.
+void Combine(const Outcome& x, Outcome* o) {
+  o->min_m = std::min(o->min_m, x.min_m);
+  o->violations += x.violations;
+}
+
+// Plans as flown. A plan commands cmd[j] at decision j (time j * dt) for j < slots and holds
+// the last command to the horizon. settle is the first slot from which the command no longer
+// changes. seg[j] (j < slots - 1) is decision interval j; tail[m] (m >= settle) flies from
+// time m * dt to the horizon. Two plans are compared over the common pieces: the intervals
+// before both have settled, then one tail each, so a pair of straight flights costs one
+// PassPair. Each plan also keeps its position at the sample times min(k dt, horizon), for
+// the distance bound below. Plans are referred to by index: the store grows.
+class PlanStore {
+ public:
+  // Empties the store for plans of `slots` commands over `horizon_s`; keeps the memory.
+  void Reset(int slots, double dt_s, double horizon_s) {
+    slots_ = slots;
+    dt_s_ = dt_s;
+    horizon_s_ = horizon_s;
+    samples_ = static_cast<int>(std::ceil(horizon_s / dt_s - 1e-9)) + 1;
+    size_ = 0;
+    Fit(settle_.size());
+  }
+  int size() const { return size_; }
+  int samples() const { return samples_; }
+  double SampleTime(int k) const { return std::min(k * dt_s_, horizon_s_); }
+
+  // A new plan's index; its commands are to be written to cmd() and then flown.
+  int Add() {
+    if (size_ == static_cast<int>(settle_.size())) Fit(std::max<size_t>(16, 2 * settle_.size()));
+    flown_[size_] = 0;
+    return size_++;
+  }
+
+  double* cmd(int p) { return &cmd_[static_cast<size_t>(p) * slots_]; }
+  const double* cmd(int p) const { return &cmd_[static_cast<size_t>(p) * slots_]; }
+  const FlightPath& seg(int p, int j) const {
+    return seg_[static_cast<size_t>(p) * SegStride() + j];
+  }
+  const FlightPath& tail(int p, int m) const { return tail_[static_cast<size_t>(p) * slots_ + m]; }
+  int settle(int p) const { return settle_[p]; }
+  // Whether Fly has run for plan p since Add.
+  bool flown(int p) const { return flown_[p] != 0; }
+  double speed_mps(int p) const { return speed_[p]; }
+  double alt_m(int p) const { return alt_[p]; }
+  double vertical_speed_mps(int p) const { return vs_[p]; }
+  const Eigen::Vector2d* positions(int p) const {
+    return &position_[static_cast<size_t>(p) * samples_];
+  }
+
+  // Flies plan p's commands (already in cmd(p)) from `start`, which must carry no id, so the
+  // states handed between pieces never allocate.
+  void Fly(int p, const UavState& start, double yaw_rate) {
+    const double* c = cmd(p);
+    int settle = slots_ - 1;
+    while (settle > 0 && c[settle - 1] == c[slots_ - 1]) --settle;
+    settle_[p] = settle;
+    flown_[p] = 1;
+    speed_[p] = start.speed_mps;
+    alt_[p] = start.alt_m;
+    vs_[p] = start.vertical_speed_mps;
+    FlightPath* seg = &seg_[static_cast<size_t>(p) * SegStride()];
+    FlightPath* tail = &tail_[static_cast<size_t>(p) * slots_];
+    Eigen::Vector2d* pos = &position_[static_cast<size_t>(p) * samples_];
+    UavState state = start;
+    for (int j = 0; j < slots_; ++j) {
+      pos[j] = state.position();
+      if (j >= settle) tail[j] = PlanFlight(state, c[j], yaw_rate, horizon_s_ - j * dt_s_);
+      if (j + 1 < slots_) {
+        seg[j] = PlanFlight(state, c[j], yaw_rate, dt_s_);
+        state = EndState(state, seg[j]);
+      }
+    }
+    // Samples at decision times are the pieces' end states; beyond, along the last tail.
+    const double t_last = (slots_ - 1) * dt_s_;
+    for (int k = slots_; k < samples_; ++k) {
+      pos[k] = PositionAt(tail[slots_ - 1], SampleTime(k) - t_last);
+    }
+  }
+
+ private:
+  int SegStride() const { return std::max(slots_ - 1, 1); }
+  void Fit(size_t plans) {
+    settle_.resize(plans);
+    flown_.resize(plans);
+    speed_.resize(plans);
+    alt_.resize(plans);
+    vs_.resize(plans);
+    cmd_.resize(plans * slots_);
+    seg_.resize(plans * SegStride());
+    tail_.resize(plans * slots_);
+    position_.resize(plans * samples_);
+  }
+
+  int slots_ = 1;
+  int samples_ = 1;
+  double dt_s_ = 1.0;
+  double horizon_s_ = 1.0;
+  int size_ = 0;
+  std::vector<int> settle_;
+  std::vector<uint8_t> flown_;
+  std::vector<double> speed_;
+  std::vector<double> alt_;
+  std::vector<double> vs_;
+  std::vector<double> cmd_;
+  std::vector<FlightPath> seg_;
+  std::vector<FlightPath> tail_;
+  std::vector<Eigen::Vector2d> position_;
+};
+
+// Passage of plan pa (in store a) against plan pb (in store b) over [0, horizon].
+Outcome PlanPassage(const PlanStore& a, int pa, const PlanStore& b, int pb,
+                    const SeparationParams& sep) {
+  const int m = std::max(a.settle(pa), b.settle(pb));
+  Outcome o;
+  for (int j = 0; j < m; ++j) Merge(PassPair(a.seg(pa, j), b.seg(pb, j), sep), &o);
+  Merge(PassPair(a.tail(pa, m), b.tail(pb, m), sep), &o);
+  return o;
+}
+
+// Bounds on PlanPassage's minimum from the plans' exact positions at the sample times, for a
+// few square roots instead of PassPair's trigonometry.
+//   lower: between samples tau apart the distance changes at most at the sum of the speeds,
+//     so on [t_k, t_k+1] it stays above (d_k + d_k+1 - (v_a + v_b) tau) / 2;
+//   upper: the smallest d_k at a sample where the pair overlaps vertically (the passage's
+//     minimum is over such instants, and every sample is an instant of the passage);
+//   certain violations: a pair outside the LoS volume at t = 0 and inside it at a later
+//     sample has entered it (with a margin for PassPair's arc tolerance).
+struct Bounds {
+  double lower_m = kInf;
+  double upper_m = kInf;
+  int certain_violations = 0;
+};
+
+Bounds PairBounds(const PlanStore& a, int pa, const PlanStore& b, int pb,
+                  const SeparationParams& sep) {
+  const double half_height_m = sep.half_height_m;
+  const Eigen::Vector2d* x = a.positions(pa);
+  const Eigen::Vector2d* y = b.positions(pb);
+  const double speed = a.speed_mps(pa) + b.speed_mps(pb);
+  const double dalt = b.alt_m(pb) - a.alt_m(pa);
+  const double dvs = b.vertical_speed_mps(pb) - a.vertical_speed_mps(pa);
+  Bounds out;
+  double d_prev = 0.0;
+  bool inside_now = false;
+  for (int k = 0; k < a.samples(); ++k) {
+    const double t = a.SampleTime(k);
+    const double d = (x[k] - y[k]).norm();
+    if (std::abs(dalt + dvs * t) < half_height_m) {
+      out.upper_m = std::min(out.upper_m, d);
+      if (k == 0) inside_now = d < sep.radius_m;
+    }
+    if (k > 0) {
+      const double tau = t - a.SampleTime(k - 1);
+      out.lower_m = std::min(out.lower_m, 0.5 * (d_prev + d - speed * tau));
+    }
+    d_prev = d;
+  }
+  // Rounding: sample positions and PassPair's evaluate the same motion along other pieces.
+  out.lower_m -= kBoundSlackM;
+  out.upper_m += kBoundSlackM;
+  if (!inside_now && out.upper_m < sep.radius_m - 2.0 * kArcDistanceTolM) {
+    out.certain_violations = 1;
+  }
+  return out;
+}
+
+// A joint plan's rank (see the header): compared lexicographically.
+struct Key {
+  int violations = 0;  // pairs predicted to lose separation (see Outcome)
+  double sep_m = 0.0;  // capped minimum separation; larger is better
+  int changes = 0;
+  double deviation_deg = 0.0;
+};
+
+bool Better(const Key& x, const Key& y) {
+  if (x.violations != y.violations) return x.violations < y.violations;
+  if (x.sep_m != y.sep_m) return x.sep_m > y.sep_m;
+  if (x.changes != y.changes) return x.changes < y.changes;
+  return x.deviation_deg < y.deviation_deg;
+}
+
+Key WorstKey() {
+  return Key{std::numeric_limits<int>::max(), -kInf, std::numeric_limits<int>::max(), kInf};
+}
+
+void Extend(const Outcome& o, double cap_m, Key* k) {
+  k->violations += o.violations;
+  k->sep_m = std::min(k->sep_m, std::min(o.min_m, cap_m));
+}
+
+// A pair of plans' outcome, filled in as far as a search needs it.
+struct Entry {
+  enum State : uint8_t { kUnknown, kBounded, kExact };
+  Outcome outcome;
+  Bounds bounds;
+  State state = kUnknown;
+};
+
+struct InternalPair {
+  int u = 0;  // local indices, u < v
+  int v = 0;
+  size_t offset = 0;  // entries[offset + pu * plans(v) + pv]
+};
+
+// Per-thread scratch, reused across calls; vectors only grow.
+struct Scratch {
+  // Whole traffic, by traffic index.
+  std::vector<bool> involved;
+  std::vector<int> near_begin;  // CSR of the broad phase's pairs per advised UAV
+  std::vector<int> near;
+  std::vector<int> near_fill;
+  std::vector<Outcome> near_outcome;    // per near entry: the proposal check's passage
+  std::vector<double> belief_cmd;       // each UAV's held command as far as this call knows
+  std::vector<FlightPath> belief_path;  // belief_cmd held from t = 0 (valid: belief_path_ok)
+  std::vector<uint8_t> belief_path_ok;
+  std::vector<int> belief_plan;   // the same as a plan in `beliefs`, or -1
+  std::vector<int> local_of;      // index in the current component's advised list, or -1
+  std::vector<double> min_sep_m;  // per UAV, for the report
+  PlanStore beliefs;
+
+  // Current component.
+  std::vector<int> order;  // components by smallest id
+  std::vector<int> members;
+  PlanStore plans;
+  std::vector<int> plan_begin;  // per local UAV: its plans are plan_begin[u] + [0, plan_count[u])
+  std::vector<int> plan_count;
+  std::vector<double> commands;    // one plan's commands being built
+  std::vector<int> discrete_plan;  // per local UAV x (2K + 1) discrete plans: local plan index
+  std::vector<uint8_t> changes;    // per plan: first command differs from the proposal
+  std::vector<double> deviation_deg;
+  std::vector<Action> first_action;
+  std::vector<InternalPair> pairs;  // sorted by (v, u)
+  std::vector<int> pairs_of_v;      // pairs with v == d are [pairs_of_v[d], pairs_of_v[d + 1])
+  std::vector<Entry> entries;
+  std::vector<int> fixed_begin;  // per local UAV: traffic UAVs that are not in the component
+  std::vector<int> fixed;
+  std::vector<Entry> fixed_entries;  // per plan
+  std::vector<int> choice, best_choice, trial;
+  std::vector<Key> partial;
+};
+
+Scratch& ThreadScratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+// The state of `u` without its id (see PlanStore::Fly).
+UavState Bare(const UavState& u) {
+  UavState b;
+  b.east_m = u.east_m;
+  b.north_m = u.north_m;
+  b.alt_m = u.alt_m;
+  b.track_deg = u.track_deg;
+  b.speed_mps = u.speed_mps;
+  b.vertical_speed_mps = u.vertical_speed_mps;
+  b.intended_track_deg = u.intended_track_deg;
+  b.cooperative = u.cooperative;
+  return b;
+}
+
+// Decide's state for one call.
+class Run {
+ public:
+  Run(const ShieldOptions& o, const SeparationParams& sep, const Traffic& traffic,
+      Decision& decision, Scratch& s)
+      : o_(o), sep_(sep), traffic_(traffic), decision_(decision), s_(s) {
+    slots_ = o.max_turns;
+    cap_m_ = sep.radius_m + o.comfort_margin_m;
+  }
+
+  void Prepare(const std::vector<std::vector<int>>& components);
+  void Component(const std::vector<int>& component);
+
+ private:
+  bool Advised(int i) const { return decision_.uavs[i].advised && traffic_.uavs[i].cooperative; }
+  int Plan(int u, int pu);
+  const FlightPath& BeliefPath(int i);
+  int BeliefPlan(int i);
+  bool CheckProposal();
+  void BuildPlans();
+  void BuildTables();
+  Entry& PairEntry(const InternalPair& p, int pu, int pv);
+  const Outcome& Exact(const InternalPair& p, int pu, int pv);
+  Entry& FixedEntry(int u, int pu);
+  const Outcome& FixedExact(int u, int pu);
+  bool Add(Entry& e, int kind, const InternalPair* p, int u, int pu, int pv, Key* k);
+  bool Evaluate(const std::vector<int>& joint, Key* k);
+  void Seed(bool uniform);
+  void Exhaustive();
+  void Bounded();
+  void Send();
+
+  const ShieldOptions& o_;
+  const SeparationParams& sep_;
+  const Traffic& traffic_;
+  Decision& decision_;
+  Scratch& s_;
+  int slots_ = 1;
+  double cap_m_ = 0.0;
+  int n_ = 0;  // advised UAVs in the component
+  Key best_key_;
+};
+
+void Run::Prepare(const std::vector<std::vector<int>>& components) {
+  const int n = traffic_.size();
+  s_.involved.assign(n, false);
+  s_.belief_cmd.resize(n);
+  s_.belief_path.resize(n);
+  s_.belief_path_ok.assign(n, 0);
+  s_.belief_plan.assign(n, -1);
+  s_.local_of.assign(n, -1);
+  s_.min_sep_m.assign(n, kInf);
+  s_.beliefs.Reset(slots_, o_.decision_interval_s, o_.horizon_s);
+  double max_deviation_m = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const UavState& u = traffic_.uavs[i];
+    const bool advised = Advised(i);
+    s_.belief_cmd[i] = advised ? decision_.uavs[i].target_track_deg : u.track_deg;
+    if (!advised) continue;
+    s_.involved[i] = true;
+    // A path whose track stays within theta of the straight one drifts from it by at most
+    // 2 v t sin(theta / 2): the velocity difference never exceeds 2 v sin(theta / 2).
+    const double proposal_deg =
+        std::abs(AngleDiffDeg(decision_.uavs[i].target_track_deg, u.track_deg));
+    const double theta_deg = std::min(180.0, std::max(proposal_deg, kTurnStepDeg * o_.max_turns));
+    const double d = 2.0 * u.speed_mps * o_.horizon_s * std::sin(0.5 * theta_deg * kDegToRad);
+    if (std::isfinite(d)) max_deviation_m = std::max(max_deviation_m, d);
+  }
+  // Two plans drift at most 2 max_deviation apart from the straight paths, so a pair whose
+  // straight paths stay beyond cap + 2 max_deviation can neither lose separation nor change
+  // the (capped) ranking: the broad phase with that radius finds every pair that matters.
+  SeparationParams reach = sep_;
+  reach.radius_m = cap_m_ + 2.0 * max_deviation_m + kReachSlackM;
+  reach.lookahead_s = o_.horizon_s;
+  const std::vector<Conflict> near = DetectConflictsInvolving(traffic_, s_.involved, reach);
+  s_.near_begin.assign(n + 1, 0);
+  for (const Conflict& c : near) {
+    if (s_.involved[c.a]) ++s_.near_begin[c.a + 1];
+    if (s_.involved[c.b]) ++s_.near_begin[c.b + 1];
+  }
+  for (int i = 0; i < n; ++i) s_.near_begin[i + 1] += s_.near_begin[i];
+  s_.near.resize(s_.near_begin[n]);
+  s_.near_outcome.resize(s_.near_begin[n]);
+  s_.near_fill.assign(s_.near_begin.begin(), s_.near_begin.end() - 1);
+  for (const Conflict& c : near) {
+    if (s_.involved[c.a]) s_.near[s_.near_fill[c.a]++] = c.b;
+    if (s_.involved[c.b]) s_.near[s_.near_fill[c.b]++] = c.a;
+  }
+
+  // Components by their smallest UAV id (ties: smallest index), so the outcome does not hang
+  // on the order of the traffic.
+  const auto min_id = [&](int c) -> const std::string& {
+    const std::vector<int>& m = components[c];
+    int best = m.front();
+    for (int i : m) {
+      if (traffic_.uavs[i].id < traffic_.uavs[best].id) best = i;
+    }
+    return traffic_.uavs[best].id;
+  };
+  s_.order.resize(components.size());
+  for (size_t c = 0; c < components.size(); ++c) s_.order[c] = static_cast<int>(c);
+  std::sort(s_.order.begin(), s_.order.end(), [&](int x, int y) {
+    const std::string& a = min_id(x);
+    const std::string& b = min_id(y);
+    if (a != b) return a < b;
+    return components[x].front() < components[y].front();
+  });
+}
+
+const FlightPath& Run::BeliefPath(int i) {
+  if (!s_.belief_path_ok[i]) {
+    s_.belief_path[i] =
+        PlanFlight(traffic_.uavs[i], s_.belief_cmd[i], o_.yaw_rate_deg_per_s, o_.horizon_s);
+    s_.belief_path_ok[i] = 1;
+  }
+  return s_.belief_path[i];
+}
+
+int Run::BeliefPlan(int i) {
+  if (s_.belief_plan[i] >= 0) return s_.belief_plan[i];
+  PlanStore& b = s_.beliefs;
+  const int p = b.Add();
+  std::fill(b.cmd(p), b.cmd(p) + slots_, s_.belief_cmd[i]);
+  b.Fly(p, Bare(traffic_.uavs[i]), o_.yaw_rate_deg_per_s);
+  s_.belief_plan[i] = p;
+  return p;
+}
+
+// The proposal against every belief, one PassPair per pair (both hold one command from
+// t = 0); true when no pair is predicted to lose separation (see Outcome). Records each
+// advised UAV's minimum, and each pair's passage for the search (the proposal is plan 0).
+bool Run::CheckProposal() {
+  bool violation = false;
+  for (int u = 0; u < n_; ++u) {
+    const int i = s_.members[u];
+    for (int k = s_.near_begin[i]; k < s_.near_begin[i + 1]; ++k) {
+      const int w = s_.near[k];
+      // Pairs inside the component once, from their lower local index.
+      if (s_.local_of[w] >= 0 && s_.local_of[w] < u) continue;
+      const PairPassage p = PassPair(BeliefPath(i), BeliefPath(w), sep_);
+      Outcome& o = s_.near_outcome[k];
+      o = Outcome{};
+      Merge(p, &o);
+      violation = violation || o.violations > 0;
+      s_.min_sep_m[i] = std::min(s_.min_sep_m[i], o.min_m);
+      if (s_.local_of[w] >= 0) s_.min_sep_m[w] = std::min(s_.min_sep_m[w], o.min_m);
+    }
+  }
+  return !violation;
+}
+
+// Each UAV's plans in enumeration order: the proposal, the discrete plans whose first command
+// is the proposal's (no change), then the other discrete plans, each group in the order hold,
+// L1, R1, L2, R2, ... Plans equal to the proposal are merged into it.
+void Run::BuildPlans() {
+  const int discrete = 2 * o_.max_turns + 1;
+  PlanStore& st = s_.plans;
+  st.Reset(slots_, o_.decision_interval_s, o_.horizon_s);
+  s_.plan_begin.resize(n_);
+  s_.plan_count.resize(n_);
+  s_.discrete_plan.resize(static_cast<size_t>(n_) * discrete);
+  s_.changes.clear();
+  s_.deviation_deg.clear();
+  s_.first_action.clear();
+  s_.commands.resize(slots_);
+  double* c = s_.commands.data();
+  for (int u = 0; u < n_; ++u) {
+    const int i = s_.members[u];
+    const UavState& uav = traffic_.uavs[i];
+    const UavDecision& proposal = decision_.uavs[i];
+    s_.plan_begin[u] = st.size();
+    s_.plan_count[u] = 0;
+    const auto add = [&](Action first) {
+      const int p = st.Add();
+      std::copy(c, c + slots_, st.cmd(p));
+      s_.changes.push_back(c[0] != proposal.target_track_deg ? 1 : 0);
+      s_.deviation_deg.push_back(std::abs(AngleDiffDeg(c[slots_ - 1], uav.intended_track_deg)));
+      s_.first_action.push_back(first);
+      return s_.plan_count[u]++;
+    };
+    std::fill(c, c + slots_, proposal.target_track_deg);
+    add(proposal.action);
+    // Discrete plan q: hold (q = 0), then k = 1..K turns left (q = 2k - 1) and right (q = 2k).
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int q = 0; q < discrete; ++q) {
+        const int k = (q + 1) / 2;
+        const Action side = k == 0 ? Action::kNone : (q % 2 == 1 ? Action::kLeft : Action::kRight);
+        const double step_deg = ActionDeltaDeg(side);
+        bool same = true;
+        for (int j = 0; j < slots_; ++j) {
+          c[j] = WrapDeg360(uav.track_deg + step_deg * std::min(j + 1, k));
+          same = same && c[j] == proposal.target_track_deg;
+        }
+        const bool unchanged_first = c[0] == proposal.target_track_deg;
+        if (unchanged_first != (pass == 0)) continue;
+        s_.discrete_plan[static_cast<size_t>(u) * discrete + q] = same ? 0 : add(side);
+      }
+    }
+  }
+}
+
+void Run::BuildTables() {
+  s_.pairs.clear();
+  s_.fixed.clear();
+  s_.fixed_begin.resize(n_ + 1);
+  for (int u = 0; u < n_; ++u) {
+    const int i = s_.members[u];
+    s_.fixed_begin[u] = static_cast<int>(s_.fixed.size());
+    for (int k = s_.near_begin[i]; k < s_.near_begin[i + 1]; ++k) {
+      const int w = s_.near[k];
+      const int v = s_.local_of[w];
+      if (v < 0) {
+        s_.fixed.push_back(w);
+      } else if (v > u) {
+        s_.pairs.push_back({u, v, static_cast<size_t>(k)});  // offset set below
+      }
+    }
+  }
+  s_.fixed_begin[n_] = static_cast<int>(s_.fixed.size());
+  // Flown now, so that the search itself never grows the belief store.
+  for (int w : s_.fixed) BeliefPlan(w);
+  std::stable_sort(s_.pairs.begin(), s_.pairs.end(),
+                   [](const InternalPair& x, const InternalPair& y) {
+                     return x.v != y.v ? x.v < y.v : x.u < y.u;
+                   });
+  s_.pairs_of_v.assign(n_ + 1, 0);
+  size_t entries = 0;
+  for (const InternalPair& p : s_.pairs) {
+    entries += static_cast<size_t>(s_.plan_count[p.u]) * s_.plan_count[p.v];
+  }
+  s_.entries.assign(entries, Entry{});
+  s_.fixed_entries.assign(s_.plans.size(), Entry{});
+  // The proposal's passages are known from the check: plan 0 of every UAV flies the same path
+  // as its belief, bit for bit.
+  entries = 0;
+  for (InternalPair& p : s_.pairs) {
+    const size_t near_index = p.offset;
+    p.offset = entries;
+    entries += static_cast<size_t>(s_.plan_count[p.u]) * s_.plan_count[p.v];
+    ++s_.pairs_of_v[p.v + 1];
+    Entry& e = s_.entries[p.offset];
+    e.outcome = s_.near_outcome[near_index];
+    e.state = Entry::kExact;
+  }
+  for (int d = 0; d < n_; ++d) s_.pairs_of_v[d + 1] += s_.pairs_of_v[d];
+  for (int u = 0; u < n_; ++u) {
+    const int i = s_.members[u];
+    Entry& e = s_.fixed_entries[s_.plan_begin[u]];
+    for (int k = s_.near_begin[i]; k < s_.near_begin[i + 1]; ++k) {
+      if (s_.local_of[s_.near[k]] < 0) Combine(s_.near_outcome[k], &e.outcome);
+    }
+    e.state = Entry::kExact;
+  }
+}
+
+// Plan pu of local UAV u, flown on first use: a search that cuts a plan by its changes and
+// deviation alone never pays for its flight.
+int Run::Plan(int u, int pu) {
+  const int g = s_.plan_begin[u] + pu;
+  if (!s_.plans.flown(g)) {
+    s_.plans.Fly(g, Bare(traffic_.uavs[s_.members[u]]), o_.yaw_rate_deg_per_s);
+  }
+  return g;
+}
+
+Entry& Run::PairEntry(const InternalPair& p, int pu, int pv) {
+  Entry& e = s_.entries[p.offset + static_cast<size_t>(pu) * s_.plan_count[p.v] + pv];
+  if (e.state == Entry::kUnknown) {
+    e.bounds = PairBounds(s_.plans, Plan(p.u, pu), s_.plans, Plan(p.v, pv), sep_);
+    e.state = Entry::kBounded;
+  }
+  return e;
+}
+
+const Outcome& Run::Exact(const InternalPair& p, int pu, int pv) {
+  Entry& e = PairEntry(p, pu, pv);
+  if (e.state != Entry::kExact) {
+    e.outcome = PlanPassage(s_.plans, Plan(p.u, pu), s_.plans, Plan(p.v, pv), sep_);
+    e.state = Entry::kExact;
+  }
+  return e.outcome;
+}
+
+// The plan against all traffic outside the component, as one entry: bounds over those UAVs,
+// exact below the cap (pairs bounded beyond it are not flown).
+Entry& Run::FixedEntry(int u, int pu) {
+  Entry& e = s_.fixed_entries[s_.plan_begin[u] + pu];
+  if (e.state == Entry::kUnknown) {
+    const int g = Plan(u, pu);
+    for (int k = s_.fixed_begin[u]; k < s_.fixed_begin[u + 1]; ++k) {
+      const Bounds b = PairBounds(s_.plans, g, s_.beliefs, BeliefPlan(s_.fixed[k]), sep_);
+      e.bounds.lower_m = std::min(e.bounds.lower_m, b.lower_m);
+      e.bounds.upper_m = std::min(e.bounds.upper_m, b.upper_m);
+      e.bounds.certain_violations += b.certain_violations;
+    }
+    e.state = Entry::kBounded;
+  }
+  return e;
+}
+
+const Outcome& Run::FixedExact(int u, int pu) {
+  Entry& e = FixedEntry(u, pu);
+  if (e.state != Entry::kExact) {
+    const int g = s_.plan_begin[u] + pu;
+    Outcome o;
+    for (int k = s_.fixed_begin[u]; k < s_.fixed_begin[u + 1]; ++k) {
+      const int w = BeliefPlan(s_.fixed[k]);
+      if (PairBounds(s_.plans, g, s_.beliefs, w, sep_).lower_m >= cap_m_) continue;
+      Combine(PlanPassage(s_.plans, g, s_.beliefs, w, sep_), &o);
+    }
+    e.outcome = o;
+    e.state = Entry::kExact;
+  }
+  return e.outcome;
+}
+
+// Adds an entry (kind 0: pair p with plans pu, pv; kind 1: UAV u's plan pu against the fixed
+// traffic) to the partial key *k. Returns false when the candidate can no longer beat
+// best_key_; *k is then incomplete. The exact outcome is computed only when the bounds
+// cannot decide:
+//   - lower bound >= max(k's separation, R): no violation, and *k does not change;
+//   - with the certain violations added, k has more than best, or as many and the upper
+//     bound is below best's separation: the candidate loses to best whatever else happens.
+bool Run::Add(Entry& e, int kind, const InternalPair* p, int u, int pu, int pv, Key* k) {
+  if (e.state != Entry::kExact) {
+    const Bounds& b = e.bounds;
+    if (b.lower_m >= std::max(k->sep_m, sep_.radius_m)) return true;
+    const int at_least = k->violations + b.certain_violations;
+    if (at_least > best_key_.violations) return false;
+    if (at_least == best_key_.violations && b.upper_m < best_key_.sep_m) return false;
+  }
+  Extend(kind == 0 ? Exact(*p, pu, pv) : FixedExact(u, pu), cap_m_, k);
+  return Better(*k, best_key_);
+}
+
+// The key of a complete joint plan into *k; false (and *k incomplete) when it cannot beat
+// best_key_.
+bool Run::Evaluate(const std::vector<int>& joint, Key* k) {
+  *k = Key{0, cap_m_, 0, 0.0};
+  for (int u = 0; u < n_; ++u) {
+    const int g = s_.plan_begin[u] + joint[u];
+    k->changes += s_.changes[g];
+    k->deviation_deg += s_.deviation_deg[g];
+  }
+  if (!Better(*k, best_key_)) return false;
+  for (int u = 0; u < n_; ++u) {
+    if (!Add(FixedEntry(u, joint[u]), 1, nullptr, u, joint[u], 0, k)) return false;
+  }
+  for (const InternalPair& p : s_.pairs) {
+    if (!Add(PairEntry(p, joint[p.u], joint[p.v]), 0, &p, 0, joint[p.u], joint[p.v], k)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The first incumbents: the proposal (its passages are known from the check); with `uniform`,
+// then every UAV on the same discrete plan (hold, all L1, all R1, ...), which often resolves a
+// compound conflict at once (a roundabout), so the search starts from a strong incumbent.
+void Run::Seed(bool uniform) {
+  const int discrete = 2 * o_.max_turns + 1;
+  best_key_ = WorstKey();
+  s_.best_choice.assign(n_, 0);
+  s_.trial.assign(n_, 0);
+  Key k;
+  if (Evaluate(s_.trial, &k)) best_key_ = k;
+  for (int q = 0; q < discrete && uniform; ++q) {
+    for (int u = 0; u < n_; ++u) {
+      s_.trial[u] = s_.discrete_plan[static_cast<size_t>(u) * discrete + q];
+    }
+    if (Evaluate(s_.trial, &k)) {
+      best_key_ = k;
+      s_.best_choice = s_.trial;
+    }
+  }
+}
+
+// Depth-first over the UAVs in id order, from the seeds' incumbent; partial[d] is the key of
+// UAVs [0, d). Adding a UAV can only add violations, lower the minimum, add changes and
+// deviation, so a partial key that does not beat the incumbent cannot lead to a joint plan
+// that does. The seeds cost little more than they save: the search meets them anyway.
+void Run::Exhaustive() {
+  Seed(true);
+  s_.choice.assign(n_, -1);
+  s_.partial.resize(n_ + 1);
+  s_.partial[0] = Key{0, cap_m_, 0, 0.0};
+  int d = 0;
+  while (true) {
+    if (++s_.choice[d] >= s_.plan_count[d]) {
+      s_.choice[d] = -1;
+      if (d == 0) break;
+      --d;
+      continue;
+    }
+    const int pd = s_.choice[d];
+    const int g = s_.plan_begin[d] + pd;
+    Key k = s_.partial[d];
+    k.changes += s_.changes[g];
+    k.deviation_deg += s_.deviation_deg[g];
+    if (!Better(k, best_key_) || !Add(FixedEntry(d, pd), 1, nullptr, d, pd, 0, &k)) continue;
+    bool alive = true;
+    for (int q = s_.pairs_of_v[d]; q < s_.pairs_of_v[d + 1] && alive; ++q) {
+      const InternalPair& p = s_.pairs[q];
+      alive = Add(PairEntry(p, s_.choice[p.u], pd), 0, &p, 0, s_.choice[p.u], pd, &k);
+    }
+    if (!alive || !Better(k, best_key_)) continue;
+    if (d == n_ - 1) {
+      best_key_ = k;
+      s_.best_choice = s_.choice;
+      continue;
+    }
+    s_.partial[d + 1] = k;
+    ++d;
+  }
+}
+
+// The seeds, then best-response sweeps over the UAVs in id order (each takes its best plan
+// given the others), until a sweep improves nothing or the budget of evaluations is spent.
+void Run::Bounded() {
+  Seed(true);
+  long evaluations = 2 * o_.max_turns + 2;
+  s_.choice = s_.best_choice;
+  Key k;
+  bool improved = true;
+  while (improved && evaluations < o_.search_budget) {
+    improved = false;
+    for (int u = 0; u < n_ && evaluations < o_.search_budget; ++u) {
+      const int current = s_.choice[u];
+      int best_p = current;
+      s_.trial = s_.choice;
+      for (int p = 0; p < s_.plan_count[u] && evaluations < o_.search_budget; ++p) {
+        if (p == current) continue;
+        s_.trial[u] = p;
+        ++evaluations;
+        if (Evaluate(s_.trial, &k)) {
+          best_key_ = k;
+          best_p = p;
+        }
+      }
+      if (best_p != current) {
+        s_.choice[u] = best_p;
+        improved = true;
+      }
+    }
+  }
+  s_.best_choice = s_.choice;
+}
+
+void Run::Send() {
+  if (best_key_.violations > 0) ++decision_.unresolvable_components;
+  for (int u = 0; u < n_; ++u) {
+    const int i = s_.members[u];
+    const int pu = s_.best_choice[u];
+    const int g = s_.plan_begin[u] + pu;
+    // Exact below the cap; a pair bounded beyond it cannot come closer.
+    double min_m = FixedExact(u, pu).min_m;
+    for (const InternalPair& p : s_.pairs) {
+      if (p.u != u && p.v != u) continue;
+      const int a = s_.best_choice[p.u];
+      const int b = s_.best_choice[p.v];
+      const Entry& e = PairEntry(p, a, b);
+      if (e.state == Entry::kExact || e.bounds.lower_m < cap_m_) {
+        min_m = std::min(min_m, Exact(p, a, b).min_m);
+      }
+    }
+    UavDecision& d = decision_.uavs[i];
+    if (s_.changes[g] != 0) {
+      d.action = s_.first_action[g];
+      d.target_track_deg = WrapDeg360(traffic_.uavs[i].track_deg + ActionDeltaDeg(d.action));
+      d.shield_changed = true;
+    }
+    d.predicted_min_separation_m = min_m;
+    // Components decided later see this UAV fly what was sent.
+    s_.belief_cmd[i] = d.target_track_deg;
+    s_.belief_path_ok[i] = 0;
+    s_.belief_plan[i] = -1;
+  }
+}
+
+void Run::Component(const std::vector<int>& component) {
+  s_.members.clear();
+  for (int i : component) {
+    if (Advised(i)) s_.members.push_back(i);
+  }
+  n_ = static_cast<int>(s_.members.size());
+  if (n_ == 0) return;
+  std::sort(s_.members.begin(), s_.members.end(), [&](int x, int y) {
+    const std::string& a = traffic_.uavs[x].id;
+    const std::string& b = traffic_.uavs[y].id;
+    return a != b ? a < b : x < y;
+  });
+  for (int u = 0; u < n_; ++u) s_.local_of[s_.members[u]] = u;
+  if (CheckProposal()) {
+    for (int i : s_.members) decision_.uavs[i].predicted_min_separation_m = s_.min_sep_m[i];
+  } else {
+    BuildPlans();
+    BuildTables();
+    // P^n against the budget, without overflow.
+    double joints = 1.0;
+    for (int u = 0; u < n_; ++u) joints *= s_.plan_count[u];
+    if (joints <= o_.search_budget) {
+      Exhaustive();
+    } else {
+      Bounded();
+    }
+    Send();
+  }
+  for (int i : s_.members) s_.local_of[i] = -1;
+}
+
+}  // namespace
+
+ShieldPolicy::ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions options)
+    : inner_(std::move(inner)), options_(options) {
+  const auto fail = [](const std::string& what) {
+    throw std::invalid_argument("ShieldOptions: " + what);
+  };
+  if (inner_ == nullptr) throw std::invalid_argument("ShieldPolicy: inner policy is null");
+  const ShieldOptions& o = options_;
+  if (o.max_turns < 1 || o.max_turns > kMaxTurnsLimit) {
+    fail("max_turns=" + std::to_string(o.max_turns) + " must lie in [1, " +
+         std::to_string(kMaxTurnsLimit) + "]");
+  }
+  if (!(o.decision_interval_s > 0.0) || !std::isfinite(o.decision_interval_s)) {
+    fail("decision_interval_s=" + std::to_string(o.decision_interval_s) + " must be positive");
+  }
+  if (!(o.horizon_s > (o.max_turns - 1) * o.decision_interval_s) || !std::isfinite(o.horizon_s)) {
+    fail("horizon_s=" + std::to_string(o.horizon_s) + " must exceed (max_turns - 1) decisions");
+  }
+  if (!(o.yaw_rate_deg_per_s > 0.0)) {
+    fail("yaw_rate_deg_per_s=" + std::to_string(o.yaw_rate_deg_per_s) + " must be positive");
+  }
+  if (o.search_budget < 1) {
+    fail("search_budget=" + std::to_string(o.search_budget) + " must be positive");
+  }
+  if (!(o.comfort_margin_m >= 0.0) || !std::isfinite(o.comfort_margin_m)) {
+    fail("comfort_margin_m=" + std::to_string(o.comfort_margin_m) + " must be finite, >= 0");
+  }
+  if (!(o.separation.radius_m > 0.0)) fail("separation.radius_m must be positive");
+}
+
+std::string ShieldPolicy::Name() const { return inner_->Name() + "+shield"; }
+
+Decision ShieldPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) const {
+  Decision decision = inner_->Decide(graph, traffic);
+  if (decision.uavs.size() != traffic.uavs.size()) {
+    throw std::logic_error("ShieldPolicy: " + inner_->Name() + " returned " +
+                           std::to_string(decision.uavs.size()) + " decisions for " +
+                           std::to_string(traffic.uavs.size()) + " UAVs");
+  }
+  const std::vector<std::vector<int>> components = graph.Components();
+  if (components.empty()) return decision;
+  const SeparationParams& sep = graph.separation() ? *graph.separation() : options_.separation;
+  // Taken after the inner policy ran, so a shield inside a shield does not share it.
+  Scratch& scratch = ThreadScratch();
+  Run run(options_, sep, traffic, decision, scratch);
+  run.Prepare(components);
+  for (int c : scratch.order) run.Component(components[c]);
+  return decision;
+}
+
+}  // namespace uavcr

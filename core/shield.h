@@ -1,0 +1,137 @@
+// The verifying shield (issue 11): a Policy that wraps another one and sends its proposal only
+// when the proposal is predicted to keep every pair separated; otherwise it sends the first
+// decision of the best alternative plan it finds.
+//
+// Prediction. Per connected component of the conflict graph, the component's advised UAVs
+// fly the inner policy's proposal: the proposed target track commanded at t = 0, then held.
+// Every other UAV flies its current belief, also one command held: the sent command of a
+// component decided earlier in this call, the proposal of one not decided yet, the current
+// track for unadvised and non-cooperative UAVs. Motion is the simulator's own
+// (core/flight_path.h: yaw-rate-limited arcs, then straight) over [0, horizon_s], cut at the
+// decision times 0, 2, 4, ... s; each pair's passage over every piece comes from PassPair, in
+// continuous time. The traffic looked at is every UAV whose straight path comes within reach
+// of an advised UAV over the horizon: the grid broad phase of core/detection.h
+// (DetectConflictsInvolving), its radius enlarged by the largest drift any plan can make from
+// the straight path, so that pairs outside it can neither lose separation nor change the
+// ranking below. Not only the component.
+//
+// A pair "loses separation" when it is predicted to enter the LoS volume after t = 0 or to
+// come inside the NMAC volume. A pair already in LoS counts only if it leaves and re-enters:
+// that loss has happened and no plan can undo it (the simulator counts it once, at entry).
+//
+// Verdict. The proposal is kept, bit for bit, when no pair with an advised UAV of the
+// component loses separation. Otherwise the shield searches joint plans of the component's
+// advised UAVs. Each UAV's plans: its proposal (one command held), and "k turns of 15 deg to
+// one side, one per decision, then straight" for k = 0..max_turns on both sides (k = 0: hold
+// the track); plans identical to the proposal are merged into it. Joint plans are ranked
+// lexicographically:
+//   1. the fewest pairs (with an advised UAV of the component) that lose separation: none
+//      first;
+//   2. the largest predicted minimum separation, capped at radius + comfort_margin_m (beyond
+//      it every plan is as good, so the next criteria decide);
+//   3. the fewest UAVs whose first command differs from the proposal's;
+//   4. the least deviation: sum over UAVs of |final track - intended track|;
+//   5. ties: the first joint plan the search meets. The search visits the UAVs in
+//      (id, index) order and each UAV's plans in the order: proposal, plans whose first
+//      command is the proposal's, then hold, L1, R1, L2, R2, ... So ties break by UAV id, not
+//      by position in the traffic.
+//
+// Search and budget, per component of n advised UAVs with P plans each (P = 2 max_turns + 1,
+// + 1 for a proposal that is not a discrete plan; 9 or 10 by default):
+//   - seeds first: the proposal, then "every UAV on the same discrete plan" (all hold, all
+//     L1, all R1, ...), which often solves a compound conflict at once;
+//   - P^n <= search_budget: exhaustive, depth-first over the UAVs with branch and bound (each
+//     criterion only worsens as UAVs are added, so a partial plan that does not beat the best
+//     complete one is cut): the optimum of the ranking over all P^n joint plans;
+//   - above: bounded, deterministic: from the best seed, best-response sweeps over the UAVs
+//     in id order (each UAV takes its best plan given the others) until a sweep improves
+//     nothing or search_budget joint plans have been evaluated.
+// A pair of plans costs PassPair only when cheap bounds cannot decide it: from the plans'
+// positions at the decision times, a lower bound on their distance (speeds bound how fast it
+// changes), an upper bound (the closest sample) and a certain loss of separation (a sample
+// inside the LoS volume when t = 0 is not). Outcomes are computed once, on first use, and
+// plans are flown when first needed. Measured (BM_Shield, BM_ShieldCheck): a kept proposal
+// costs about 1 us per UAV; a search 20-200 us for 2-8 UAVs.
+//
+// Only the first decision of the chosen plan is sent (the next request re-plans): LEFT, NONE
+// or RIGHT with target track WrapDeg360(track + ActionDeltaDeg(action)), also for continuous
+// inner policies. When the chosen plan's first command is the proposal's, the proposal's
+// UavDecision is sent unchanged. A component whose best joint plan still loses separation is
+// counted in Decision::unresolvable_components and flies that plan (fewest losses, then the
+// largest minimum separation).
+//
+// Reported per advised UAV: shield_changed, and predicted_min_separation_m along the plan it
+// got (the proposal held, or the chosen plan): exact when below radius + comfort_margin_m;
+// otherwise a value at least that large (+infinity when no UAV comes within reach).
+//
+// Separation standard: the graph's (ConflictGraph::separation()) when it carries one, else
+// ShieldOptions::separation.
+//
+// Limits. The plans assume the UAV keeps its advisories; a UAV that drops out of the conflict
+// graph before a multi-decision plan ends holds its track (SPEC §3), which can cut the plan
+// short. The shield acts only on components of the graph, so the graph's look-ahead bounds
+// how early it can act.
+//
+// Thread safety and allocation: Decide is const and touches no shared mutable state; the
+// inner policy must be thread-safe too (the Policy contract). Scratch space (plans, flight
+// paths, outcome tables, search stacks) is thread_local and only grows. Everything a search
+// touches is sized before it starts: the plan store and the belief plans of the traffic
+// around the component are filled, the outcome tables allocated, the search vectors sized to
+// n. Evaluating a candidate then only reads and writes those (PassPair and the flight-path
+// functions do not allocate, and the states handed between pieces carry no id string), so no
+// candidate allocates. A warm thread allocates per call only the returned Decision, the inner
+// policy's own allocations, the graph's component lists and the broad phase's result.
+#ifndef UAVCR_CORE_SHIELD_H_
+#define UAVCR_CORE_SHIELD_H_
+
+#include <memory>
+#include <string>
+
+#include "core/conflict_graph.h"
+#include "core/cpa.h"
+#include "core/params.h"
+#include "core/policy.h"
+#include "core/traffic.h"
+
+namespace uavcr {
+
+struct ShieldOptions {
+  // Prediction horizon from the decision time. Must exceed (max_turns - 1) decisions.
+  double horizon_s = 15.0;
+  // K: the longest turning plan, in 15 deg turns (one per decision).
+  int max_turns = 4;
+  // Complete joint candidates per component: exhaustive while P^n fits, bounded search above.
+  int search_budget = 4096;
+  // Minimum separations beyond radius + this rank equal (criterion 2 above).
+  double comfort_margin_m = 30.0;
+  double decision_interval_s = kDecisionIntervalS;
+  double yaw_rate_deg_per_s = kMaxYawRateDegPerS;
+  // Used when the conflict graph carries no separation standard.
+  SeparationParams separation{};
+};
+
+class ShieldPolicy final : public Policy {
+ public:
+  // Throws std::invalid_argument for a null inner policy or unusable options (non-positive
+  // times, yaw rate, radius or budget, max_turns outside [1, 12], a horizon not beyond
+  // max_turns - 1 decisions, a negative margin).
+  ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions options = {});
+
+  // The inner policy's name + "+shield", e.g. "dgn+shield".
+  std::string Name() const override;
+  // The inner decision with the shield's verdict per component (see above). Every UAV gets
+  // an entry; advised UAVs carry shield_changed and predicted_min_separation_m. Throws
+  // std::logic_error when the inner policy returns a decision of the wrong size.
+  Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
+
+  const Policy& inner() const { return *inner_; }
+  const ShieldOptions& options() const { return options_; }
+
+ private:
+  std::shared_ptr<const Policy> inner_;
+  ShieldOptions options_;
+};
+
+}  // namespace uavcr
+
+#endif  // UAVCR_CORE_SHIELD_H_

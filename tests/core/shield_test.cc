@@ -1,0 +1,432 @@
+#include "core/shield.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/angles.h"
+#include "core/conflict_graph.h"
+#include "core/episode.h"
+#include "core/flight_path.h"
+#include "core/mvp.h"
+#include "core/scenario.h"
+#include "core/simulator.h"
+
+namespace uavcr {
+namespace {
+
+uint64_t Bits(double x) { return std::bit_cast<uint64_t>(x); }
+
+UavState Uav(const char* id, double east, double north, double track, double speed,
+             bool cooperative = true) {
+  UavState u;
+  u.id = id;
+  u.east_m = east;
+  u.north_m = north;
+  u.alt_m = 100.0;
+  u.track_deg = track;
+  u.intended_track_deg = track;
+  u.speed_mps = speed;
+  u.cooperative = cooperative;
+  return u;
+}
+
+Traffic Make(std::vector<UavState> uavs) {
+  Traffic t;
+  t.uavs = std::move(uavs);
+  return t;
+}
+
+// The tests detect conflicts further ahead than the paper's 8 s, so that the geometries below
+// stay readable; the shield reads the standard from the graph.
+SeparationParams Standard() {
+  SeparationParams s;
+  s.lookahead_s = 30.0;
+  return s;
+}
+
+std::shared_ptr<const Policy> Shielded(std::string_view inner, ShieldOptions options = {}) {
+  return std::make_shared<ShieldPolicy>(MakeBaselinePolicy(inner, Standard()), options);
+}
+
+// An inner policy that proposes fixed target tracks for the UAVs in conflict.
+class FixedPolicy final : public Policy {
+ public:
+  explicit FixedPolicy(std::map<std::string, double> target_deg) : target_(std::move(target_deg)) {}
+  std::string Name() const override { return "fixed"; }
+  Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override {
+    Decision d = HoldAll(traffic);
+    const std::vector<bool> advised = AdvisedMask(graph, traffic);
+    for (int i = 0; i < traffic.size(); ++i) {
+      if (!advised[i]) continue;
+      UavDecision& u = d.uavs[i];
+      u.advised = true;
+      const auto it = target_.find(traffic.uavs[i].id);
+      if (it == target_.end()) continue;
+      u.target_track_deg = it->second;
+      const double change = AngleDiffDeg(it->second, traffic.uavs[i].track_deg);
+      u.action = change < 0.0 ? Action::kLeft : change > 0.0 ? Action::kRight : Action::kNone;
+      u.scores = {0.25f, -1.5f, 3.0f};
+    }
+    return d;
+  }
+
+ private:
+  std::map<std::string, double> target_;
+};
+
+// Flies `initial` with `policy` for `seconds` and returns the smallest horizontal distance of
+// any pair with a cooperative UAV, in continuous time: each decision interval is checked with
+// PassPair on the commands the simulator flies; los_intervals counts (pair, interval)s in LoS.
+struct Flight {
+  double min_separation_m = std::numeric_limits<double>::infinity();
+  int los_intervals = 0;
+  std::vector<Traffic> traffic;  // before each decision
+  std::vector<Decision> decisions;
+};
+
+Flight Fly(const Traffic& initial, const Policy& policy, double seconds) {
+  SimOptions sim;
+  sim.separation = Standard();
+  sim.episode_length_s = seconds;
+  Flight flight;
+  const auto decide = [&](const ConflictGraph& graph, const Traffic& traffic) {
+    Decision d = policy.Decide(graph, traffic);
+    std::vector<FlightPath> paths;
+    for (int i = 0; i < traffic.size(); ++i) {
+      const UavState& u = traffic.uavs[i];
+      const bool advised = d.uavs[i].advised && u.cooperative;
+      paths.push_back(PlanFlight(u, advised ? d.uavs[i].target_track_deg : u.track_deg,
+                                 sim.yaw_rate_deg_per_s, sim.decision_interval_s));
+    }
+    for (int a = 0; a < traffic.size(); ++a) {
+      for (int b = a + 1; b < traffic.size(); ++b) {
+        if (!traffic.uavs[a].cooperative && !traffic.uavs[b].cooperative) continue;
+        const PairPassage p = PassPair(paths[a], paths[b], sim.separation);
+        flight.min_separation_m = std::min(flight.min_separation_m, p.min_distance_m);
+        if (p.los) ++flight.los_intervals;
+      }
+    }
+    flight.traffic.push_back(traffic);
+    flight.decisions.push_back(d);
+    return d;
+  };
+  RunEpisode(initial, decide, sim);
+  return flight;
+}
+
+// Whether the pair loses separation when `uav` commands `track_deg` once and then holds it
+// (the other holding its track), over `seconds`.
+bool LosesSeparationAfterOneCommand(const Traffic& t, int uav, double track_deg, double seconds) {
+  const FlightPath a = PlanFlight(t.uavs[uav], track_deg, kMaxYawRateDegPerS, seconds);
+  const FlightPath b =
+      PlanFlight(t.uavs[1 - uav], t.uavs[1 - uav].track_deg, kMaxYawRateDegPerS, seconds);
+  return PassPair(a, b, Standard()).los;
+}
+
+TEST(ShieldTest, NameAppendsShield) {
+  EXPECT_EQ(Shielded("none")->Name(), "none+shield");
+  EXPECT_EQ(Shielded("mvp")->Name(), "mvp+shield");
+  EXPECT_EQ(Shielded("mvp_continuous")->Name(), "mvp_continuous+shield");
+}
+
+TEST(ShieldTest, RejectsUnusableOptions) {
+  const std::shared_ptr<const Policy> none = std::make_shared<NonePolicy>();
+  EXPECT_THROW(ShieldPolicy(nullptr), std::invalid_argument);
+  ShieldOptions o;
+  o.max_turns = 0;
+  EXPECT_THROW(ShieldPolicy(none, o), std::invalid_argument);
+  o = {};
+  o.horizon_s = 5.0;  // 4 turns need more than 3 decisions of 2 s
+  EXPECT_THROW(ShieldPolicy(none, o), std::invalid_argument);
+  o = {};
+  o.search_budget = 0;
+  EXPECT_THROW(ShieldPolicy(none, o), std::invalid_argument);
+  o = {};
+  o.comfort_margin_m = -1.0;
+  EXPECT_THROW(ShieldPolicy(none, o), std::invalid_argument);
+}
+
+TEST(ShieldTest, NoConflictPassesTheInnerDecisionThrough) {
+  const Traffic t = Make({Uav("A", 0, 0, 0, 10), Uav("B", 5000, 0, 0, 10)});
+  const ConflictGraph g = BuildConflictGraph(t, Standard());
+  const Decision d = Shielded("mvp")->Decide(g, t);
+  ASSERT_EQ(d.uavs.size(), 2u);
+  for (const UavDecision& u : d.uavs) {
+    EXPECT_FALSE(u.advised);
+    EXPECT_FALSE(u.shield_changed);
+    EXPECT_FALSE(u.predicted_min_separation_m.has_value());
+  }
+  EXPECT_EQ(d.unresolvable_components, 0);
+}
+
+// Converging with a 200 m CPA (a conflict); both turning right 15 deg and holding opens it
+// beyond R, so that proposal goes out exactly as the inner policy made it.
+TEST(ShieldTest, SafeProposalIsKeptBitForBit) {
+  const Traffic t = Make({Uav("A", 0, 0, 90, 10), Uav("B", 400, 200, 270, 10)});
+  const ConflictGraph g = BuildConflictGraph(t, Standard());
+  ASSERT_EQ(g.edges().size(), 1u);
+  // Continuous-style targets (not a multiple of 15 deg) must survive untouched too.
+  const auto inner =
+      std::make_shared<FixedPolicy>(std::map<std::string, double>{{"A", 105.0}, {"B", 291.5}});
+  const ShieldPolicy shield(inner);
+  const Decision want = inner->Decide(g, t);
+  const Decision got = shield.Decide(g, t);
+  ASSERT_EQ(got.uavs.size(), want.uavs.size());
+  for (size_t i = 0; i < got.uavs.size(); ++i) {
+    const UavDecision& x = got.uavs[i];
+    const UavDecision& y = want.uavs[i];
+    EXPECT_EQ(x.advised, y.advised);
+    EXPECT_EQ(x.action, y.action);
+    EXPECT_EQ(Bits(x.target_track_deg), Bits(y.target_track_deg));
+    for (int a = 0; a < kNumActions; ++a) EXPECT_EQ(x.scores[a], y.scores[a]);
+    EXPECT_FALSE(x.shield_changed);
+    ASSERT_TRUE(x.predicted_min_separation_m.has_value());
+    EXPECT_GE(*x.predicted_min_separation_m, kSelfSeparationRadiusM);
+  }
+  EXPECT_EQ(got.unresolvable_components, 0);
+}
+
+TEST(ShieldTest, HeadOnPairProposedNoneGetsAResolvingTurn) {
+  // LoS in 13 s, inside the default 20 s horizon.
+  const Traffic t = Make({Uav("A", 0, 0, 90, 10), Uav("B", 500, 0, 270, 10)});
+  const ConflictGraph g = BuildConflictGraph(t, Standard());
+  ASSERT_EQ(g.edges().size(), 1u);
+  const auto shield = Shielded("none");
+  const Decision d = shield->Decide(g, t);
+  bool turned = false;
+  for (const UavDecision& u : d.uavs) {
+    ASSERT_TRUE(u.advised);
+    ASSERT_TRUE(u.predicted_min_separation_m.has_value());
+    EXPECT_GE(*u.predicted_min_separation_m, kSelfSeparationRadiusM);
+    if (u.action != Action::kNone) {
+      turned = true;
+      EXPECT_TRUE(u.shield_changed);
+    }
+  }
+  EXPECT_TRUE(turned);
+  EXPECT_EQ(d.unresolvable_components, 0);
+  // Re-planned every decision, the closed loop keeps the pair separated.
+  const Flight unshielded = Fly(t, NonePolicy(), 60.0);
+  EXPECT_GT(unshielded.los_intervals, 0);
+  const Flight f = Fly(t, *shield, 60.0);
+  EXPECT_EQ(f.los_intervals, 0);
+  EXPECT_GE(f.min_separation_m, kSelfSeparationRadiusM);
+}
+
+// A slow non-cooperative intruder head-on: one 15 deg turn and holding is not enough on
+// either side, but turning again at the next decisions is, so the shield must see beyond the
+// first decision to pick it.
+TEST(ShieldTest, MultiDecisionPlanSolvesWhatOneTurnCannot) {
+  const double own_speed = 12.0;
+  const double d = 500.0;
+  const Traffic t =
+      Make({Uav("A", 0, 0, 90, own_speed), Uav("B", d + 5.0 * d / own_speed, 0, 270, 5, false)});
+  const auto shield = Shielded("none");
+  const Flight f = Fly(t, *shield, 40.0);
+  EXPECT_EQ(f.los_intervals, 0);
+  EXPECT_GE(f.min_separation_m, kSelfSeparationRadiusM);
+  // The first intervention turns where one turn and holding loses separation either way, and
+  // a later decision turns the same way again.
+  size_t first = 0;
+  while (first < f.decisions.size() && !f.decisions[first].uavs[0].shield_changed) ++first;
+  ASSERT_LT(first, f.decisions.size());
+  const Traffic& then = f.traffic[first];
+  const Action turn = f.decisions[first].uavs[0].action;
+  ASSERT_NE(turn, Action::kNone);
+  EXPECT_TRUE(LosesSeparationAfterOneCommand(then, 0, then.uavs[0].track_deg - 15.0, 40.0));
+  EXPECT_TRUE(LosesSeparationAfterOneCommand(then, 0, then.uavs[0].track_deg + 15.0, 40.0));
+  int same_way = 0;
+  for (size_t k = first + 1; k < f.decisions.size(); ++k) {
+    same_way += f.decisions[k].uavs[0].action == turn ? 1 : 0;
+  }
+  EXPECT_GE(same_way, 1);
+  // The intruder is never advised.
+  for (const Decision& dec : f.decisions) {
+    EXPECT_FALSE(dec.uavs[1].shield_changed);
+    EXPECT_FALSE(dec.uavs[1].predicted_min_separation_m.has_value());
+  }
+}
+
+TEST(ShieldTest, NonCooperativeCrossingIntruderIsAvoided) {
+  // The intruder crosses from the south, aimed at the ownship's position after 30 s.
+  const Traffic t = Make({Uav("A", 0, 0, 90, 10), Uav("N", 300, -300, 0, 10, false)});
+  const ConflictGraph g = BuildConflictGraph(t, Standard());
+  ASSERT_EQ(g.edges().size(), 1u);
+  const Flight unshielded = Fly(t, NonePolicy(), 60.0);
+  EXPECT_GT(unshielded.los_intervals, 0);
+  const Flight f = Fly(t, *Shielded("mvp"), 60.0);
+  EXPECT_EQ(f.los_intervals, 0);
+  for (const Decision& dec : f.decisions) {
+    EXPECT_FALSE(dec.uavs[1].advised);
+    EXPECT_EQ(Bits(dec.uavs[1].target_track_deg), Bits(t.uavs[1].track_deg));
+  }
+}
+
+TEST(ShieldTest, UnresolvableConflictIsCounted) {
+  // Head-on at 15 m/s each, 300 m apart: LoS in 2 s whatever anyone does.
+  const Traffic t = Make({Uav("A", 0, 0, 90, 15), Uav("B", 300, 0, 270, 15)});
+  const ConflictGraph g = BuildConflictGraph(t, Standard());
+  const Decision d = Shielded("mvp")->Decide(g, t);
+  EXPECT_EQ(d.unresolvable_components, 1);
+  for (const UavDecision& u : d.uavs) {
+    ASSERT_TRUE(u.predicted_min_separation_m.has_value());
+    EXPECT_LT(*u.predicted_min_separation_m, kSelfSeparationRadiusM);
+  }
+  // A resolvable pair elsewhere is not counted.
+  Traffic two = t;
+  two.uavs.push_back(Uav("C", 0, 5000, 90, 10));
+  two.uavs.push_back(Uav("D", 700, 5000, 270, 10));
+  EXPECT_EQ(
+      Shielded("mvp")->Decide(BuildConflictGraph(two, Standard()), two).unresolvable_components, 1);
+}
+
+TEST(ShieldTest, ContinuousProposalIsReplacedByADiscreteTurn) {
+  // The proposal (a 3 deg nudge held) does not resolve the head-on pair: what goes out is one
+  // of the three discrete actions, with the action's target track.
+  const Traffic t = Make({Uav("A", 0, 0, 90, 10), Uav("B", 500, 0, 270, 10)});
+  const ConflictGraph g = BuildConflictGraph(t, Standard());
+  const ShieldPolicy shield(
+      std::make_shared<FixedPolicy>(std::map<std::string, double>{{"A", 93.0}, {"B", 273.0}}));
+  const Decision d = shield.Decide(g, t);
+  bool changed = false;
+  for (int i = 0; i < 2; ++i) {
+    const UavDecision& u = d.uavs[i];
+    if (!u.shield_changed) continue;
+    changed = true;
+    EXPECT_EQ(Bits(u.target_track_deg),
+              Bits(WrapDeg360(t.uavs[i].track_deg + ActionDeltaDeg(u.action))));
+  }
+  EXPECT_TRUE(changed);
+  EXPECT_EQ(d.unresolvable_components, 0);
+}
+
+TEST(ShieldTest, SeparationStandardComesWithTheGraph) {
+  // A 200 m CPA: a loss of separation under 240 m, none under 150 m.
+  const Traffic t = Make({Uav("A", 0, 0, 90, 10), Uav("B", 400, 200, 270, 10)});
+  SeparationParams narrow = Standard();
+  narrow.radius_m = 150.0;
+  std::vector<Conflict> edges = DetectConflicts(t, Standard());
+  ASSERT_EQ(edges.size(), 1u);
+  const auto shield = Shielded("none");
+  // The graph says 150 m: holding is safe, nothing changes.
+  const Decision with_graph = shield->Decide(ConflictGraph(2, edges, narrow), t);
+  EXPECT_FALSE(with_graph.uavs[0].shield_changed);
+  EXPECT_FALSE(with_graph.uavs[1].shield_changed);
+  // No standard on the graph: the options' 240 m apply and the shield turns someone.
+  const Decision from_options = shield->Decide(ConflictGraph(2, edges), t);
+  EXPECT_TRUE(from_options.uavs[0].shield_changed || from_options.uavs[1].shield_changed);
+  EXPECT_EQ(BuildConflictGraph(t, narrow).separation()->radius_m, 150.0);
+}
+
+// A generated compound conflict: the same input gives the same output, and so does the same
+// traffic in another order (ties break by UAV id).
+TEST(ShieldTest, DeterministicAndIndependentOfTrafficOrder) {
+  ScenarioParams p;
+  p.target = 6;
+  const Scenario s = GenerateScenario(p, 20240611);
+  const Traffic& t = s.traffic;
+  const ConflictGraph g = BuildConflictGraph(t, Standard());
+  ASSERT_GE(g.edges().size(), 3u);
+  const auto shield = Shielded("none");
+  const Decision a = shield->Decide(g, t);
+  const Decision b = shield->Decide(g, t);
+  int changed = 0;
+  for (size_t i = 0; i < a.uavs.size(); ++i) {
+    EXPECT_EQ(a.uavs[i].action, b.uavs[i].action);
+    EXPECT_EQ(Bits(a.uavs[i].target_track_deg), Bits(b.uavs[i].target_track_deg));
+    EXPECT_EQ(a.uavs[i].shield_changed, b.uavs[i].shield_changed);
+    EXPECT_EQ(a.uavs[i].predicted_min_separation_m, b.uavs[i].predicted_min_separation_m);
+    changed += a.uavs[i].shield_changed ? 1 : 0;
+  }
+  EXPECT_GT(changed, 0);  // the case exercises the search
+
+  Traffic reversed = t;
+  std::reverse(reversed.uavs.begin(), reversed.uavs.end());
+  const Decision r = shield->Decide(BuildConflictGraph(reversed, Standard()), reversed);
+  const int n = t.size();
+  for (int i = 0; i < n; ++i) {
+    const UavDecision& x = a.uavs[i];
+    const UavDecision& y = r.uavs[n - 1 - i];
+    EXPECT_EQ(x.action, y.action) << t.uavs[i].id;
+    EXPECT_EQ(Bits(x.target_track_deg), Bits(y.target_track_deg)) << t.uavs[i].id;
+    EXPECT_EQ(x.shield_changed, y.shield_changed) << t.uavs[i].id;
+    ASSERT_EQ(x.predicted_min_separation_m.has_value(), y.predicted_min_separation_m.has_value());
+    if (x.predicted_min_separation_m && std::isfinite(*x.predicted_min_separation_m)) {
+      EXPECT_NEAR(*x.predicted_min_separation_m, *y.predicted_min_separation_m, 1e-6);
+    } else {
+      EXPECT_EQ(x.predicted_min_separation_m, y.predicted_min_separation_m);
+    }
+  }
+  EXPECT_EQ(a.unresolvable_components, r.unresolvable_components);
+}
+
+// Above the exhaustive size the bounded search still resolves what it can and stays
+// deterministic.
+TEST(ShieldTest, BoundedSearchForLargeComponents) {
+  ScenarioParams p;
+  p.target = 8;
+  const Scenario s = GenerateScenario(p, 77);
+  const ConflictGraph g = BuildConflictGraph(s.traffic, Standard());
+  ShieldOptions tight;
+  tight.search_budget = 50;
+  const auto shield = Shielded("none", tight);
+  const Decision a = shield->Decide(g, s.traffic);
+  const Decision b = shield->Decide(g, s.traffic);
+  int changed = 0;
+  for (size_t i = 0; i < a.uavs.size(); ++i) {
+    EXPECT_EQ(a.uavs[i].action, b.uavs[i].action);
+    EXPECT_EQ(a.uavs[i].predicted_min_separation_m, b.uavs[i].predicted_min_separation_m);
+    changed += a.uavs[i].shield_changed ? 1 : 0;
+  }
+  EXPECT_GT(changed, 0);
+  // With the default budget the same components are searched exhaustively: never worse.
+  const Decision full = Shielded("none")->Decide(g, s.traffic);
+  EXPECT_LE(full.unresolvable_components, a.unresolvable_components);
+}
+
+TEST(ShieldTest, ConcurrentCallsAgreeWithSequentialOnes) {
+  std::vector<Traffic> snapshots;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    ScenarioParams p;
+    p.target = 3 + static_cast<int>(seed % 4);
+    snapshots.push_back(GenerateScenario(p, seed).traffic);
+  }
+  const auto shield = Shielded("mvp");
+  std::vector<Decision> want;
+  for (const Traffic& t : snapshots)
+    want.push_back(shield->Decide(BuildConflictGraph(t, Standard()), t));
+  std::vector<int> mismatches(4, 0);
+  std::vector<std::thread> threads;
+  for (int k = 0; k < 4; ++k) {
+    threads.emplace_back([&, k] {
+      for (int rep = 0; rep < 5; ++rep) {
+        for (size_t s = 0; s < snapshots.size(); ++s) {
+          const size_t j = (s + k) % snapshots.size();
+          const Traffic& t = snapshots[j];
+          const Decision d = shield->Decide(BuildConflictGraph(t, Standard()), t);
+          for (size_t i = 0; i < d.uavs.size(); ++i) {
+            if (Bits(d.uavs[i].target_track_deg) != Bits(want[j].uavs[i].target_track_deg)) {
+              ++mismatches[k];
+            }
+          }
+        }
+      }
+    });
+  }
+  for (std::thread& th : threads) th.join();
+  for (int m : mismatches) EXPECT_EQ(m, 0);
+}
+
+}  // namespace
+}  // namespace uavcr
