@@ -15,6 +15,7 @@ add_library(uavcr_core STATIC
   policy.cc
   reward.cc
   scenario.cc
+  shield.cc
   simulator.cc
   traffic.cc)
 add_library(uavcr::core ALIAS uavcr_core)

@@ -13,6 +13,7 @@ foreach(stem
     mvp_test
     reward_test
     scenario_test
+    shield_test
     simulator_test)
   uavcr_add_test(core_${stem} SOURCES ${stem}.cc LIBS uavcr::core)
 endforeach()
