@@ -73,24 +73,6 @@ absl::Status WaitConnected(const std::vector<std::shared_ptr<grpc::Channel>>& ch
   return absl::OkStatus();
 }
 
-void DefineTls(cli::Flags* flags, const std::string& prefix) {
-  flags->Define(prefix + "-ca", "",
-                "PEM file of the CA that signed the server's certificate (enables TLS)");
-  flags->Define(prefix + "-cert", "", "PEM client certificate (mutual TLS)");
-  flags->Define(prefix + "-key", "", "PEM client private key (mutual TLS)");
-  flags->Define(prefix + "-server-name", "",
-                "name the server certificate must carry, when it is not the target's host");
-}
-
-ChannelOptions TlsOptions(const cli::Flags& flags, const std::string& prefix) {
-  ChannelOptions o;
-  o.tls_ca_file = flags.Str(prefix + "-ca");
-  o.tls_cert_file = flags.Str(prefix + "-cert");
-  o.tls_key_file = flags.Str(prefix + "-key");
-  o.tls_server_name = flags.Str(prefix + "-server-name");
-  return o;
-}
-
 absl::StatusOr<std::string> ReadToken(const std::string& path) {
   auto text = io::ReadTextFile(path);
   if (!text.ok()) return text.status();

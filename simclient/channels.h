@@ -14,7 +14,6 @@
 
 #include "absl/status/statusor.h"
 #include "cli/flag_table.h"
-#include "cli/flags.h"
 
 namespace uavcr::sim {
 
@@ -40,10 +39,6 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const std::string& ta
 // Waits until every channel is connected (or `timeout_s` passes). Fails naming the target.
 absl::Status WaitConnected(const std::vector<std::shared_ptr<grpc::Channel>>& channels,
                            const std::string& target, double timeout_s);
-
-// The TLS flags of a command: <prefix>-ca, -cert, -key, -server-name; and their values.
-void DefineTls(cli::Flags* flags, const std::string& prefix = "tls");
-ChannelOptions TlsOptions(const cli::Flags& flags, const std::string& prefix = "tls");
 
 // Adds the TLS flags of a command, <prefix>-ca, -cert, -key and -server-name, to `table`;
 // they fill the ChannelOptions that `field` (a member pointer or accessor) reaches.

@@ -1,6 +1,7 @@
 #include "simclient/commands.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -9,57 +10,28 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "cli/dispatch.h"
 #include "core/city.h"
-#include "cli/flags.h"
+#include "core/mvp.h"
 #include "io/scenario_file.h"
 #include "io/text_file.h"
 #include "report/episode_svg.h"
-#include "core/mvp.h"
 #include "simclient/bluesky_scn.h"
-#include "simclient/channels.h"
 #include "simclient/fly.h"
 #include "simclient/load_generator.h"
-#include "simclient/request_pool.h"
 #include "simclient/swap_drill.h"
 
 namespace uavcr::sim {
 namespace {
 
-constexpr int kOk = 0;
-constexpr int kFailed = 1;
-constexpr int kUsage = 2;
+using cli::kExitFailed;
+using cli::kExitOk;
+using cli::kExitUsage;
 
 int Fail(std::ostream& err, const absl::Status& status) {
   err << "uavcr-sim: " << status.message() << "\n";
-  return kFailed;
+  return kExitFailed;
 }
-
-int Help(std::ostream& out, const std::string& command, const cli::Flags& flags) {
-  out << "uavcr-sim " << command << " flags:\n" << flags.Help();
-  return kOk;
-}
-
-int Usage(std::ostream& err, const std::string& command, const cli::Flags& flags,
-          const absl::Status& status) {
-  err << "uavcr-sim " << command << ": " << status.message() << "\n\nFlags:\n" << flags.Help();
-  return kUsage;
-}
-
-// Reads the typed flags named in `ints` / `doubles`, stopping at the first malformed one.
-struct FlagReader {
-  const cli::Flags& flags;
-  absl::Status status;
-  long long Int(const std::string& name) {
-    long long v = 0;
-    if (status.ok()) status = flags.Int(name, &v);
-    return v;
-  }
-  double Double(const std::string& name) {
-    double v = 0;
-    if (status.ok()) status = flags.Double(name, &v);
-    return v;
-  }
-};
 
 std::string MachineLine() {
   return absl::StrCat(std::thread::hardware_concurrency(), " hardware threads");
@@ -68,353 +40,396 @@ std::string MachineLine() {
 }  // namespace
 
 // ---------------------------------------------------------------------------------- load
-int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  cli::Flags flags;
-  flags.Define("target", "127.0.0.1:50051", "HOST:PORT of the advisory service");
-  flags.Define("method", "advisories", "advisories | stream | detect | health");
-  flags.Define("uavs", "4", "UAVs per snapshot (generator up to 12, city mix above)");
-  flags.DefineSwitch("city", "snapshots from the dense city mix whatever --uavs");
-  flags.Define("city-side", "0", "side of the city square, m (0 = default density)");
-  flags.Define("pool", "0", "distinct pre-generated requests (0 = 256, city 8)");
-  flags.Define("seed", "1", "seed of the generated snapshots");
-  flags.Define("policy", "", "RequestOptions.policy (\"\" = the active model; mvp, none, ...)");
-  flags.DefineSwitch("omit-graph", "ask for advisories only (RequestOptions.omit_graph)");
-  flags.Define("invalid-every", "0",
-               "every n-th pool request is invalid on purpose (negative speed)");
-  flags.Define("concurrency", "8", "requests in flight (closed loop); cap in open loop");
-  flags.Define("connections", "1", "gRPC connections (channels with distinct arguments)");
-  flags.Define("rps", "0", "open loop at this rate, requests/s (0 = closed loop)");
-  flags.Define("duration", "10", "measured seconds");
-  flags.Define("warmup", "1", "seconds of warm-up before the measurement");
-  flags.Define("deadline", "5000", "per-request deadline, ms (0 = none)");
-  flags.Define("json", "", "write the report as JSON to this file");
-  flags.DefineSwitch("compare-health",
-                     "also measure --method health (the ceiling) and report the ratio");
-  flags.Define("compare-rounds", "5",
-               "with --compare-health: alternate this many rounds of health and the method, "
-               "duration/N each, so that the machine's noise hits both alike");
-  flags.Define("swap-every", "0",
-               "hot-swap drill: activate the next model version every S seconds");
-  flags.Define("admin", "", "HOST:PORT of the ModelAdmin service (swap drill)");
-  flags.Define("admin-token-file", "", "file holding the admin bearer token");
-  flags.Define("model-name", "", "swap drill: only versions of this model");
-  flags.DefineSwitch("fail-on-errors",
-                     "exit 1 when a request failed (other than the invalid ones)");
-  flags.DefineSwitch("quiet", "no per-second progress");
-  flags.Define("connect-timeout", "10", "seconds to wait for the connections");
-  DefineTls(&flags);
-  DefineTls(&flags, "admin-tls");
-  if (auto s = flags.Parse(argc, argv, 1); !s.ok()) return Usage(err, "load", flags, s);
-  if (flags.help()) return Help(out, "load", flags);
+namespace {
 
-  FlagReader rd{flags, absl::OkStatus()};
-  PoolOptions pool_options;
-  pool_options.uavs = static_cast<int>(rd.Int("uavs"));
-  pool_options.city = flags.Switch("city");
-  pool_options.city_side_m = rd.Double("city-side");
-  pool_options.size = static_cast<int>(rd.Int("pool"));
-  pool_options.seed = static_cast<uint64_t>(rd.Int("seed"));
-  pool_options.policy = flags.Str("policy");
-  pool_options.omit_graph = flags.Switch("omit-graph");
-  pool_options.invalid_every = static_cast<int>(rd.Int("invalid-every"));
-  LoadOptions load;
-  load.concurrency = static_cast<int>(rd.Int("concurrency"));
-  const int connections = static_cast<int>(rd.Int("connections"));
-  load.rps = rd.Double("rps");
-  load.duration_s = rd.Double("duration");
-  load.warmup_s = rd.Double("warmup");
-  load.deadline_ms = rd.Double("deadline");
-  const double swap_every = rd.Double("swap-every");
-  const int rounds_flag = static_cast<int>(rd.Int("compare-rounds"));
-  const double connect_timeout = rd.Double("connect-timeout");
-  if (!rd.status.ok()) return Usage(err, "load", flags, rd.status);
-  const auto method = ParseMethod(flags.Str("method"));
-  if (!method) {
-    return Usage(
-        err, "load", flags,
-        absl::InvalidArgumentError(absl::StrCat("--method=", flags.Str("method"),
-                                                " is not advisories, stream, detect or health")));
-  }
-  if (rounds_flag < 1) {
-    return Usage(err, "load", flags, absl::InvalidArgumentError("--compare-rounds must be >= 1"));
-  }
-  if (swap_every > 0 && flags.Str("admin").empty()) {
-    return Usage(err, "load", flags,
-                 absl::InvalidArgumentError("--swap-every needs --admin HOST:PORT"));
-  }
-  if (!flags.Switch("quiet")) load.progress = &err;
+using LoadO = LoadCommandOptions;
 
-  const std::string target = flags.Str("target");
-  auto channels = MakeChannels(target, connections, TlsOptions(flags));
-  if (!channels.ok()) return Fail(err, channels.status());
-  if (auto s = WaitConnected(*channels, target, connect_timeout); !s.ok()) return Fail(err, s);
+template <typename M>
+auto Pool(M PoolOptions::*m) {
+  return [m](LoadO& o) -> M& { return o.pool.*m; };
+}
 
-  const bool compare = flags.Switch("compare-health") && *method != LoadMethod::kHealth;
-  std::optional<RequestPool> health_pool;
-  if (compare) {
-    auto hp = BuildRequestPool(LoadMethod::kHealth, pool_options);
-    if (!hp.ok()) return Fail(err, hp.status());
-    health_pool = *std::move(hp);
+absl::Status CheckLoad(const cli::ParseContext&, LoadO& o) {
+  if (o.swap_every > absl::ZeroDuration() && o.admin.empty()) {
+    return absl::InvalidArgumentError("--swap-every needs --admin HOST:PORT");
   }
-  auto pool = BuildRequestPool(*method, pool_options);
-  if (!pool.ok()) return Fail(err, pool.status());
-  err << absl::StrFormat("== %s: %d requests pre-generated (%s, %d UAVs, %.1f kB)\n",
-                         MethodName(*method), pool->requests.size(), pool->source,
-                         pool->uavs_per_request, pool->total_bytes / 1024.0);
+  return absl::OkStatus();
+}
 
-  std::unique_ptr<SwapDrill> drill;
-  if (swap_every > 0) {
-    SwapDrillOptions drill_options;
-    drill_options.every_s = swap_every;
-    drill_options.model_name = flags.Str("model-name");
-    drill_options.log = &err;
-    if (!flags.Str("admin-token-file").empty()) {
-      auto token = ReadToken(flags.Str("admin-token-file"));
-      if (!token.ok()) return Fail(err, token.status());
-      drill_options.token = *token;
-    }
-    auto admin = MakeChannel(flags.Str("admin"), TlsOptions(flags, "admin-tls"));
-    if (!admin.ok()) return Fail(err, admin.status());
-    drill = std::make_unique<SwapDrill>(*admin, drill_options);
-    load.parse_responses = true;
-    if (auto s = drill->Start(); !s.ok()) return Fail(err, s);
-  }
-  // Health and the method alternate in rounds of equal length: on a shared machine the
-  // throughput drifts by tens of per cent within a minute, and a ratio of two runs taken one
-  // after the other would measure the drift.
-  const int rounds = compare ? rounds_flag : 1;
+cli::FlagTable<LoadO> MakeLoadFlags() {
+  cli::FlagTable<LoadO> t(
+      "uavcr-sim load",
+      "uavcr-sim load: a load test of the advisory service: C requests in flight over K\n"
+      "connections, closed loop or open loop at --rps, after a warm-up; counts by status code,\n"
+      "throughput and latency percentiles.");
+  t.String("target", "HOST:PORT", "the advisory service", &LoadO::target)
+      .Enum(
+          "method", "the RPC to load", &LoadO::method,
+          {LoadMethod::kAdvisories, LoadMethod::kStream, LoadMethod::kDetect, LoadMethod::kHealth},
+          MethodName)
+      .Int("uavs", "N", "UAVs per snapshot (generator up to 12, city mix above)",
+           Pool(&PoolOptions::uavs))
+      .Switch("city", "snapshots from the dense city mix whatever --uavs", Pool(&PoolOptions::city))
+      .Double("city-side", "METRES", "side of the city square, m (0 = default density)",
+              Pool(&PoolOptions::city_side_m))
+      .Int("pool", "N", "distinct pre-generated requests (0 = 256, city 8)",
+           Pool(&PoolOptions::size))
+      .Int("seed", "S", "seed of the generated snapshots", Pool(&PoolOptions::seed))
+      .String("policy", "NAME", "RequestOptions.policy (mvp, none, ...)",
+              Pool(&PoolOptions::policy))
+      .DefaultMeans("(the active model)")
+      .Switch("omit-graph", "ask for advisories only (RequestOptions.omit_graph)",
+              Pool(&PoolOptions::omit_graph))
+      .Int("invalid-every", "N", "every n-th pool request is invalid on purpose (negative speed)",
+           Pool(&PoolOptions::invalid_every))
+      .Int("concurrency", "C", "requests in flight (closed loop); cap in open loop",
+           &LoadO::concurrency)
+      .Int("connections", "K", "gRPC connections (channels with distinct arguments)",
+           &LoadO::connections)
+      .Double("rps", "R", "open loop at this rate, requests/s (0 = closed loop)", &LoadO::rps)
+      .Duration("duration", "measured time", &LoadO::duration)
+      .Duration("warmup", "warm-up before the measurement", &LoadO::warmup)
+      .Duration("deadline",
+                "per-request deadline (0 = none); a plain number is milliseconds, as it always "
+                "was here",
+                &LoadO::deadline, {.bare_unit = absl::Milliseconds(1)})
+      .String("json", "FILE", "write the report as JSON to this file", &LoadO::json_path)
+      .Switch("compare-health", "also measure --method health (the ceiling) and report the ratio",
+              &LoadO::compare_health)
+      .Int("compare-rounds", "N",
+           "with --compare-health: alternate this many rounds of health and the method, "
+           "duration/N each, so that the machine's noise hits both alike",
+           &LoadO::compare_rounds, {.lo = 1})
+      .Duration("swap-every", "hot-swap drill: activate the next model version this often",
+                &LoadO::swap_every)
+      .DefaultMeans("(no drill)")
+      .String("admin", "HOST:PORT", "the ModelAdmin service (swap drill)", &LoadO::admin)
+      .String("admin-token-file", "FILE", "file holding the admin bearer token",
+              &LoadO::admin_token_file)
+      .String("model-name", "NAME", "swap drill: only versions of this model", &LoadO::model_name)
+      .Switch("fail-on-errors", "exit 1 when a request failed (other than the invalid ones)",
+              &LoadO::fail_on_errors)
+      .Switch("quiet", "no per-second progress", &LoadO::quiet)
+      .Duration("connect-timeout", "how long to wait for the connections", &LoadO::connect_timeout);
+  AddTlsFlags(t, &LoadO::tls);
+  AddTlsFlags(t, &LoadO::admin_tls, "admin-tls");
+  t.Finally(CheckLoad);
+  return t;
+}
+
+// What a load run measured: the method's totals and, with --compare-health, the health
+// ceiling's, added up over the alternating rounds.
+struct LoadRun {
+  bool compare = false;
+  int rounds = 1;
   LoadReport health;
   LoadReport total;
   std::vector<double> round_ratios;
-  absl::Status run_status;
-  for (int r = 0; r < rounds && run_status.ok(); ++r) {
+  SwapDrillReport swap;
+  bool drill = false;
+};
+
+LoadOptions RunOptions(const LoadO& o) {
+  LoadOptions load;
+  load.concurrency = o.concurrency;
+  load.rps = o.rps;
+  load.duration_s = absl::ToDoubleSeconds(o.duration);
+  load.warmup_s = absl::ToDoubleSeconds(o.warmup);
+  load.deadline_ms = absl::ToDoubleMilliseconds(o.deadline);
+  return load;
+}
+
+absl::StatusOr<std::unique_ptr<SwapDrill>> StartDrill(const LoadO& o, std::ostream& err) {
+  SwapDrillOptions drill_options;
+  drill_options.every_s = absl::ToDoubleSeconds(o.swap_every);
+  drill_options.model_name = o.model_name;
+  drill_options.log = &err;
+  if (!o.admin_token_file.empty()) {
+    auto token = ReadToken(o.admin_token_file);
+    if (!token.ok()) return token.status();
+    drill_options.token = *token;
+  }
+  auto admin = MakeChannel(o.admin, o.admin_tls);
+  if (!admin.ok()) return admin.status();
+  auto drill = std::make_unique<SwapDrill>(*admin, drill_options);
+  if (auto s = drill->Start(); !s.ok()) return s;
+  return drill;
+}
+
+// Health and the method alternate in rounds of equal length: on a shared machine the
+// throughput drifts by tens of per cent within a minute, and a ratio of two runs taken one
+// after the other would measure the drift.
+absl::Status RunRounds(const std::vector<std::shared_ptr<grpc::Channel>>& channels,
+                       const RequestPool& pool, const RequestPool* health_pool,
+                       const LoadOptions& load, std::ostream& err, LoadRun* run) {
+  for (int r = 0; r < run->rounds; ++r) {
     LoadOptions o = load;
-    o.duration_s = load.duration_s / rounds;
+    o.duration_s = load.duration_s / run->rounds;
     // Later rounds reuse warm connections: a short settling time is enough.
     if (r > 0) o.warmup_s = std::min(load.warmup_s, 0.5);
     double health_rps = 0.0;
-    if (compare) {
+    if (health_pool != nullptr) {
       err << absl::StrFormat("== round %d/%d: health (the ceiling: a round trip with no work)\n",
-                             r + 1, rounds);
+                             r + 1, run->rounds);
       LoadOptions h = o;
       h.parse_responses = false;
-      auto hr = RunLoad(*channels, *health_pool, h);
-      if (!hr.ok()) {
-        run_status = hr.status();
-        break;
-      }
+      auto hr = RunLoad(channels, *health_pool, h);
+      if (!hr.ok()) return hr.status();
       health_rps = hr->rps;
-      MergeLoadReport(*hr, &health);
-      err << absl::StrFormat("== round %d/%d: %s\n", r + 1, rounds, MethodName(*method));
+      MergeLoadReport(*hr, &run->health);
+      err << absl::StrFormat("== round %d/%d: %s\n", r + 1, run->rounds, MethodName(pool.method));
     }
-    auto mr = RunLoad(*channels, *pool, o);
-    if (!mr.ok()) {
-      run_status = mr.status();
-      break;
+    auto mr = RunLoad(channels, pool, o);
+    if (!mr.ok()) return mr.status();
+    if (health_pool != nullptr) {
+      run->round_ratios.push_back(health_rps > 0 ? mr->rps / health_rps : 0.0);
     }
-    if (compare) round_ratios.push_back(health_rps > 0 ? mr->rps / health_rps : 0.0);
-    MergeLoadReport(*mr, &total);
+    MergeLoadReport(*mr, &run->total);
   }
-  if (drill) {
-    drill->Stop();
-    if (auto s = drill->ResumeFollowingLatest(); !s.ok())
-      err << "uavcr-sim: " << s.message() << "\n";
-  }
-  if (!run_status.ok()) return Fail(err, run_status);
-  const LoadReport* report = &total;
+  return absl::OkStatus();
+}
 
-  if (compare) out << "== health\n" << FormatLoadReport(health) << "\n";
-  out << "== " << report->method << "\n" << FormatLoadReport(*report);
-  double ratio = 0.0;
-  if (compare) {
-    ratio = health.rps > 0 ? report->rps / health.rps : 0.0;
+double RatioToHealth(const LoadRun& run) {
+  return run.health.rps > 0 ? run.total.rps / run.health.rps : 0.0;
+}
+
+void PrintLoadRun(const LoadRun& run, int concurrency, std::ostream& out) {
+  const LoadReport& report = run.total;
+  if (run.compare) out << "== health\n" << FormatLoadReport(run.health) << "\n";
+  out << "== " << report.method << "\n" << FormatLoadReport(report);
+  if (run.compare) {
     out << absl::StrFormat("\n%s / health throughput at concurrency %d: %.1f / %.1f = %.3f",
-                           report->method, load.concurrency, report->rps, health.rps, ratio);
-    if (rounds > 1) {
-      const auto [lo, hi] = std::minmax_element(round_ratios.begin(), round_ratios.end());
-      out << absl::StrFormat(" (%d alternating rounds; per round %.3f to %.3f)", rounds, *lo, *hi);
+                           report.method, concurrency, report.rps, run.health.rps,
+                           RatioToHealth(run));
+    if (run.rounds > 1) {
+      const auto [lo, hi] = std::minmax_element(run.round_ratios.begin(), run.round_ratios.end());
+      out << absl::StrFormat(" (%d alternating rounds; per round %.3f to %.3f)", run.rounds, *lo,
+                             *hi);
     }
     out << "\n";
   }
-  SwapDrillReport swap;
-  if (drill) {
-    swap = drill->report();
+  if (run.drill) {
     out << absl::StrFormat(
-        "\nhot-swap drill: %d swaps done, %d swap failures, %d failed requests\n", swap.swaps,
-        swap.failures, report->errors - report->invalid_sent);
+        "\nhot-swap drill: %d swaps done, %d swap failures, %d failed requests\n", run.swap.swaps,
+        run.swap.failures, report.errors - report.invalid_sent);
+  }
+}
+
+std::string LoadRunJson(const LoadRun& run, const std::string& target) {
+  const LoadReport& report = run.total;
+  JsonWriter j;
+  j.BeginObject();
+  WriteLoadReportFields(report, &j);
+  j.Field("target", target);
+  j.Field("machine", MachineLine());
+  if (run.compare) {
+    j.Key("health");
+    WriteLoadReportJson(run.health, &j);
+    j.Field("ratio_to_health", RatioToHealth(run));
+    j.Field("compare_rounds", run.rounds);
+    j.Key("ratio_per_round").BeginArray();
+    for (double x : run.round_ratios) j.Double(x);
+    j.EndArray();
+  }
+  if (run.drill) {
+    j.Key("swap");
+    WriteSwapReportJson(run.swap, &j);
+    j.Field("failed_requests", report.errors - report.invalid_sent);
+  }
+  j.EndObject();
+  return j.str();
+}
+
+}  // namespace
+
+const cli::FlagTable<LoadCommandOptions>& LoadFlags() {
+  static const auto* table = new cli::FlagTable<LoadO>(MakeLoadFlags());
+  return *table;
+}
+
+int RunLoadCommand(const LoadCommandOptions& o, std::ostream& out, std::ostream& err) {
+  LoadOptions load = RunOptions(o);
+  if (!o.quiet) load.progress = &err;
+  auto channels = MakeChannels(o.target, o.connections, o.tls);
+  if (!channels.ok()) return Fail(err, channels.status());
+  if (auto s = WaitConnected(*channels, o.target, absl::ToDoubleSeconds(o.connect_timeout));
+      !s.ok()) {
+    return Fail(err, s);
   }
 
-  if (!flags.Str("json").empty()) {
-    JsonWriter j;
-    j.BeginObject();
-    WriteLoadReportFields(*report, &j);
-    j.Field("target", target);
-    j.Field("machine", MachineLine());
-    if (compare) {
-      j.Key("health");
-      WriteLoadReportJson(health, &j);
-      j.Field("ratio_to_health", ratio);
-      j.Field("compare_rounds", rounds);
-      j.Key("ratio_per_round").BeginArray();
-      for (double x : round_ratios) j.Double(x);
-      j.EndArray();
-    }
-    if (drill) {
-      j.Key("swap");
-      WriteSwapReportJson(swap, &j);
-      j.Field("failed_requests", report->errors - report->invalid_sent);
-    }
-    j.EndObject();
-    if (auto s = io::WriteTextFile(flags.Str("json"), j.str()); !s.ok()) return Fail(err, s);
+  LoadRun run;
+  run.compare = o.compare_health && o.method != LoadMethod::kHealth;
+  run.rounds = run.compare ? o.compare_rounds : 1;
+  std::optional<RequestPool> health_pool;
+  if (run.compare) {
+    auto hp = BuildRequestPool(LoadMethod::kHealth, o.pool);
+    if (!hp.ok()) return Fail(err, hp.status());
+    health_pool = *std::move(hp);
   }
-  if (flags.Switch("fail-on-errors") &&
-      (report->errors > report->invalid_sent || (drill && swap.failures > 0))) {
-    return kFailed;
+  auto pool = BuildRequestPool(o.method, o.pool);
+  if (!pool.ok()) return Fail(err, pool.status());
+  err << absl::StrFormat("== %s: %d requests pre-generated (%s, %d UAVs, %.1f kB)\n",
+                         MethodName(o.method), pool->requests.size(), pool->source,
+                         pool->uavs_per_request, pool->total_bytes / 1024.0);
+
+  std::unique_ptr<SwapDrill> drill;
+  if (o.swap_every > absl::ZeroDuration()) {
+    auto started = StartDrill(o, err);
+    if (!started.ok()) return Fail(err, started.status());
+    drill = *std::move(started);
+    load.parse_responses = true;
   }
-  return kOk;
+  const absl::Status run_status =
+      RunRounds(*channels, *pool, health_pool ? &*health_pool : nullptr, load, err, &run);
+  if (drill) {
+    drill->Stop();
+    if (auto s = drill->ResumeFollowingLatest(); !s.ok()) {
+      err << "uavcr-sim: " << s.message() << "\n";
+    }
+    run.drill = true;
+    run.swap = drill->report();
+  }
+  if (!run_status.ok()) return Fail(err, run_status);
+
+  PrintLoadRun(run, o.concurrency, out);
+  if (!o.json_path.empty()) {
+    if (auto s = io::WriteTextFile(o.json_path, LoadRunJson(run, o.target)); !s.ok()) {
+      return Fail(err, s);
+    }
+  }
+  const LoadReport& report = run.total;
+  if (o.fail_on_errors &&
+      (report.errors > report.invalid_sent || (run.drill && run.swap.failures > 0))) {
+    return kExitFailed;
+  }
+  return kExitOk;
+}
+
+int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  return cli::Main(LoadFlags(), argc, argv, 1, out, err, RunLoadCommand);
 }
 
 // ----------------------------------------------------------------------------------- fly
-int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  cli::Flags flags;
-  flags.Define("target", "127.0.0.1:50051", "HOST:PORT of the advisory service");
-  flags.Define("agents", "4", "UAVs per generated scenario");
-  flags.Define("episodes", "100", "episodes (generated scenarios, or city runs)");
-  flags.Define("seed", "1", "evaluation seed: episode i flies ScenarioSeed(kEval, seed, i)");
-  flags.Define("non-cooperative", "0", "of the agents, this many are non-cooperative");
-  flags.Define("policy", "", "RequestOptions.policy (\"\" = the active model; mvp, none, ...)");
-  flags.Define("scenarios", "", "fly the scenarios of this file instead of generated ones");
-  flags.Define("json", "", "write the figures as JSON to this file");
-  flags.Define("svg", "", "write one SVG picture per episode into this directory");
-  flags.Define("deadline", "10", "per-request deadline, s");
-  flags.DefineSwitch("city", "dense city traffic through the service, against the unmitigated run");
-  flags.Define("uavs", "1000", "city: UAVs");
-  flags.Define("duration", "120", "city: simulated seconds per run");
-  flags.Define("city-side", "0", "city: side of the square, m (0 = default density)");
-  flags.DefineSwitch("quiet", "no progress lines");
-  flags.Define("connect-timeout", "10", "seconds to wait for the connection");
-  DefineTls(&flags);
-  if (auto s = flags.Parse(argc, argv, 1); !s.ok()) return Usage(err, "fly", flags, s);
-  if (flags.help()) return Help(out, "fly", flags);
-  FlagReader rd{flags, absl::OkStatus()};
-  int agents = static_cast<int>(rd.Int("agents"));
-  const int episodes = static_cast<int>(rd.Int("episodes"));
-  const uint64_t seed = static_cast<uint64_t>(rd.Int("seed"));
-  const int non_coop = static_cast<int>(rd.Int("non-cooperative"));
-  const double deadline_s = rd.Double("deadline");
-  const int city_uavs = static_cast<int>(rd.Int("uavs"));
-  const double city_duration = rd.Double("duration");
-  const double city_side = rd.Double("city-side");
-  const double connect_timeout = rd.Double("connect-timeout");
-  if (!rd.status.ok()) return Usage(err, "fly", flags, rd.status);
-  const bool city = flags.Switch("city");
-  if (episodes < 1)
-    return Usage(err, "fly", flags, absl::InvalidArgumentError("--episodes must be >= 1"));
-  std::ostream* progress = flags.Switch("quiet") ? nullptr : &err;
+namespace {
 
-  // The traffic to fly.
+using FlyO = FlyCommandOptions;
+
+absl::Status CheckFly(const cli::ParseContext& context, FlyO& o) {
+  if (o.city) return absl::OkStatus();
+  if (!o.scenarios_path.empty()) {
+    o.ignored = context.GivenAmong({"agents", "non-cooperative", "seed"});
+    return absl::OkStatus();
+  }
+  if (o.agents < 2 || o.non_cooperative < 0 || o.non_cooperative > o.agents) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--agents=", o.agents, " --non-cooperative=", o.non_cooperative,
+                     ": want agents >= 2, 0 <= non-cooperative <= agents"));
+  }
+  return absl::OkStatus();
+}
+
+cli::FlagTable<FlyO> MakeFlyFlags() {
+  cli::FlagTable<FlyO> t(
+      "uavcr-sim fly",
+      "uavcr-sim fly: closed-loop episodes through the service: the client simulates the UAVs,\n"
+      "sends a snapshot every decision, applies the advisories and reports the figures of\n"
+      "`uavcr-train eval`; --city flies dense city traffic against the unmitigated run.");
+  t.String("target", "HOST:PORT", "the advisory service", &FlyO::target)
+      .Int("agents", "K", "UAVs per generated scenario", &FlyO::agents)
+      .Int("episodes", "E", "episodes (generated scenarios, or city runs)", &FlyO::episodes,
+           {.lo = 1})
+      .Int("seed", "S", "evaluation seed: episode i flies ScenarioSeed(kEval, seed, i)",
+           &FlyO::seed)
+      .Int("non-cooperative", "K", "of the agents, this many are non-cooperative",
+           &FlyO::non_cooperative)
+      .String("policy", "NAME", "RequestOptions.policy (mvp, none, ...)", &FlyO::policy)
+      .DefaultMeans("(the active model)")
+      .String("scenarios", "FILE", "fly the scenarios of this file instead of generated ones",
+              &FlyO::scenarios_path)
+      .String("json", "FILE", "write the figures as JSON to this file", &FlyO::json_path)
+      .String("svg", "DIR", "write one SVG picture per episode into this directory", &FlyO::svg_dir)
+      .Duration("deadline", "per-request deadline", &FlyO::deadline)
+      .Switch("city", "dense city traffic through the service, against the unmitigated run",
+              &FlyO::city)
+      .Int("uavs", "N", "city: UAVs", &FlyO::city_uavs)
+      .Duration("duration", "city: simulated time per run", &FlyO::city_duration)
+      .Double("city-side", "METRES", "city: side of the square, m (0 = default density)",
+              &FlyO::city_side_m)
+      .Switch("quiet", "no progress lines", &FlyO::quiet)
+      .Duration("connect-timeout", "how long to wait for the connection", &FlyO::connect_timeout);
+  AddTlsFlags(t, &FlyO::tls);
+  t.Finally(CheckFly);
+  return t;
+}
+
+// The traffic to fly: generated, a file's, or city runs.
+struct FlySet {
   std::vector<Traffic> initial;
   std::vector<std::string> names;
   std::string source = "generated";
-  int reported_non_coop = non_coop;  // a file's: the most non-cooperative UAVs of a scenario
-  CityParams city_params;
-  if (city) {
-    city_params.uavs = city_uavs;
-    if (city_side > 0) {
-      city_params.side_m = city_side;
-    } else {
-      city_params.side_m = 20000.0 * std::sqrt(city_uavs / 1000.0);
+  int agents = 0;
+  int non_cooperative = 0;  // a file's: the most non-cooperative UAVs of a scenario
+  CityParams city;
+};
+
+absl::StatusOr<FlySet> TrafficToFly(const FlyO& o) {
+  FlySet set;
+  set.agents = o.agents;
+  set.non_cooperative = o.non_cooperative;
+  if (o.city) {
+    set.city.uavs = o.city_uavs;
+    set.city.side_m = o.city_side_m > 0 ? o.city_side_m : 20000.0 * std::sqrt(o.city_uavs / 1000.0);
+    for (int i = 0; i < o.episodes; ++i) {
+      set.initial.push_back(GenerateCityTraffic(
+          set.city, ScenarioSeed(SeedDomain::kEval, o.seed, static_cast<uint64_t>(i))));
+      set.names.push_back(absl::StrCat("city seed ", o.seed, " run ", i));
     }
-    for (int i = 0; i < episodes; ++i) {
-      initial.push_back(GenerateCityTraffic(
-          city_params, ScenarioSeed(SeedDomain::kEval, seed, static_cast<uint64_t>(i))));
-      names.push_back(absl::StrCat("city seed ", seed, " run ", i));
-    }
-    agents = city_uavs;
-    source = "city";
-  } else if (!flags.Str("scenarios").empty()) {
-    auto scenarios = io::ReadScenarioFile(flags.Str("scenarios"));
-    if (!scenarios.ok()) return Fail(err, scenarios.status());
-    const int n = std::min<int>(episodes, static_cast<int>(scenarios->size()));
+    set.agents = o.city_uavs;
+    set.source = "city";
+  } else if (!o.scenarios_path.empty()) {
+    auto scenarios = io::ReadScenarioFile(o.scenarios_path);
+    if (!scenarios.ok()) return scenarios.status();
+    const int n = std::min<int>(o.episodes, static_cast<int>(scenarios->size()));
     for (int i = 0; i < n; ++i) {
-      initial.push_back((*scenarios)[i].traffic);
-      names.push_back((*scenarios)[i].name.empty() ? absl::StrCat("scenario ", i)
-                                                   : (*scenarios)[i].name);
+      set.initial.push_back((*scenarios)[i].traffic);
+      set.names.push_back((*scenarios)[i].name.empty() ? absl::StrCat("scenario ", i)
+                                                       : (*scenarios)[i].name);
     }
     // As `uavcr-train eval --scenarios` reports a file that may mix sizes: the largest
     // scenario, and the most non-cooperative UAVs of any.
-    agents = 0;
-    reported_non_coop = 0;
-    for (const Traffic& t : initial) {
-      agents = std::max(agents, t.size());
-      reported_non_coop = std::max(reported_non_coop, t.non_cooperative());
+    set.agents = 0;
+    set.non_cooperative = 0;
+    for (const Traffic& t : set.initial) {
+      set.agents = std::max(set.agents, t.size());
+      set.non_cooperative = std::max(set.non_cooperative, t.non_cooperative());
     }
-    for (const char* ignored : {"agents", "non-cooperative", "seed"}) {
-      if (flags.IsSet(ignored))
-        err << "uavcr-sim fly: --" << ignored << " is ignored with --scenarios\n";
-    }
-    source = flags.Str("scenarios");
+    set.source = o.scenarios_path;
   } else {
-    if (agents < 2 || non_coop < 0 || non_coop > agents) {
-      return Usage(err, "fly", flags,
-                   absl::InvalidArgumentError(
-                       absl::StrCat("--agents=", agents, " --non-cooperative=", non_coop,
-                                    ": want agents >= 2, 0 <= non-cooperative <= agents")));
-    }
-    for (Scenario& s : EvalScenarios(agents, episodes, seed, non_coop)) {
-      names.push_back(s.name.empty() ? absl::StrCat("eval seed ", seed) : s.name);
-      initial.push_back(std::move(s.traffic));
+    for (Scenario& s : EvalScenarios(o.agents, o.episodes, o.seed, o.non_cooperative)) {
+      set.names.push_back(s.name.empty() ? absl::StrCat("eval seed ", o.seed) : s.name);
+      set.initial.push_back(std::move(s.traffic));
     }
   }
-  if (initial.empty()) return Fail(err, absl::InvalidArgumentError("no scenario to fly"));
+  if (set.initial.empty()) return absl::InvalidArgumentError("no scenario to fly");
+  return set;
+}
 
-  const std::string target = flags.Str("target");
-  auto channel = MakeChannel(target, TlsOptions(flags));
-  if (!channel.ok()) return Fail(err, channel.status());
-  if (auto s = WaitConnected({*channel}, target, connect_timeout); !s.ok()) return Fail(err, s);
-  RemoteOptions remote_options;
-  remote_options.policy = flags.Str("policy");
-  remote_options.deadline_s = deadline_s;
-  RemoteDecider remote(*channel, remote_options);
-  auto separation = remote.ProbeSeparation(initial.front());
-  if (!separation.ok()) return Fail(err, separation.status());
+// The same traffic flown locally with `none`: what the city would see unmitigated.
+absl::StatusOr<FlyRun> FlyUnmitigated(const FlySet& set, const EpisodeLoopOptions& loop) {
+  const NonePolicy none;
+  EpisodeLoopOptions local = loop;
+  local.label = "local:none";
+  local.keep_traces = false;
+  return FlyEpisodes(
+      set.initial, [&none](const ConflictGraph& g, const Traffic& t) { return none.Decide(g, t); },
+      local);
+}
 
-  EpisodeLoopOptions loop;
-  loop.sim.separation = *separation;
-  if (city) loop.sim.episode_length_s = city_duration;
-  loop.keep_traces = !flags.Str("svg").empty();
-  loop.progress = progress;
-  loop.label =
-      absl::StrCat("service:", remote_options.policy.empty() ? "active" : remote_options.policy);
-  if (progress) {
-    *progress << absl::StrFormat(
-        "flying %d %s episodes of %d UAVs through %s (R %.0f m, half-height %.0f m, look-ahead "
-        "%.0f s)\n",
-        initial.size(), source, agents, target, separation->radius_m, separation->half_height_m,
-        separation->lookahead_s);
-  }
-  auto run = FlyEpisodes(initial, remote.AsDecideFn(), loop, [&remote] { return remote.status(); });
-  if (!run.ok()) return Fail(err, run.status());
-  if (remote.policies().size() == 1) {
-    run->label = absl::StrCat("service:", remote.policies().begin()->first);
-  }
-
-  std::optional<FlyRun> baseline;
-  if (city) {
-    const NonePolicy none;
-    EpisodeLoopOptions local = loop;
-    local.label = "local:none";
-    local.keep_traces = false;
-    auto b = FlyEpisodes(
-        initial, [&none](const ConflictGraph& g, const Traffic& t) { return none.Decide(g, t); },
-        local);
-    if (!b.ok()) return Fail(err, b.status());
-    baseline = *std::move(b);
-  }
-
-  std::vector<const FlyRun*> rows{&*run};
-  if (baseline) rows.push_back(&*baseline);
-  out << FormatFlyTable(rows, agents, city);
+void PrintFly(const FlyRun& run, const FlyRun* baseline, const RemoteDecider& remote,
+              const FlySet& set, bool city, std::ostream& out) {
+  std::vector<const FlyRun*> rows{&run};
+  if (baseline != nullptr) rows.push_back(baseline);
+  out << FormatFlyTable(rows, set.agents, city);
   out << absl::StrFormat("requests %d  rpc latency ms p50 %.3f p99 %.3f max %.3f",
                          remote.requests(), remote.latency().QuantileMs(0.5),
                          remote.latency().QuantileMs(0.99), remote.latency().max_ns() * 1e-6);
@@ -424,219 +439,367 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
         remote.graph_mismatches());
   }
   out << "\n";
+}
 
+absl::Status WriteFlySvgs(const FlyO& o, const FlySet& set, const FlyRun& run,
+                          const EpisodeLoopOptions& loop, std::ostream* progress) {
+  std::error_code ec;
+  std::filesystem::create_directories(o.svg_dir, ec);
+  if (ec) {
+    return absl::PermissionDeniedError(
+        absl::StrCat("cannot create ", o.svg_dir, ": ", ec.message()));
+  }
+  for (size_t i = 0; i < run.episodes.size(); ++i) {
+    report::EpisodeSvgOptions svg;
+    svg.title = absl::StrCat(set.names[i], " - episode ", i);
+    svg.notes.push_back(absl::StrCat("flown through ", o.target, " by ", run.label));
+    svg.separation = loop.sim.separation;
+    svg.episode_length_s = loop.sim.episode_length_s;
+    svg.label_ids = set.agents <= 40;
+    if (o.city) svg.width_px = 1600;
+    const std::string path = absl::StrFormat("%s/episode_%04d.svg", o.svg_dir, i);
+    if (auto s = io::WriteTextFile(path, report::RenderEpisodeSvg(run.episodes[i], svg)); !s.ok()) {
+      return s;
+    }
+  }
+  if (progress)
+    *progress << "wrote " << run.episodes.size() << " SVG files to " << o.svg_dir << "\n";
+  return absl::OkStatus();
+}
+
+std::string FlyJson(const FlyO& o, const FlySet& set, const FlyRun& run, const FlyRun* baseline,
+                    const RemoteDecider& remote, const SeparationParams& separation) {
+  JsonWriter j;
+  j.BeginObject();
+  j.Field("agents", set.agents);
+  j.Field("seed", static_cast<int64_t>(o.seed));
+  j.Field("non_cooperative", o.city ? 0 : set.non_cooperative);
+  j.Field("target", o.target);
+  j.Field("policy", o.policy);
+  j.Field("scenarios", set.source);
+  WriteFiguresJson(run, &j);
+  j.Key("decided_by").BeginObject();
+  for (const auto& [p, n] : remote.policies()) j.Field(p, n);
+  j.EndObject();
+  j.Key("model_versions").BeginObject();
+  for (const auto& [v, n] : remote.versions()) j.Field(std::to_string(v), n);
+  j.EndObject();
+  j.Key("separation").BeginObject();
+  j.Field("radius_m", separation.radius_m);
+  j.Field("half_height_m", separation.half_height_m);
+  j.Field("lookahead_s", separation.lookahead_s);
+  j.EndObject();
+  j.Field("requests", remote.requests());
+  j.Key("rpc_latency_ms").BeginObject();
+  j.Field("p50", remote.latency().QuantileMs(0.5));
+  j.Field("p99", remote.latency().QuantileMs(0.99));
+  j.Field("max", remote.latency().max_ns() * 1e-6);
+  j.EndObject();
+  j.Field("graph_mismatch_decisions", remote.graph_mismatches());
+  if (o.city) {
+    j.Field("city", true);
+    j.Field("duration_s", absl::ToDoubleSeconds(o.city_duration));
+    j.Field("side_m", set.city.side_m);
+    j.Key("service").BeginObject();
+    WriteFiguresJson(run, &j);
+    j.EndObject();
+    j.Key("unmitigated").BeginObject();
+    WriteFiguresJson(*baseline, &j);
+    j.EndObject();
+  }
+  j.EndObject();
+  return j.str();
+}
+
+}  // namespace
+
+const cli::FlagTable<FlyCommandOptions>& FlyFlags() {
+  static const auto* table = new cli::FlagTable<FlyO>(MakeFlyFlags());
+  return *table;
+}
+
+int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& err) {
+  for (const std::string& flag : o.ignored) {
+    err << "uavcr-sim fly: --" << flag << " is ignored with --scenarios\n";
+  }
+  std::ostream* progress = o.quiet ? nullptr : &err;
+  auto set = TrafficToFly(o);
+  if (!set.ok()) return Fail(err, set.status());
+
+  auto channel = MakeChannel(o.target, o.tls);
+  if (!channel.ok()) return Fail(err, channel.status());
+  if (auto s = WaitConnected({*channel}, o.target, absl::ToDoubleSeconds(o.connect_timeout));
+      !s.ok()) {
+    return Fail(err, s);
+  }
+  RemoteOptions remote_options;
+  remote_options.policy = o.policy;
+  remote_options.deadline_s = absl::ToDoubleSeconds(o.deadline);
+  RemoteDecider remote(*channel, remote_options);
+  auto separation = remote.ProbeSeparation(set->initial.front());
+  if (!separation.ok()) return Fail(err, separation.status());
+
+  EpisodeLoopOptions loop;
+  loop.sim.separation = *separation;
+  if (o.city) loop.sim.episode_length_s = absl::ToDoubleSeconds(o.city_duration);
+  loop.keep_traces = !o.svg_dir.empty();
+  loop.progress = progress;
+  loop.label = absl::StrCat("service:", o.policy.empty() ? "active" : o.policy);
+  if (progress) {
+    *progress << absl::StrFormat(
+        "flying %d %s episodes of %d UAVs through %s (R %.0f m, half-height %.0f m, look-ahead "
+        "%.0f s)\n",
+        set->initial.size(), set->source, set->agents, o.target, separation->radius_m,
+        separation->half_height_m, separation->lookahead_s);
+  }
+  auto run =
+      FlyEpisodes(set->initial, remote.AsDecideFn(), loop, [&remote] { return remote.status(); });
+  if (!run.ok()) return Fail(err, run.status());
+  if (remote.policies().size() == 1) {
+    run->label = absl::StrCat("service:", remote.policies().begin()->first);
+  }
+  std::optional<FlyRun> baseline;
+  if (o.city) {
+    auto b = FlyUnmitigated(*set, loop);
+    if (!b.ok()) return Fail(err, b.status());
+    baseline = *std::move(b);
+  }
+  const FlyRun* baseline_run = baseline ? &*baseline : nullptr;
+
+  PrintFly(*run, baseline_run, remote, *set, o.city, out);
   if (loop.keep_traces) {
-    std::error_code ec;
-    std::filesystem::create_directories(flags.Str("svg"), ec);
-    if (ec)
-      return Fail(err, absl::PermissionDeniedError(
-                           absl::StrCat("cannot create ", flags.Str("svg"), ": ", ec.message())));
-    for (size_t i = 0; i < run->episodes.size(); ++i) {
-      report::EpisodeSvgOptions svg;
-      svg.title = absl::StrCat(names[i], " - episode ", i);
-      svg.notes.push_back(absl::StrCat("flown through ", target, " by ", run->label));
-      svg.separation = loop.sim.separation;
-      svg.episode_length_s = loop.sim.episode_length_s;
-      svg.label_ids = agents <= 40;
-      if (city) svg.width_px = 1600;
-      const std::string path = absl::StrFormat("%s/episode_%04d.svg", flags.Str("svg"), i);
-      if (auto s = io::WriteTextFile(path, report::RenderEpisodeSvg(run->episodes[i], svg));
-          !s.ok()) {
-        return Fail(err, s);
-      }
-    }
-    if (progress)
-      *progress << "wrote " << run->episodes.size() << " SVG files to " << flags.Str("svg") << "\n";
+    if (auto s = WriteFlySvgs(o, *set, *run, loop, progress); !s.ok()) return Fail(err, s);
   }
+  if (!o.json_path.empty()) {
+    const std::string json = FlyJson(o, *set, *run, baseline_run, remote, loop.sim.separation);
+    if (auto s = io::WriteTextFile(o.json_path, json); !s.ok()) return Fail(err, s);
+  }
+  return kExitOk;
+}
 
-  if (!flags.Str("json").empty()) {
-    JsonWriter j;
-    j.BeginObject();
-    j.Field("agents", agents);
-    j.Field("seed", static_cast<int64_t>(seed));
-    j.Field("non_cooperative", city ? 0 : reported_non_coop);
-    j.Field("target", target);
-    j.Field("policy", remote_options.policy);
-    j.Field("scenarios", source);
-    WriteFiguresJson(*run, &j);
-    j.Key("decided_by").BeginObject();
-    for (const auto& [p, n] : remote.policies()) j.Field(p, n);
-    j.EndObject();
-    j.Key("model_versions").BeginObject();
-    for (const auto& [v, n] : remote.versions()) j.Field(std::to_string(v), n);
-    j.EndObject();
-    j.Key("separation").BeginObject();
-    j.Field("radius_m", loop.sim.separation.radius_m);
-    j.Field("half_height_m", loop.sim.separation.half_height_m);
-    j.Field("lookahead_s", loop.sim.separation.lookahead_s);
-    j.EndObject();
-    j.Field("requests", remote.requests());
-    j.Key("rpc_latency_ms").BeginObject();
-    j.Field("p50", remote.latency().QuantileMs(0.5));
-    j.Field("p99", remote.latency().QuantileMs(0.99));
-    j.Field("max", remote.latency().max_ns() * 1e-6);
-    j.EndObject();
-    j.Field("graph_mismatch_decisions", remote.graph_mismatches());
-    if (city) {
-      j.Field("city", true);
-      j.Field("duration_s", city_duration);
-      j.Field("side_m", city_params.side_m);
-      j.Key("service").BeginObject();
-      WriteFiguresJson(*run, &j);
-      j.EndObject();
-      j.Key("unmitigated").BeginObject();
-      WriteFiguresJson(*baseline, &j);
-      j.EndObject();
-    }
-    j.EndObject();
-    if (auto s = io::WriteTextFile(flags.Str("json"), j.str()); !s.ok()) return Fail(err, s);
-  }
-  return kOk;
+int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  return cli::Main(FlyFlags(), argc, argv, 1, out, err, RunFlyCommand);
 }
 
 // ----------------------------------------------------------------------------- scenarios
+namespace {
+
+struct ScenariosOptions {
+  int agents = 4;
+  int count = 100;
+  uint64_t seed = 1;
+  int non_cooperative = 0;
+  std::string out_path;
+};
+
+const cli::FlagTable<ScenariosOptions>& ScenariosFlags() {
+  using S = ScenariosOptions;
+  static const auto* table = [] {
+    auto* t = new cli::FlagTable<S>(
+        "uavcr-sim scenarios",
+        "uavcr-sim scenarios: writes generated evaluation scenarios as a scenario file.");
+    t->Int("agents", "K", "UAVs per scenario", &S::agents)
+        .Int("count", "E", "scenarios", &S::count)
+        .Int("seed", "S", "scenario i is GenerateScenario(.., ScenarioSeed(kEval, seed, i))",
+             &S::seed)
+        .Int("non-cooperative", "K", "of the agents, this many are non-cooperative",
+             &S::non_cooperative)
+        .String("out", "FILE", "scenario file to write (JSON of uavcr.v1.ScenarioSet); required",
+                &S::out_path)
+        .Finally([](const cli::ParseContext&, S& o) -> absl::Status {
+          if (o.out_path.empty()) return absl::InvalidArgumentError("--out is required");
+          if (o.agents < 2 || o.count < 1 || o.non_cooperative < 0 ||
+              o.non_cooperative > o.agents) {
+            return absl::InvalidArgumentError(
+                "want --agents >= 2, --count >= 1, 0 <= --non-cooperative <= agents");
+          }
+          return absl::OkStatus();
+        });
+    return t;
+  }();
+  return *table;
+}
+
+int RunScenarios(const ScenariosOptions& o, std::ostream& out, std::ostream& err) {
+  const std::vector<Scenario> scenarios =
+      EvalScenarios(o.agents, o.count, o.seed, o.non_cooperative);
+  if (auto s = io::WriteScenarioFile(o.out_path, scenarios); !s.ok()) return Fail(err, s);
+  out << "wrote " << scenarios.size() << " scenarios of " << o.agents << " UAVs (seed " << o.seed
+      << ") to " << o.out_path << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
 int ScenariosCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  cli::Flags flags;
-  flags.Define("agents", "4", "UAVs per scenario");
-  flags.Define("count", "100", "scenarios");
-  flags.Define("seed", "1", "scenario i is GenerateScenario(.., ScenarioSeed(kEval, seed, i))");
-  flags.Define("non-cooperative", "0", "of the agents, this many are non-cooperative");
-  flags.Define("out", "", "scenario file to write (JSON of uavcr.v1.ScenarioSet)");
-  if (auto s = flags.Parse(argc, argv, 1); !s.ok()) return Usage(err, "scenarios", flags, s);
-  if (flags.help()) return Help(out, "scenarios", flags);
-  FlagReader rd{flags, absl::OkStatus()};
-  const int agents = static_cast<int>(rd.Int("agents"));
-  const int count = static_cast<int>(rd.Int("count"));
-  const uint64_t seed = static_cast<uint64_t>(rd.Int("seed"));
-  const int non_coop = static_cast<int>(rd.Int("non-cooperative"));
-  if (!rd.status.ok()) return Usage(err, "scenarios", flags, rd.status);
-  if (flags.Str("out").empty())
-    return Usage(err, "scenarios", flags, absl::InvalidArgumentError("--out is required"));
-  if (agents < 2 || count < 1 || non_coop < 0 || non_coop > agents) {
-    return Usage(err, "scenarios", flags,
-                 absl::InvalidArgumentError(
-                     "want --agents >= 2, --count >= 1, 0 <= --non-cooperative <= agents"));
-  }
-  const std::vector<Scenario> scenarios = EvalScenarios(agents, count, seed, non_coop);
-  if (auto s = io::WriteScenarioFile(flags.Str("out"), scenarios); !s.ok())
-    return Fail(err, s);
-  out << "wrote " << scenarios.size() << " scenarios of " << agents << " UAVs (seed " << seed
-      << ") to " << flags.Str("out") << "\n";
-  return kOk;
+  return cli::Main(ScenariosFlags(), argc, argv, 1, out, err, RunScenarios);
 }
 
 // ----------------------------------------------------------------------------------- scn
-int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  const std::string verb = argc >= 2 ? argv[1] : "";
-  cli::Flags flags;
-  if (verb == "export") {
-    flags.Define("scenarios", "", "scenario file to export");
-    flags.Define("out", "", "directory for the .scn files");
-    flags.Define("type", "M600", "BlueSky aircraft type of every CRE");
-    flags.Define("reso", "", "add a RESO line with this method (e.g. MVP)");
-    flags.DefineSwitch("no-asas", "leave out the ASAS ON / ZONER / ZONEDH / DTLOOK lines");
-    flags.Define("radius", "240", "ZONER: protected radius, m");
-    flags.Define("half-height", "30", "ZONEDH: vertical threshold, m");
-    flags.Define("lookahead", "8", "DTLOOK: look-ahead, s");
-    if (auto s = flags.Parse(argc, argv, 2); !s.ok()) return Usage(err, "scn export", flags, s);
-    if (flags.help()) return Help(out, "scn export", flags);
-    if (flags.Str("scenarios").empty() || flags.Str("out").empty()) {
-      return Usage(err, "scn export", flags,
-                   absl::InvalidArgumentError("--scenarios and --out are required"));
-    }
-    FlagReader rd{flags, absl::OkStatus()};
-    ScnExportOptions options;
-    options.aircraft_type = flags.Str("type");
-    options.reso = flags.Str("reso");
-    options.asas = !flags.Switch("no-asas");
-    options.separation.radius_m = rd.Double("radius");
-    options.separation.half_height_m = rd.Double("half-height");
-    options.separation.lookahead_s = rd.Double("lookahead");
-    if (!rd.status.ok()) return Usage(err, "scn export", flags, rd.status);
-    auto scenarios = io::ReadScenarioFile(flags.Str("scenarios"));
-    if (!scenarios.ok()) return Fail(err, scenarios.status());
-    std::error_code ec;
-    std::filesystem::create_directories(flags.Str("out"), ec);
-    if (ec)
-      return Fail(err,
-                  absl::PermissionDeniedError(absl::StrCat("cannot create ", flags.Str("out"))));
-    for (size_t i = 0; i < scenarios->size(); ++i) {
-      const std::string path = absl::StrFormat("%s/scenario_%04d.scn", flags.Str("out"), i);
-      if (auto s = io::WriteTextFile(path, ScenarioToScn((*scenarios)[i], options)); !s.ok())
-        return Fail(err, s);
-    }
-    out << "wrote " << scenarios->size() << " .scn files to " << flags.Str("out") << "\n";
-    return kOk;
-  }
-  if (verb == "import") {
-    flags.Define("out", "", "write the imported scenarios as a scenario file (JSON)");
-    std::vector<std::string> files;
-    if (auto s = flags.Parse(argc, argv, 2, &files); !s.ok())
-      return Usage(err, "scn import", flags, s);
-    if (flags.help()) return Help(out, "scn import", flags);
-    if (files.empty())
-      return Usage(err, "scn import", flags,
-                   absl::InvalidArgumentError("name one or more .scn files"));
-    std::vector<Scenario> scenarios;
-    for (const std::string& file : files) {
-      auto text = io::ReadTextFile(file);
-      if (!text.ok()) return Fail(err, text.status());
-      auto imported = ScenarioFromScn(*text, file);
-      if (!imported.ok()) return Fail(err, imported.status());
-      const Traffic& t = imported->scenario.traffic;
-      out << absl::StrFormat(
-          "%s: %d UAVs, origin %.6f, %.6f%s\n", file, t.size(), t.origin.lat_deg, t.origin.lon_deg,
-          imported->scenario.name.empty() ? "" : "  \"" + imported->scenario.name + "\"");
-      for (const UavState& u : t.uavs) {
-        out << absl::StrFormat(
-            "  %-10s east %9.2f m  north %9.2f m  alt %7.2f m  track %7.3f deg  %6.3f m/s%s\n",
-            u.id, u.east_m, u.north_m, u.alt_m, u.track_deg, u.speed_mps,
-            u.cooperative ? "" : "  non-cooperative");
-      }
-      for (const std::string& line : imported->ignored) out << "  ignored " << line << "\n";
-      if (imported->scenario.name.empty()) imported->scenario.name = file;
-      scenarios.push_back(std::move(imported->scenario));
-    }
-    if (!flags.Str("out").empty()) {
-      if (auto s = io::WriteScenarioFile(flags.Str("out"), scenarios); !s.ok())
-        return Fail(err, s);
-      out << "wrote " << scenarios.size() << " scenarios to " << flags.Str("out") << "\n";
-    }
-    return kOk;
-  }
-  err << "usage: uavcr-sim scn export --scenarios FILE --out DIR [--type M600] [--reso MVP] "
-         "[--no-asas]\n"
-         "       uavcr-sim scn import FILE.scn... [--out FILE.json]\n";
-  return kUsage;
+namespace {
+
+struct ScnExportCommandOptions {
+  std::string scenarios_path;
+  std::string out_dir;
+  bool no_asas = false;
+  ScnExportOptions scn;
+};
+
+const cli::FlagTable<ScnExportCommandOptions>& ScnExportFlags() {
+  using E = ScnExportCommandOptions;
+  static const auto* table = [] {
+    auto* t = new cli::FlagTable<E>(
+        "uavcr-sim scn export",
+        "uavcr-sim scn export: a scenario file as BlueSky .scn files, one a scenario.");
+    t->String("scenarios", "FILE", "scenario file to export; required", &E::scenarios_path)
+        .String("out", "DIR", "directory for the .scn files; required", &E::out_dir)
+        .String("type", "TYPE", "BlueSky aircraft type of every CRE",
+                [](E& o) -> std::string& { return o.scn.aircraft_type; })
+        .String("reso", "METHOD", "add a RESO line with this method (e.g. MVP)",
+                [](E& o) -> std::string& { return o.scn.reso; })
+        .DefaultMeans("(no RESO line)")
+        .Switch("no-asas", "leave out the ASAS ON / ZONER / ZONEDH / DTLOOK lines", &E::no_asas)
+        .Double("radius", "METRES", "ZONER: protected radius, m",
+                [](E& o) -> double& { return o.scn.separation.radius_m; })
+        .Double("half-height", "METRES", "ZONEDH: vertical threshold, m",
+                [](E& o) -> double& { return o.scn.separation.half_height_m; })
+        .Double("lookahead", "SECONDS", "DTLOOK: look-ahead, s",
+                [](E& o) -> double& { return o.scn.separation.lookahead_s; })
+        .Finally([](const cli::ParseContext&, E& o) -> absl::Status {
+          if (o.scenarios_path.empty() || o.out_dir.empty()) {
+            return absl::InvalidArgumentError("--scenarios and --out are required");
+          }
+          o.scn.asas = !o.no_asas;
+          return absl::OkStatus();
+        });
+    return t;
+  }();
+  return *table;
 }
 
+int RunScnExport(const ScnExportCommandOptions& o, std::ostream& out, std::ostream& err) {
+  auto scenarios = io::ReadScenarioFile(o.scenarios_path);
+  if (!scenarios.ok()) return Fail(err, scenarios.status());
+  std::error_code ec;
+  std::filesystem::create_directories(o.out_dir, ec);
+  if (ec) return Fail(err, absl::PermissionDeniedError(absl::StrCat("cannot create ", o.out_dir)));
+  for (size_t i = 0; i < scenarios->size(); ++i) {
+    const std::string path = absl::StrFormat("%s/scenario_%04d.scn", o.out_dir, i);
+    if (auto s = io::WriteTextFile(path, ScenarioToScn((*scenarios)[i], o.scn)); !s.ok()) {
+      return Fail(err, s);
+    }
+  }
+  out << "wrote " << scenarios->size() << " .scn files to " << o.out_dir << "\n";
+  return kExitOk;
+}
+
+struct ScnImportOptions {
+  std::vector<std::string> files;
+  std::string out_path;
+};
+
+const cli::FlagTable<ScnImportOptions>& ScnImportFlags() {
+  using I = ScnImportOptions;
+  static const auto* table = [] {
+    auto* t = new cli::FlagTable<I>(
+        "uavcr-sim scn import",
+        "uavcr-sim scn import: BlueSky .scn files as scenarios (printed, and with --out a "
+        "scenario file).");
+    t->String("out", "FILE", "write the imported scenarios as a scenario file (JSON)", &I::out_path)
+        .Positionals("FILE.scn...", "the BlueSky scenario files", &I::files)
+        .Finally([](const cli::ParseContext&, I& o) -> absl::Status {
+          if (o.files.empty()) return absl::InvalidArgumentError("name one or more .scn files");
+          return absl::OkStatus();
+        });
+    return t;
+  }();
+  return *table;
+}
+
+void PrintImported(const std::string& file, const ScnImport& imported, std::ostream& out) {
+  const Traffic& t = imported.scenario.traffic;
+  out << absl::StrFormat(
+      "%s: %d UAVs, origin %.6f, %.6f%s\n", file, t.size(), t.origin.lat_deg, t.origin.lon_deg,
+      imported.scenario.name.empty() ? "" : "  \"" + imported.scenario.name + "\"");
+  for (const UavState& u : t.uavs) {
+    out << absl::StrFormat(
+        "  %-10s east %9.2f m  north %9.2f m  alt %7.2f m  track %7.3f deg  %6.3f m/s%s\n", u.id,
+        u.east_m, u.north_m, u.alt_m, u.track_deg, u.speed_mps,
+        u.cooperative ? "" : "  non-cooperative");
+  }
+  for (const std::string& line : imported.ignored) out << "  ignored " << line << "\n";
+}
+
+int RunScnImport(const ScnImportOptions& o, std::ostream& out, std::ostream& err) {
+  std::vector<Scenario> scenarios;
+  for (const std::string& file : o.files) {
+    auto text = io::ReadTextFile(file);
+    if (!text.ok()) return Fail(err, text.status());
+    auto imported = ScenarioFromScn(*text, file);
+    if (!imported.ok()) return Fail(err, imported.status());
+    PrintImported(file, *imported, out);
+    if (imported->scenario.name.empty()) imported->scenario.name = file;
+    scenarios.push_back(std::move(imported->scenario));
+  }
+  if (!o.out_path.empty()) {
+    if (auto s = io::WriteScenarioFile(o.out_path, scenarios); !s.ok()) return Fail(err, s);
+    out << "wrote " << scenarios.size() << " scenarios to " << o.out_path << "\n";
+  }
+  return kExitOk;
+}
+
+constexpr char kScnUsage[] =
+    "usage: uavcr-sim scn export --scenarios FILE --out DIR [--type M600] [--reso MVP] "
+    "[--no-asas]\n"
+    "       uavcr-sim scn import FILE.scn... [--out FILE.json]\n";
+
+}  // namespace
+
+int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  return cli::Dispatch("uavcr-sim scn", kScnUsage,
+                       {{"export",
+                         [](int c, const char* const* v, std::ostream& out, std::ostream& err) {
+                           return cli::Main(ScnExportFlags(), c, v, 1, out, err, RunScnExport);
+                         }},
+                        {"import",
+                         [](int c, const char* const* v, std::ostream& out, std::ostream& err) {
+                           return cli::Main(ScnImportFlags(), c, v, 1, out, err, RunScnImport);
+                         }}},
+                       argc, argv, out, err);
+}
+
+// ---------------------------------------------------------------------------------- main
+namespace {
+
+constexpr char kSimUsage[] =
+    "uavcr-sim: simulated traffic for the uavcr resolution-advisory service\n\n"
+    "usage:\n"
+    "  uavcr-sim load --target HOST:PORT --method advisories|stream|detect|health --uavs N\n"
+    "                 [--concurrency C] [--connections K] [--rps R] [--duration 10s]\n"
+    "                 [--warmup 1s] [--deadline 5s] [--json FILE] [--compare-health]\n"
+    "                 [--swap-every 2s --admin HOST:PORT [--admin-token-file F]] [--tls-ca F ...]\n"
+    "  uavcr-sim fly --target HOST:PORT --agents K --episodes E --seed S [--json FILE]\n"
+    "                [--policy P] [--non-cooperative K] [--svg DIR] [--scenarios FILE]\n"
+    "                [--city --uavs N --duration 120s]\n"
+    "  uavcr-sim scenarios --agents K --count E --seed S --out FILE\n"
+    "  uavcr-sim scn export --scenarios FILE --out DIR | scn import FILE.scn [--out FILE]\n"
+    "  uavcr-sim health --target HOST:PORT [--wait 30s]   exit 0 once the service is SERVING\n"
+    "  uavcr-sim admin status|list|load|activate|rollback --admin HOST:PORT\n"
+    "                 [--admin-token-file F] [--name N --version V] [--json]\n\n"
+    "`uavcr-sim <command> --help` lists the flags of a command, each with its environment\n"
+    "variable (UAVCR_SIM_<COMMAND>_<FLAG>).\n";
+
+}  // namespace
+
 int SimMain(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  const std::string command = argc >= 2 ? argv[1] : "";
-  if (command == "load") return LoadCommand(argc - 1, argv + 1, out, err);
-  if (command == "fly") return FlyCommand(argc - 1, argv + 1, out, err);
-  if (command == "scenarios") return ScenariosCommand(argc - 1, argv + 1, out, err);
-  if (command == "scn") return ScnCommand(argc - 1, argv + 1, out, err);
-  if (command == "health") return HealthCommand(argc - 1, argv + 1, out, err);
-  if (command == "admin") return AdminCommand(argc - 1, argv + 1, out, err);
-  const bool help = command == "help" || command == "--help" || command == "-h";
-  (help ? out : err)
-      << "uavcr-sim: simulated traffic for the uavcr resolution-advisory service\n\n"
-         "  uavcr-sim load --target HOST:PORT --method advisories|stream|detect|health --uavs N\n"
-         "                 [--concurrency C] [--connections K] [--rps R] [--duration S] [--warmup "
-         "S]\n"
-         "                 [--deadline MS] [--json FILE] [--compare-health]\n"
-         "                 [--swap-every S --admin HOST:PORT [--admin-token-file F]] [--tls-ca F "
-         "...]\n"
-         "  uavcr-sim fly --target HOST:PORT --agents K --episodes E --seed S [--json FILE]\n"
-         "                [--policy P] [--non-cooperative K] [--svg DIR] [--scenarios FILE]\n"
-         "                [--city --uavs N --duration S]\n"
-         "  uavcr-sim scenarios --agents K --count E --seed S --out FILE\n"
-         "  uavcr-sim scn export --scenarios FILE --out DIR | scn import FILE.scn [--out FILE]\n"
-         "  uavcr-sim health --target HOST:PORT [--wait S]   exit 0 once the service is SERVING\n"
-         "  uavcr-sim admin status|list|load|activate|rollback --admin HOST:PORT\n"
-         "                 [--admin-token-file F] [--name N --version V] [--json]\n\n"
-         "`uavcr-sim <command> --help` lists the flags of a command.\n";
-  return help ? kOk : kUsage;
+  return cli::Dispatch("uavcr-sim", kSimUsage,
+                       {{"load", LoadCommand},
+                        {"fly", FlyCommand},
+                        {"scenarios", ScenariosCommand},
+                        {"scn", ScnCommand},
+                        {"health", HealthCommand},
+                        {"admin", AdminCommand}},
+                       argc, argv, out, err);
 }
 
 }  // namespace uavcr::sim

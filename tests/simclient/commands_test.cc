@@ -1,0 +1,107 @@
+// The flag tables of uavcr-sim's commands, without a service: --deadline means the same in
+// load and fly once it has a unit while a plain number keeps each one's old unit, the other
+// durations take units, each flag has its UAVCR_SIM_<COMMAND>_* variable, and usage errors
+// exit 2 naming the flag.
+#include "simclient/commands.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace uavcr::sim {
+namespace {
+
+template <typename Options>
+absl::StatusOr<Options> Parse(const cli::FlagTable<Options>& table, std::vector<std::string> args,
+                              std::map<std::string, std::string> env = {}) {
+  args.insert(args.begin(), "command");
+  std::vector<const char*> argv;
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  auto parsed = table.Parse(static_cast<int>(argv.size()), argv.data(), 1,
+                            [env](const char* name) -> const char* {
+                              auto it = env.find(name);
+                              return it == env.end() ? nullptr : it->second.c_str();
+                            });
+  if (!parsed.ok()) return parsed.status();
+  return parsed->options;
+}
+
+TEST(SimCommandFlags, DeadlinesWithUnitsMeanTheSameAndPlainNumbersWhatTheyAlwaysDid) {
+  for (const char* d : {"5s", "500ms", "1m30s"}) {
+    const auto load = Parse(LoadFlags(), {"--deadline", d});
+    const auto fly = Parse(FlyFlags(), {"--deadline", d});
+    ASSERT_TRUE(load.ok() && fly.ok()) << d;
+    EXPECT_EQ(load->deadline, fly->deadline) << d;
+  }
+  // Plain numbers: milliseconds for load, seconds for fly, as the README always said.
+  EXPECT_EQ(Parse(LoadFlags(), {"--deadline", "5000"})->deadline, absl::Seconds(5));
+  EXPECT_EQ(Parse(FlyFlags(), {"--deadline", "10"})->deadline, absl::Seconds(10));
+  EXPECT_EQ(Parse(LoadFlags(), {"--deadline=0"})->deadline, absl::ZeroDuration());
+  // The defaults did not move: 5000 ms and 10 s.
+  EXPECT_EQ(LoadFlags().defaults().deadline, absl::Seconds(5));
+  EXPECT_EQ(FlyFlags().defaults().deadline, absl::Seconds(10));
+}
+
+TEST(SimCommandFlags, OtherDurationsTakeUnitsOrSeconds) {
+  const auto load = Parse(LoadFlags(), {"--duration", "0.5", "--warmup=100ms", "--swap-every",
+                                        "2", "--admin", "a:1", "--connect-timeout", "1m"});
+  ASSERT_TRUE(load.ok()) << load.status();
+  EXPECT_EQ(load->duration, absl::Milliseconds(500));
+  EXPECT_EQ(load->warmup, absl::Milliseconds(100));
+  EXPECT_EQ(load->swap_every, absl::Seconds(2));
+  EXPECT_EQ(load->connect_timeout, absl::Minutes(1));
+  const auto fly = Parse(FlyFlags(), {"--city", "--duration", "2m"});
+  ASSERT_TRUE(fly.ok()) << fly.status();
+  EXPECT_TRUE(fly->city);
+  EXPECT_EQ(fly->city_duration, absl::Seconds(120));
+}
+
+TEST(SimCommandFlags, EachFlagHasItsVariableUnderTheFlag) {
+  const auto load = Parse(LoadFlags(), {"--uavs", "8"},
+                          {{"UAVCR_SIM_LOAD_UAVS", "6"}, {"UAVCR_SIM_LOAD_METHOD", "detect"},
+                           {"UAVCR_SIM_LOAD_QUIET", "true"}, {"UAVCR_SIM_LOAD_TLS_CA", "ca.pem"}});
+  ASSERT_TRUE(load.ok()) << load.status();
+  EXPECT_EQ(load->pool.uavs, 8);
+  EXPECT_EQ(load->method, LoadMethod::kDetect);
+  EXPECT_TRUE(load->quiet);
+  EXPECT_EQ(load->tls.tls_ca_file, "ca.pem");
+  const auto fly = Parse(FlyFlags(), {}, {{"UAVCR_SIM_FLY_TARGET", "h:1"}});
+  ASSERT_TRUE(fly.ok()) << fly.status();
+  EXPECT_EQ(fly->target, "h:1");
+}
+
+TEST(SimCommandFlags, CrossFlagChecksAndIgnoredFlags) {
+  EXPECT_EQ(Parse(LoadFlags(), {"--swap-every=2s"}).status().message(),
+            "--swap-every needs --admin HOST:PORT");
+  EXPECT_EQ(Parse(LoadFlags(), {"--method=ping"}).status().message(),
+            "--method: \"ping\" is not one of advisories, stream, detect, health");
+  EXPECT_EQ(Parse(FlyFlags(), {"--agents=1"}).status().message(),
+            "--agents=1 --non-cooperative=0: want agents >= 2, 0 <= non-cooperative <= agents");
+  const auto fly = Parse(FlyFlags(), {"--scenarios", "set.json", "--seed", "3", "--agents", "1"});
+  ASSERT_TRUE(fly.ok()) << fly.status();
+  EXPECT_EQ(fly->ignored, (std::vector<std::string>{"agents", "seed"}));
+}
+
+TEST(SimCommandFlags, UsageErrorsExitTwoNamingTheFlag) {
+  const char* argv[] = {"fly", "--episodes", "0"};
+  std::ostringstream out, err;
+  EXPECT_EQ(FlyCommand(3, argv, out, err), 2);
+  EXPECT_NE(err.str().find("uavcr-sim fly: --episodes: \"0\" is below 1"), std::string::npos)
+      << err.str();
+  const char* typo[] = {"uavcr-sim", "load", "--concurency", "4"};
+  std::ostringstream out2, err2;
+  EXPECT_EQ(SimMain(4, typo, out2, err2), 2);
+  EXPECT_NE(err2.str().find("unknown flag --concurency; did you mean --concurrency?"),
+            std::string::npos)
+      << err2.str();
+  const char* scn[] = {"scn", "import"};
+  std::ostringstream out3, err3;
+  EXPECT_EQ(ScnCommand(2, scn, out3, err3), 2);
+  EXPECT_NE(err3.str().find("name one or more .scn files"), std::string::npos) << err3.str();
+}
+
+}  // namespace
+}  // namespace uavcr::sim
