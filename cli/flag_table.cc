@@ -172,7 +172,8 @@ std::string TableCore::HelpText(const std::function<std::string(size_t)>& defaul
       shown = "\"\"";
     }
     absl::StrAppend(&out, "  --", f.name, f.is_switch ? "" : absl::StrCat("=", f.placeholder),
-                    "   [$", f.env, "]  default: ", shown, "\n");
+                    "   [$", f.env, "]  default: ", shown, f.provenance ? "  (provenance)" : "",
+                    "\n");
     AppendWrapped(f.help, &out);
   }
   absl::StrAppend(&out, "  --help\n      This text.\n");

@@ -11,8 +11,8 @@ using O = TrainCommandOptions;
 
 constexpr char kAbout[] =
     "uavcr-train train: DQN training of the DGN over a curriculum. Each stage starts from the\n"
-    "previous stage's weights and is published as the next version under --model-root; the\n"
-    "flags marked as hyper-parameters are recorded in every model's provenance.\n";
+    "previous stage's weights and is published as the next version under --model-root. The\n"
+    "flags marked (provenance) are the hyper-parameters every model records, as name=value.\n";
 
 // Accessors of the nested fields of TrainOptions, for the table.
 template <typename M>

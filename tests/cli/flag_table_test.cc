@@ -280,7 +280,7 @@ TEST(FlagTable, HelpIsTheTableWithDefaultsAndVariables) {
   for (const char* line :
        {"uavcr-test run: a table for the tests.", "Usage: uavcr-test run [flags] FILE...",
         "  --target=HOST:PORT   [$UAVCR_TEST_RUN_TARGET]  default: 127.0.0.1:50051",
-        "  --count=N   [$UAVCR_TEST_RUN_COUNT]  default: 4\n      how many",
+        "  --count=N   [$UAVCR_TEST_RUN_COUNT]  default: 4  (provenance)\n      how many",
         "  --ratio=R   [$UAVCR_TEST_RUN_RATIO]  default: 0.5",
         "  --city   [$UAVCR_TEST_RUN_CITY]  default: false",
         "  --progress   [$UAVCR_TEST_RUN_PROGRESS]  default: true",
