@@ -10,13 +10,35 @@
 #ifndef UAVCR_TRAINER_EVAL_COMMAND_H_
 #define UAVCR_TRAINER_EVAL_COMMAND_H_
 
-#include "absl/status/status.h"
-#include "cli/flags.h"
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "cli/flag_table.h"
 
 namespace uavcr::trainer {
 
-void DefineEvalFlags(cli::Flags& flags);
-absl::Status RunEvalCommand(const cli::Flags& flags);
+struct EvalCommandOptions {
+  std::string model_dir;  // required
+  int agents = 3;
+  int episodes = 1000;  // with a file: at most this many of its scenarios
+  uint64_t seed = 1;
+  int non_cooperative = 0;
+  double lookahead_s = 0.0;           // 0: the model's
+  double baseline_lookahead_s = 0.0;  // > 0: also mvp at this look-ahead
+  std::string scenarios_path;
+  std::string json_path;
+  std::string svg_dir;
+  int svg_episodes = 20;
+  std::vector<std::string> ignored;  // flags given that --scenarios leaves unused
+};
+
+const cli::FlagTable<EvalCommandOptions>& EvalFlags();
+// Evaluates and prints; exit 0, or 1 with the error on `err`.
+int RunEvalCommand(const EvalCommandOptions& options, std::ostream& out, std::ostream& err);
+// argv[0] is "eval", flags follow.
+int EvalCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
 
 }  // namespace uavcr::trainer
 

@@ -5,7 +5,6 @@
 
 #include "absl/strings/str_join.h"
 #include "cli/dispatch.h"
-#include "cli/flags.h"
 #include "trainer/eval_command.h"
 #include "trainer/train_command.h"
 
@@ -16,24 +15,6 @@ constexpr char kUsage[] =
     "usage: uavcr-train train [flags]    train the DGN over a curriculum\n"
     "       uavcr-train eval --model DIR [flags]   greedy evaluation vs baselines\n"
     "       uavcr-train <command> --help\n";
-
-int EvalCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
-  cli::Flags flags;
-  DefineEvalFlags(flags);
-  if (auto st = flags.Parse(argc, argv, 1); !st.ok()) {
-    err << "uavcr-train eval: " << st.message() << "\n";
-    return 2;
-  }
-  if (flags.help()) {
-    out << "uavcr-train eval flags:\n" << flags.Help();
-    return 0;
-  }
-  if (absl::Status status = RunEvalCommand(flags); !status.ok()) {
-    err << "uavcr-train eval: " << status.ToString() << "\n";
-    return 1;
-  }
-  return 0;
-}
 
 int Main(int argc, char** argv) {
   const std::string command_line = absl::StrJoin(argv, argv + argc, " ");

@@ -8,12 +8,12 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/message_json.h"
-#include "model/model_store.h"
-#include "io/scenario_file.h"
-#include "io/text_file.h"
 #include "core/mvp.h"
 #include "gtest/gtest.h"
+#include "io/message_json.h"
+#include "io/scenario_file.h"
+#include "io/text_file.h"
+#include "model/model_store.h"
 #include "trainer/episode_log.h"
 #include "trainer/eval_command.h"
 #include "trainer/evaluation.h"
@@ -136,17 +136,33 @@ TEST(TrainRun, ResumeContinuesWhereTheCheckpointStopped) {
   std::filesystem::remove_all(dir);
 }
 
+struct EvalRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+// `uavcr-train eval` in process, with `args` as its flags.
+EvalRun Eval(std::vector<std::string> args) {
+  args.insert(args.begin(), "eval");
+  std::vector<const char*> argv;
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  std::ostringstream out, err;
+  EvalRun run;
+  run.code = EvalCommand(static_cast<int>(argv.size()), argv.data(), out, err);
+  run.out = out.str();
+  run.err = err.str();
+  return run;
+}
+
 TEST(TrainRun, EvalWritesTheJsonKeys) {
   const auto dir = TempDir("eval");
   ASSERT_TRUE(RunTraining(Tiny(dir, "3:20")).ok());
-  cli::Flags flags;
-  DefineEvalFlags(flags);
   const std::string model = (dir / "models" / "dgn" / "1").string();
   const std::string json = (dir / "eval.json").string();
-  const char* argv[] = {"uavcr-train", "eval", "--model", model.c_str(), "--agents", "4",
-                        "--episodes",  "30",   "--seed",  "5",           "--json",   json.c_str()};
-  ASSERT_TRUE(flags.Parse(12, argv, 2).ok());
-  ASSERT_TRUE(RunEvalCommand(flags).ok());
+  const EvalRun run =
+      Eval({"--model", model, "--agents", "4", "--episodes", "30", "--seed", "5", "--json", json});
+  ASSERT_EQ(run.code, 0) << run.err;
   std::ifstream in(json);
   std::stringstream text;
   text << in.rdbuf();
@@ -172,14 +188,12 @@ TEST(TrainRun, EvalWritesTheJsonKeys) {
 TEST(TrainRun, EvalDrawsTheRequestedEpisodes) {
   const auto dir = TempDir("eval_svg");
   ASSERT_TRUE(RunTraining(Tiny(dir, "3:20")).ok());
-  cli::Flags flags;
-  DefineEvalFlags(flags);
   const std::string model = (dir / "models" / "dgn" / "1").string();
   const std::string svg = (dir / "svg").string();
-  const char* argv[] = {"uavcr-train", "eval", "--model", model.c_str(), "--agents",       "3",
-                        "--episodes",  "5",    "--svg",   svg.c_str(),   "--svg-episodes", "2"};
-  ASSERT_TRUE(flags.Parse(12, argv, 2).ok());
-  ASSERT_TRUE(RunEvalCommand(flags).ok());
+  const EvalRun run = Eval(
+      {"--model", model, "--agents", "3", "--episodes", "5", "--svg", svg, "--svg-episodes", "2"});
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.out.find("wrote 2 SVG files"), std::string::npos) << run.out;
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(svg)) {
     std::ifstream in(entry.path());
@@ -193,16 +207,6 @@ TEST(TrainRun, EvalDrawsTheRequestedEpisodes) {
   std::filesystem::remove_all(dir);
 }
 
-absl::Status Eval(std::vector<std::string> args) {
-  cli::Flags flags;
-  DefineEvalFlags(flags);
-  args.insert(args.begin(), {"uavcr-train", "eval"});
-  std::vector<const char*> argv;
-  for (const std::string& a : args) argv.push_back(a.c_str());
-  if (auto st = flags.Parse(static_cast<int>(argv.size()), argv.data(), 2); !st.ok()) return st;
-  return RunEvalCommand(flags);
-}
-
 TEST(TrainRun, EvalFliesTheScenariosOfAFile) {
   const auto dir = TempDir("eval_file");
   ASSERT_TRUE(RunTraining(Tiny(dir, "3:20")).ok());
@@ -214,11 +218,11 @@ TEST(TrainRun, EvalFliesTheScenariosOfAFile) {
   const std::string file = (dir / "set.json").string();
   ASSERT_TRUE(io::WriteScenarioFile(file, set).ok());
   const std::string json = (dir / "eval.json").string();
-  ASSERT_TRUE(
-      Eval({"--model", model, "--scenarios", file, "--episodes", "2", "--json", json}).ok());
+  const EvalRun run =
+      Eval({"--model", model, "--scenarios", file, "--episodes", "2", "--json", json});
+  ASSERT_EQ(run.code, 0) << run.err;
   google::protobuf::Struct doc;
-  ASSERT_TRUE(
-      google::protobuf::util::JsonStringToMessage(*io::ReadTextFile(json), &doc).ok());
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(*io::ReadTextFile(json), &doc).ok());
   const auto& f = doc.fields();
   EXPECT_EQ(f.at("episodes").number_value(), 2);  // --episodes caps the file's three
   EXPECT_EQ(f.at("agents").number_value(), 5);
@@ -234,7 +238,8 @@ TEST(TrainRun, EvalFliesTheScenariosOfAFile) {
   auto read = io::ReadScenarioFile(file);
   ASSERT_TRUE(read.ok()) << read.status();
   read->resize(2);
-  const report::PolicyResult mvp = EvaluatePolicy(*MakeBaselinePolicy("mvp", sim.separation), *read, sim);
+  const report::PolicyResult mvp =
+      EvaluatePolicy(*MakeBaselinePolicy("mvp", sim.separation), *read, sim);
   const auto& m = f.at("policies").struct_value().fields().at("mvp").struct_value().fields();
   EXPECT_EQ(m.at("los_steps_per_episode").number_value(), mvp.summary.los_steps_per_episode);
   EXPECT_EQ(m.at("solved").number_value(), mvp.summary.solved);
@@ -244,13 +249,20 @@ TEST(TrainRun, EvalFliesTheScenariosOfAFile) {
   bad.mutable_uavs(3)->set_ground_speed_mps(-1.0);
   const std::string bad_file = (dir / "bad.json").string();
   ASSERT_TRUE(io::WriteTextFile(bad_file, io::MessageToJson(bad)).ok());
-  const absl::Status refused = Eval({"--model", model, "--scenarios", bad_file});
-  EXPECT_EQ(refused.code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(refused.message().find(bad_file), std::string::npos) << refused;
-  EXPECT_NE(refused.message().find("scenario \"five\" uav[3]"), std::string::npos) << refused;
-  EXPECT_NE(refused.message().find("ground_speed_mps"), std::string::npos) << refused;
-  EXPECT_EQ(Eval({"--model", model, "--scenarios", (dir / "missing.json").string()}).code(),
-            absl::StatusCode::kNotFound);
+  const EvalRun refused = Eval({"--model", model, "--scenarios", bad_file});
+  EXPECT_EQ(refused.code, 1);
+  EXPECT_NE(refused.err.find("INVALID_ARGUMENT"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find(bad_file), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("scenario \"five\" uav[3]"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("ground_speed_mps"), std::string::npos) << refused.err;
+  const EvalRun missing = Eval({"--model", model, "--scenarios", (dir / "missing.json").string()});
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.err.find("NOT_FOUND"), std::string::npos) << missing.err;
+  // Flags a scenario file makes meaningless are named, not silently dropped.
+  const EvalRun ignored = Eval({"--model", model, "--scenarios", file, "--seed", "3"});
+  EXPECT_EQ(ignored.code, 0) << ignored.err;
+  EXPECT_NE(ignored.err.find("--seed is ignored with --scenarios"), std::string::npos)
+      << ignored.err;
   std::filesystem::remove_all(dir);
 }
 
