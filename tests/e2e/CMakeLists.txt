@@ -18,3 +18,13 @@ if(TARGET uavcr-server)
     LIBS uavcr::test_process uavcr::test_models uavcr::proto_grpc gRPC::grpc++)
   add_dependencies(server_e2e_test uavcr-server)
 endif()
+
+# --- The command-line convention on all five binaries: --help and an unknown flag.
+uavcr_add_test(command_line_e2e_test
+  SOURCES command_line_e2e_test.cc
+  LIBS uavcr::test_process)
+foreach(tool uavcr-server uavcr-sim uavcr-train uavcr-baselines uavcr-model)
+  if(TARGET ${tool})
+    add_dependencies(command_line_e2e_test ${tool})
+  endif()
+endforeach()
