@@ -4,15 +4,15 @@ find_package(absl CONFIG REQUIRED)
 
 add_library(uavcr_simclient STATIC
   admin_command.cc
+  atmosphere.cc
   bluesky_scn.cc
   channels.cc
   commands.cc
   fly.cc
   health_command.cc
-  isa.cc
   json_writer.cc
   latency_histogram.cc
-  load_test.cc
+  load_generator.cc
   request_pool.cc
   swap_drill.cc
   traffic_mapping.cc)

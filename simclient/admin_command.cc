@@ -12,7 +12,7 @@
 #include "io/message_json.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
-#include "simclient/load_test.h"
+#include "simclient/load_generator.h"
 #include "uavcr/v1/admin_service.grpc.pb.h"
 
 namespace uavcr::sim {

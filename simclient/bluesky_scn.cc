@@ -15,7 +15,7 @@
 #include "absl/strings/string_view.h"
 #include "core/angles.h"
 #include "core/geodesy.h"
-#include "simclient/isa.h"
+#include "simclient/atmosphere.h"
 
 namespace uavcr::sim {
 namespace {

@@ -18,7 +18,7 @@
 #include "simclient/bluesky_scn.h"
 #include "simclient/channels.h"
 #include "simclient/fly.h"
-#include "simclient/load_test.h"
+#include "simclient/load_generator.h"
 #include "simclient/request_pool.h"
 #include "simclient/swap_drill.h"
 

@@ -2,7 +2,7 @@
 // servers). argv[0] is the sub-command's name, flags follow. Reports go to `out`, progress
 // and errors to `err`. Returns the process exit code: 0 done, 1 failed, 2 bad usage.
 //
-//   load       load test (load_test.h), optional --compare-health and hot-swap drill
+//   load       load test (load_generator.h), optional --compare-health and hot-swap drill
 //   fly        closed-loop episodes through the service (fly.h), --city, --svg
 //   scenarios  write generated scenarios as a scenario file (scenario_file.h)
 //   scn        export / import BlueSky .scn files (bluesky_scn.h)

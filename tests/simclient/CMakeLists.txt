@@ -11,7 +11,7 @@ foreach(name bluesky_scn json_writer latency_histogram traffic_mapping)
 endforeach()
 
 if(TARGET uavcr::test_server)
-  foreach(name admin_command load fly swap_drill)
+  foreach(name admin_command load_generator fly swap_drill)
     uavcr_add_test(simclient_${name}_test SOURCES ${name}_test.cc
                    LIBS uavcr::simclient uavcr::test_server uavcr::test_models)
   endforeach()

@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "core/angles.h"
+#include "simclient/atmosphere.h"
 #include "simclient/fly.h"
-#include "simclient/isa.h"
 
 namespace uavcr::sim {
 namespace {

@@ -9,7 +9,7 @@
 #include "io/text_file.h"
 #include "simclient/channels.h"
 #include "simclient/commands.h"
-#include "simclient/load_test.h"
+#include "simclient/load_generator.h"
 #include "simclient/request_pool.h"
 #include "tests/support/json_lite.h"
 #include "tests/support/server_harness.h"

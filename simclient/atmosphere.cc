@@ -1,4 +1,4 @@
-#include "simclient/isa.h"
+#include "simclient/atmosphere.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "simclient/load_test.h"
+#include "simclient/load_generator.h"
 
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/support/proto_buffer_reader.h>

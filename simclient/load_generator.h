@@ -1,4 +1,4 @@
-// The load test (`uavcr-sim load`), in the manner of ghz: C requests in flight over K
+// The load generator (`uavcr-sim load`), in the manner of ghz: C requests in flight over K
 // connections, closed loop (each reply immediately sends the next request) or open loop at a
 // fixed rate, for a warm-up then a measured duration; per-second progress; a final report
 // with counts by status code, throughput and latency percentiles.
@@ -17,8 +17,8 @@
 // apply to stream messages (the stream has the run's deadline) and open loop is refused.
 //
 // Thread safety: RunLoad is blocking and may be called from one thread at a time per pool.
-#ifndef UAVCR_SIMCLIENT_LOAD_TEST_H_
-#define UAVCR_SIMCLIENT_LOAD_TEST_H_
+#ifndef UAVCR_SIMCLIENT_LOAD_GENERATOR_H_
+#define UAVCR_SIMCLIENT_LOAD_GENERATOR_H_
 
 #include <grpcpp/grpcpp.h>
 
@@ -94,4 +94,4 @@ void WriteLoadReportJson(const LoadReport& report, JsonWriter* json);
 
 }  // namespace uavcr::sim
 
-#endif  // UAVCR_SIMCLIENT_LOAD_TEST_H_
+#endif  // UAVCR_SIMCLIENT_LOAD_GENERATOR_H_

@@ -4,8 +4,8 @@
 // ground speeds, and with no wind the true airspeed equals the ground speed.
 //
 // Units: SI (m, m/s, Pa, kg/m^3, K). Pure functions.
-#ifndef UAVCR_SIMCLIENT_ISA_H_
-#define UAVCR_SIMCLIENT_ISA_H_
+#ifndef UAVCR_SIMCLIENT_ATMOSPHERE_H_
+#define UAVCR_SIMCLIENT_ATMOSPHERE_H_
 
 namespace uavcr::sim {
 
@@ -32,4 +32,4 @@ double MachToTas(double mach, double alt_m);
 
 }  // namespace uavcr::sim
 
-#endif  // UAVCR_SIMCLIENT_ISA_H_
+#endif  // UAVCR_SIMCLIENT_ATMOSPHERE_H_

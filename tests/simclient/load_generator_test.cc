@@ -1,5 +1,5 @@
-// The load test against an in-process uavcr-server (no model: the mvp fallback decides).
-#include "simclient/load_test.h"
+// The load generator against an in-process uavcr-server (no model: the mvp fallback decides).
+#include "simclient/load_generator.h"
 
 #include <gtest/gtest.h>
 
@@ -18,7 +18,7 @@ namespace {
 using test_support::Json;
 using test_support::TestServer;
 
-class LoadTest : public ::testing::Test {
+class LoadGeneratorTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     auto server = TestServer::Start(test_support::TestServerConfig());
@@ -59,9 +59,9 @@ class LoadTest : public ::testing::Test {
 
   static TestServer* server_;
 };
-TestServer* LoadTest::server_ = nullptr;
+TestServer* LoadGeneratorTest::server_ = nullptr;
 
-TEST_F(LoadTest, AdvisoriesCountsAddUpAndInvalidRequestsAreCountedByCode) {
+TEST_F(LoadGeneratorTest, AdvisoriesCountsAddUpAndInvalidRequestsAreCountedByCode) {
   PoolOptions p;
   p.uavs = 4;
   p.size = 20;
@@ -86,7 +86,7 @@ TEST_F(LoadTest, AdvisoriesCountsAddUpAndInvalidRequestsAreCountedByCode) {
   EXPECT_EQ(r->connections, 2);
 }
 
-TEST_F(LoadTest, StreamReopensAfterAnInvalidMessageAndCountsIt) {
+TEST_F(LoadGeneratorTest, StreamReopensAfterAnInvalidMessageAndCountsIt) {
   PoolOptions p;
   p.uavs = 3;
   p.size = 10;
@@ -104,7 +104,7 @@ TEST_F(LoadTest, StreamReopensAfterAnInvalidMessageAndCountsIt) {
   EXPECT_GE(r->stream_restarts, r->invalid_sent);
 }
 
-TEST_F(LoadTest, HealthAndDetectHaveNoErrors) {
+TEST_F(LoadGeneratorTest, HealthAndDetectHaveNoErrors) {
   for (LoadMethod m : {LoadMethod::kHealth, LoadMethod::kDetect}) {
     PoolOptions p;
     p.uavs = 20;  // city mix for detect
@@ -118,7 +118,7 @@ TEST_F(LoadTest, HealthAndDetectHaveNoErrors) {
   }
 }
 
-TEST_F(LoadTest, OpenLoopMeasuresExactlyTheScheduledRequests) {
+TEST_F(LoadGeneratorTest, OpenLoopMeasuresExactlyTheScheduledRequests) {
   auto pool = BuildRequestPool(LoadMethod::kAdvisories, PoolOptions{});
   ASSERT_TRUE(pool.ok());
   LoadOptions o = Short();
@@ -133,7 +133,7 @@ TEST_F(LoadTest, OpenLoopMeasuresExactlyTheScheduledRequests) {
   EXPECT_EQ(r->errors, 0);
 }
 
-TEST_F(LoadTest, RefusesBadOptions) {
+TEST_F(LoadGeneratorTest, RefusesBadOptions) {
   auto pool = BuildRequestPool(LoadMethod::kStream, PoolOptions{});
   ASSERT_TRUE(pool.ok());
   LoadOptions o = Short();
@@ -147,7 +147,7 @@ TEST_F(LoadTest, RefusesBadOptions) {
   EXPECT_FALSE(BuildRequestPool(LoadMethod::kAdvisories, one).ok());
 }
 
-TEST_F(LoadTest, CommandWritesTheJsonReportWithTheHealthRatio) {
+TEST_F(LoadGeneratorTest, CommandWritesTheJsonReportWithTheHealthRatio) {
   test_support::ScopedTempDir dir("uavcr-simclient");
   const std::string json_path = (dir.path() / "load.json").string();
   const std::string target = server_->server().address();
@@ -241,7 +241,7 @@ TEST(MergeLoadReportTest, CountsMapsAndHistogramsAddUp) {
   EXPECT_EQ(total.latency.max_ns(), 4000000u);
 }
 
-TEST_F(LoadTest, CommandReportsAnUnreachableTarget) {
+TEST_F(LoadGeneratorTest, CommandReportsAnUnreachableTarget) {
   const char* argv[] = {"load", "--target", "127.0.0.1:1",       "--duration",
                         "0.2",  "--quiet",  "--connect-timeout", "0.5"};
   std::ostringstream out, err;
