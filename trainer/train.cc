@@ -12,12 +12,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "model/model_writer.h"
 #include "core/dgn_eigen.h"
 #include "core/episode.h"
 #include "core/mvp.h"
 #include "core/params.h"
 #include "core/scenario.h"
+#include "model/model_writer.h"
 #include "trainer/episode_log.h"
 #include "trainer/evaluation.h"
 #include "trainer/plots.h"
@@ -139,8 +139,33 @@ class Trainer {
   absl::Status Run();
 
  private:
+  // Updates of one episode, for its mean loss and the train_every cadence.
+  struct EpisodeUpdates {
+    double loss_sum = 0.0;
+    int count = 0;
+    int since_update = 0;  // stored transitions since the last update round
+  };
+
   absl::Status RunEpisode(int stage_index);
+  // RunEpisode's steps, in order.
+  Scenario DrawScenario(const Stage& stage, int* non_cooperative);
+  EpisodeRow StartRow(int stage_index, double eps, const Scenario& scenario, int non_cooperative);
+  bool ChooseActions(const Observation& obs, double eps, std::vector<int>* actions, Transition* t);
+  void StoreAndLearn(Transition t, const std::vector<double>& rewards, EpisodeUpdates* updates);
+  void EndEpisode(EpisodeRow row, const EpisodeUpdates& updates);
+
   absl::Status FinishStage(int stage_index);
+  // FinishStage's steps, in order.
+  EvalSetup StageEvalSetup(int stage_index) const;
+  std::vector<report::PolicyResult> EvaluateStage(const EvalSetup& setup);
+  int SolvedInTraining(int stage_index) const;
+  void ReportStage(int stage_index, const EvalSetup& setup,
+                   const std::vector<report::PolicyResult>& results, int solved_in_training);
+  absl::Status PublishStage(int stage_index, const EvalSetup& setup,
+                            const std::vector<report::PolicyResult>& results,
+                            int solved_in_training);
+  void SetProvenance(int stage_index, uavcr::v1::ModelInfo* info) const;
+
   absl::Status Checkpoint();
   void PrintProgress(bool force);
 
@@ -154,6 +179,7 @@ class Trainer {
   std::vector<EpisodeRow> rows_;
   std::ofstream csv_;
   Batch batch_;
+  FeatureMatrix q_;  // Q values of the last forward (its storage reused)
   NonePolicy none_;
   Clock::time_point start_;
   double wall_offset_s_ = 0.0;
@@ -252,6 +278,31 @@ absl::Status Trainer::Run() {
 absl::Status Trainer::RunEpisode(int s) {
   const Stage& stage = o_.curriculum[s];
   const double eps = Epsilon(o_, s, p_.stage_episode);
+  int non_cooperative = 0;
+  const Scenario scenario = DrawScenario(stage, &non_cooperative);
+  EpisodeRow row = StartRow(s, eps, scenario, non_cooperative);
+  env_.Reset(scenario.traffic);
+  // Entries of UAVs that are not advised are ignored by the environment.
+  std::vector<int> actions(scenario.traffic.size(), static_cast<int>(Action::kNone));
+  EpisodeUpdates updates;
+  while (!env_.Done()) {
+    Transition t;
+    const bool any = ChooseActions(env_.observation(), eps, &actions, &t);
+    const std::vector<double>& rewards = env_.Step(actions);
+    ++p_.decisions;
+    ++row.decisions;
+    double team = 0.0;
+    for (double r : rewards) team += r;
+    row.reward += team / o_.env.reward_scale;
+    if (any) StoreAndLearn(std::move(t), rewards, &updates);
+  }
+  EndEpisode(std::move(row), updates);
+  return absl::OkStatus();
+}
+
+// The stage's scenario for this episode, with o_.non_cooperative UAVs in a share of the
+// episodes when the stage has none of its own.
+Scenario Trainer::DrawScenario(const Stage& stage, int* non_cooperative) {
   ScenarioParams sp;
   sp.target = stage.agents;
   sp.non_cooperative = stage.non_cooperative;
@@ -259,83 +310,88 @@ absl::Status Trainer::RunEpisode(int s) {
       UniformReal(rng_, 0.0, 1.0) < o_.non_cooperative_share) {
     sp.non_cooperative = std::min(o_.non_cooperative, stage.agents - 1);
   }
-  const Scenario scenario = GenerateScenario(
+  *non_cooperative = sp.non_cooperative;
+  return GenerateScenario(
       sp, ScenarioSeed(SeedDomain::kTrain, o_.seed, static_cast<uint64_t>(p_.global_episode)));
+}
+
+EpisodeRow Trainer::StartRow(int s, double eps, const Scenario& scenario, int non_cooperative) {
   // The same scenario unmitigated: the reference line of the paper's LoS figure.
   const EpisodeStats unmitigated =
       uavcr::RunEpisode(scenario.traffic, none_, env_.sim_options()).stats;
-
   EpisodeRow row;
   row.episode = p_.global_episode;
   row.stage = s;
-  row.agents = stage.agents;
-  row.non_cooperative = sp.non_cooperative;
+  row.agents = o_.curriculum[s].agents;
+  row.non_cooperative = non_cooperative;
   row.epsilon = eps;
   row.unmitigated_los = unmitigated.los_events;
   row.unmitigated_los_steps = unmitigated.los_steps;
+  return row;
+}
 
-  env_.Reset(scenario.traffic);
-  const int n = scenario.traffic.size();
-  std::vector<int> actions(n, static_cast<int>(Action::kNone));
-  FeatureMatrix q;
-  double loss_sum = 0.0;
-  int loss_count = 0;
-  int since_update = 0;
-  while (!env_.Done()) {
-    const Observation& obs = env_.observation();
-    bool any = false;
-    for (uint8_t a : obs.advised) any = any || a;
-    Transition t;
-    if (any) {
-      acting_->ForwardInto(obs.features, obs.adjacency, &q);
-      for (int i = 0; i < n; ++i) {
-        actions[i] = static_cast<int>(Action::kNone);
-        if (!obs.advised[i]) continue;
-        if (UniformReal(rng_, 0.0, 1.0) < eps) {
-          actions[i] = UniformIndex(rng_, kNumActions);
-        } else {
-          actions[i] = ArgmaxAction(q.row(i).data(), kNumActions);
-        }
-      }
-      t.num_agents = n;
-      t.obs.assign(obs.features.data(), obs.features.data() + obs.features.size());
-      t.adjacency.resize(static_cast<size_t>(n) * n);
-      for (int i = 0; i < n; ++i) {
-        for (int j = 0; j < n; ++j) t.adjacency[i * n + j] = obs.adjacency(i, j) != 0.0f;
-      }
-      t.actions.assign(actions.begin(), actions.end());
-      t.mask = obs.advised;
-    }
-    const std::vector<double>& rewards = env_.Step(actions);
-    ++p_.decisions;
-    ++row.decisions;
-    double team = 0.0;
-    for (double r : rewards) team += r;
-    row.reward += team / o_.env.reward_scale;
-    if (!any) continue;
-    const Observation& next = env_.observation();
-    t.next_obs.assign(next.features.data(), next.features.data() + next.features.size());
-    t.rewards.assign(rewards.begin(), rewards.end());
-    t.next_mask = next.advised;
-    t.done = env_.Done();
-    replay_->Add(std::move(t));
-    if (replay_->size() >= std::max(o_.learn_start, o_.batch) && ++since_update >= o_.train_every) {
-      since_update = 0;
-      for (int u = 0; u < o_.updates_per_step; ++u) {
-        replay_->Sample(o_.batch, rng_, &batch_);
-        loss_sum += learner_->Update(batch_);
-        ++loss_count;
-        ++p_.updates;
-      }
-      acting_ = learner_->ActingNet();
+// Epsilon-greedy on the acting network's Q values, for the advised UAVs only. When any UAV
+// is advised, sets every entry of `actions` and fills the observation half of `t`; else
+// leaves both alone and returns false.
+bool Trainer::ChooseActions(const Observation& obs, double eps, std::vector<int>* actions,
+                            Transition* t) {
+  bool any = false;
+  for (uint8_t a : obs.advised) any = any || a;
+  if (!any) return false;
+  const int n = static_cast<int>(actions->size());
+  acting_->ForwardInto(obs.features, obs.adjacency, &q_);
+  for (int i = 0; i < n; ++i) {
+    (*actions)[i] = static_cast<int>(Action::kNone);
+    if (!obs.advised[i]) continue;
+    if (UniformReal(rng_, 0.0, 1.0) < eps) {
+      (*actions)[i] = UniformIndex(rng_, kNumActions);
+    } else {
+      (*actions)[i] = ArgmaxAction(q_.row(i).data(), kNumActions);
     }
   }
+  t->num_agents = n;
+  t->obs.assign(obs.features.data(), obs.features.data() + obs.features.size());
+  t->adjacency.resize(static_cast<size_t>(n) * n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) t->adjacency[i * n + j] = obs.adjacency(i, j) != 0.0f;
+  }
+  t->actions.assign(actions->begin(), actions->end());
+  t->mask = obs.advised;
+  return true;
+}
+
+// Completes `t` with what followed, stores it, and every train_every stored transitions
+// (once the buffer holds learn_start and a batch) runs updates_per_step updates.
+void Trainer::StoreAndLearn(Transition t, const std::vector<double>& rewards,
+                            EpisodeUpdates* updates) {
+  const Observation& next = env_.observation();
+  t.next_obs.assign(next.features.data(), next.features.data() + next.features.size());
+  t.rewards.assign(rewards.begin(), rewards.end());
+  t.next_mask = next.advised;
+  t.done = env_.Done();
+  replay_->Add(std::move(t));
+  if (replay_->size() < std::max(o_.learn_start, o_.batch) ||
+      ++updates->since_update < o_.train_every) {
+    return;
+  }
+  updates->since_update = 0;
+  for (int u = 0; u < o_.updates_per_step; ++u) {
+    replay_->Sample(o_.batch, rng_, &batch_);
+    updates->loss_sum += learner_->Update(batch_);
+    ++updates->count;
+    ++p_.updates;
+  }
+  acting_ = learner_->ActingNet();
+}
+
+// The episode's figures into its row, the row into the log, the progress line's averages.
+void Trainer::EndEpisode(EpisodeRow row, const EpisodeUpdates& updates) {
   const EpisodeStats& st = env_.stats();
   row.los_events = st.los_events;
   row.los_steps = st.los_steps;
   row.nmac = st.nmac_events;
   for (int a = 0; a < kNumActions; ++a) row.actions[a] = st.action_counts[a];
-  row.loss = loss_count > 0 ? loss_sum / loss_count : std::nan("");
+  row.loss = updates.count > 0 ? updates.loss_sum / updates.count : std::nan("");
   row.wall_s = Wall();
   csv_ << CsvRow(row) << "\n";
   if (p_.global_episode % 50 == 0) csv_.flush();
@@ -346,7 +402,6 @@ absl::Status Trainer::RunEpisode(int s) {
   ++p_.global_episode;
   ++p_.stage_episode;
   if (o_.progress) PrintProgress(false);
-  return absl::OkStatus();
 }
 
 void Trainer::PrintProgress(bool force) {
@@ -382,13 +437,27 @@ absl::Status Trainer::Checkpoint() {
 }
 
 absl::Status Trainer::FinishStage(int s) {
+  const EvalSetup setup = StageEvalSetup(s);
+  const std::vector<report::PolicyResult> results = EvaluateStage(setup);
+  const int solved_in_training = SolvedInTraining(s);
+  ReportStage(s, setup, results, solved_in_training);
+  if (o_.model_root.empty()) return absl::OkStatus();
+  return PublishStage(s, setup, results, solved_in_training);
+}
+
+EvalSetup Trainer::StageEvalSetup(int s) const {
   const Stage& stage = o_.curriculum[s];
-  // Quick greedy evaluation on held-out seeds: the same DgnPolicy the loader builds.
   EvalSetup setup;
   setup.agents = stage.agents;
   setup.episodes = o_.stage_eval_episodes;
   setup.seed = o_.eval_seed;
   setup.non_cooperative = stage.non_cooperative;
+  return setup;
+}
+
+// Quick greedy evaluation on held-out seeds (the same DgnPolicy the loader builds), beside
+// mvp and none; nothing with no episodes.
+std::vector<report::PolicyResult> Trainer::EvaluateStage(const EvalSetup& setup) {
   SimOptions sim = env_.sim_options();
   const std::vector<Scenario> scenarios =
       EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
@@ -400,6 +469,23 @@ absl::Status Trainer::FinishStage(int s) {
     results.push_back(EvaluatePolicy(mvp, scenarios, sim));
     results.push_back(EvaluatePolicy(none_, scenarios, sim));
   }
+  return results;
+}
+
+// Training episodes of stage `s` without a loss of separation.
+int Trainer::SolvedInTraining(int s) const {
+  int solved = 0;
+  for (const EpisodeRow& r : rows_) {
+    if (r.stage == s && r.los_events == 0) ++solved;
+  }
+  return solved;
+}
+
+// The stage's summary on stderr and in <out>/stage<k>_eval.txt.
+void Trainer::ReportStage(int s, const EvalSetup& setup,
+                          const std::vector<report::PolicyResult>& results,
+                          int solved_in_training) {
+  const Stage& stage = o_.curriculum[s];
   std::string summary =
       absl::StrFormat("stage %d (%d UAVs, %d episodes) greedy eval on %d held-out scenarios:\n",
                       s + 1, stage.agents, stage.episodes, setup.episodes);
@@ -411,24 +497,22 @@ absl::Status Trainer::FinishStage(int s) {
                           r.summary.los_steps_per_episode, r.summary.nmac_episodes,
                           r.summary.mean_abs_deviation_deg);
   }
-  int solved_in_training = 0;
-  for (const EpisodeRow& r : rows_) {
-    if (r.stage == s && r.los_events == 0) ++solved_in_training;
-  }
   absl::StrAppendFormat(&summary, "  episodes without LoS during training: %d / %d\n",
                         solved_in_training, stage.episodes);
   std::fputs(summary.c_str(), stderr);
   std::ofstream(o_.out_dir / absl::StrCat("stage", s + 1, "_eval.txt")) << summary;
+}
 
-  if (o_.model_root.empty()) return absl::OkStatus();
+// The stage's model as the next version under the model root: architecture, features,
+// action set and separation of the acting network, provenance, the stage's evaluation.
+absl::Status Trainer::PublishStage(int s, const EvalSetup& setup,
+                                   const std::vector<report::PolicyResult>& results,
+                                   int solved_in_training) {
+  const Stage& stage = o_.curriculum[s];
+  const int64_t version =
+      o_.first_version > 0 ? o_.first_version + s : model::NextFreeVersion(o_.model_root, o_.name);
   uavcr::v1::ModelInfo info;
   info.set_name(o_.name);
-  int64_t version = 0;
-  if (o_.first_version > 0) {
-    version = o_.first_version + s;
-  } else {
-    version = model::NextFreeVersion(o_.model_root, o_.name);
-  }
   info.set_version(version);
   info.set_kind("dgn");
   const DgnConfig& c = acting_->config();
@@ -448,7 +532,27 @@ absl::Status Trainer::FinishStage(int s) {
   info.set_radius_m(o_.env.separation.radius_m);
   info.set_half_height_m(o_.env.separation.half_height_m);
   info.set_lookahead_s(o_.env.separation.lookahead_s);
-  auto* tr = info.mutable_training();
+  SetProvenance(s, &info);
+  for (const report::PolicyResult& r : results) *info.add_evaluation() = Figures(r, setup);
+  info.set_description(absl::StrFormat(
+      "DGN trained by uavcr-train: stage %d of %d (%d UAVs), %d episodes in total; %d / %d "
+      "training episodes of this stage without LoS",
+      s + 1, o_.curriculum.size(), stage.agents, info.training().episodes(), solved_in_training,
+      stage.episodes));
+  model::WriteModelOptions wo;
+  wo.overwrite = o_.first_version > 0;
+  auto dir = model::WriteModelVersion(o_.model_root, info, learner_->Export(), wo);
+  if (!dir.ok()) return dir.status();
+  std::fprintf(stderr, "published %s\n", dir->string().c_str());
+  last_published_ = version;
+  p_.versions.push_back(version);
+  return absl::OkStatus();
+}
+
+// How the model of stage `s` was trained: seed, curriculum up to it, revision, command,
+// hyperparameters, parent version.
+void Trainer::SetProvenance(int s, uavcr::v1::ModelInfo* info) const {
+  auto* tr = info->mutable_training();
   tr->set_seed(o_.seed);
   int episodes = 0;
   for (int k = 0; k <= s; ++k) {
@@ -465,19 +569,6 @@ absl::Status Trainer::FinishStage(int s) {
   tr->set_wall_time_s(Wall());
   for (const std::string& h : o_.hyperparameters) tr->add_hyperparameters(h);
   tr->set_parent_version(static_cast<int32_t>(s > 0 ? last_published_ : 0));
-  for (const report::PolicyResult& r : results) *info.add_evaluation() = Figures(r, setup);
-  info.set_description(absl::StrFormat(
-      "DGN trained by uavcr-train: stage %d of %d (%d UAVs), %d episodes in total; %d / %d "
-      "training episodes of this stage without LoS",
-      s + 1, o_.curriculum.size(), stage.agents, episodes, solved_in_training, stage.episodes));
-  model::WriteModelOptions wo;
-  wo.overwrite = o_.first_version > 0;
-  auto dir = model::WriteModelVersion(o_.model_root, info, learner_->Export(), wo);
-  if (!dir.ok()) return dir.status();
-  std::fprintf(stderr, "published %s\n", dir->string().c_str());
-  last_published_ = version;
-  p_.versions.push_back(version);
-  return absl::OkStatus();
 }
 
 }  // namespace
