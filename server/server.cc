@@ -114,7 +114,6 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(Options options) {
 absl::Status Server::Init() {
   const ServerConfig& config = options_.config;
   GlobalGrpcSetup();
-
   const TlsFiles tls{config.tls_cert, config.tls_key, config.tls_client_ca};
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> creds = MakeServerCredentials(tls);
   if (!creds.ok()) return creds.status();
@@ -124,18 +123,34 @@ absl::Status Server::Init() {
     if (!t.ok()) return t.status();
     token = *std::move(t);
   }
+  if (absl::Status s = StartMetrics(); !s.ok()) return s;
+  CreateModelLifecycle();
+  CreateAdvisoryService();
+  if (absl::Status s = StartPublicPort(*creds); !s.ok()) return s;
+  if (absl::Status s = StartAdminPort(*creds, token); !s.ok()) return s;
+  StartModelPolling();
+  LogStarted(tls, token);
+  return WritePortFile();
+}
 
+absl::Status Server::StartMetrics() {
+  const ServerConfig& config = options_.config;
   metrics_ = std::make_unique<Metrics>();
-  if (!config.metrics_listen.empty()) {
-    absl::StatusOr<std::unique_ptr<MetricsHttpServer>> http =
-        MetricsHttpServer::Start(config.metrics_listen, metrics_->registry());
-    if (!http.ok()) {
-      return absl::UnavailableError(
-          absl::StrCat("--metrics-listen=", config.metrics_listen, ": ", http.status().message()));
-    }
-    exposer_ = *std::move(http);
-    metrics_port_ = exposer_->port();
+  if (config.metrics_listen.empty()) return absl::OkStatus();
+  absl::StatusOr<std::unique_ptr<MetricsHttpServer>> http =
+      MetricsHttpServer::Start(config.metrics_listen, metrics_->registry());
+  if (!http.ok()) {
+    return absl::UnavailableError(
+        absl::StrCat("--metrics-listen=", config.metrics_listen, ": ", http.status().message()));
   }
+  exposer_ = *std::move(http);
+  metrics_port_ = exposer_->port();
+  return absl::OkStatus();
+}
+
+// The serving state and the three roles of the model lifecycle: loader, registry, source.
+void Server::CreateModelLifecycle() {
+  const ServerConfig& config = options_.config;
   serving_ = std::make_unique<ServingState>(config.fallback, metrics_.get());
   observer_ = std::make_unique<Observer>(metrics_.get(), serving_.get());
 
@@ -151,7 +166,11 @@ absl::Status Server::Init() {
   ServingState* serving = serving_.get();
   source_options.on_first_poll = [serving] { serving->SetInitialPollDone(); };
   source_ = std::make_unique<ModelSource>(source_options, registry_.get(), options_.scan);
+}
 
+// The pipeline over the registry, the work pool for large snapshots, and the RPC handlers.
+void Server::CreateAdvisoryService() {
+  const ServerConfig& config = options_.config;
   AdvisoryPipeline::Options pipeline_options;
   pipeline_options.limits = config.limits;
   pipeline_options.fallback = config.fallback;
@@ -165,55 +184,67 @@ absl::Status Server::Init() {
   service_options.inline_max_uavs = config.inline_max_uavs;
   advisory_service_ = std::make_unique<AdvisoryService>(pipeline_.get(), metrics_.get(),
                                                         pool_.get(), service_options);
+}
 
-  {
-    grpc::ServerBuilder builder;
-    builder.AddListeningPort(config.listen, *creds, &port_);
-    builder.RegisterService(advisory_service_.get());
-    builder.SetMaxReceiveMessageSize(config.max_message_bytes);
-    builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, config.max_concurrent_streams);
-    // A second server on the same port must fail, not silently share its traffic.
-    builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
-    // Only reflection is a sync service on this port: a small pool is enough for it.
-    builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MIN_POLLERS, 1);
-    builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 2);
-    public_server_ = builder.BuildAndStart();
-    if (public_server_ == nullptr || port_ == 0) {
-      return absl::UnavailableError(absl::StrCat(
-          "--listen=", config.listen,
-          ": cannot listen (address in use or invalid, or the TLS certificate and key do not "
-          "load; gRPC's log above says which)"));
-    }
-    serving_->Attach(public_server_->GetHealthCheckService());
+absl::Status Server::StartPublicPort(const std::shared_ptr<grpc::ServerCredentials>& creds) {
+  const ServerConfig& config = options_.config;
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(config.listen, creds, &port_);
+  builder.RegisterService(advisory_service_.get());
+  builder.SetMaxReceiveMessageSize(config.max_message_bytes);
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, config.max_concurrent_streams);
+  // A second server on the same port must fail, not silently share its traffic.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // Only reflection is a sync service on this port: a small pool is enough for it.
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MIN_POLLERS, 1);
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 2);
+  public_server_ = builder.BuildAndStart();
+  if (public_server_ == nullptr || port_ == 0) {
+    return absl::UnavailableError(absl::StrCat(
+        "--listen=", config.listen,
+        ": cannot listen (address in use or invalid, or the TLS certificate and key do not "
+        "load; gRPC's log above says which)"));
   }
+  serving_->Attach(public_server_->GetHealthCheckService());
+  return absl::OkStatus();
+}
 
-  if (!config.admin_listen.empty()) {
-    AdminService::Options admin_options;
-    admin_options.token = token;
-    admin_options.model_root = config.model_dir;
-    admin_options.fallback = config.fallback;
-    admin_options.server_version = ServerVersion();
-    admin_options.started = absl::Now();
-    admin_options.serving = [serving] { return serving->serving(); };
-    admin_service_ = std::make_unique<AdminService>(admin_options, registry_.get(), source_.get());
-    grpc::ServerBuilder builder;
-    builder.AddListeningPort(config.admin_listen, *creds, &admin_port_);
-    builder.RegisterService(admin_service_.get());
-    builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
-    builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 4);
-    admin_server_ = builder.BuildAndStart();
-    if (admin_server_ == nullptr || admin_port_ == 0) {
-      return absl::UnavailableError(absl::StrCat("--admin-listen=", config.admin_listen,
-                                                 ": cannot listen (address in use or invalid)"));
-    }
+absl::Status Server::StartAdminPort(const std::shared_ptr<grpc::ServerCredentials>& creds,
+                                    const std::string& token) {
+  const ServerConfig& config = options_.config;
+  if (config.admin_listen.empty()) return absl::OkStatus();
+  AdminService::Options admin_options;
+  admin_options.token = token;
+  admin_options.model_root = config.model_dir;
+  admin_options.fallback = config.fallback;
+  admin_options.server_version = ServerVersion();
+  admin_options.started = absl::Now();
+  ServingState* serving = serving_.get();
+  admin_options.serving = [serving] { return serving->serving(); };
+  admin_service_ = std::make_unique<AdminService>(admin_options, registry_.get(), source_.get());
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(config.admin_listen, creds, &admin_port_);
+  builder.RegisterService(admin_service_.get());
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 4);
+  admin_server_ = builder.BuildAndStart();
+  if (admin_server_ == nullptr || admin_port_ == 0) {
+    return absl::UnavailableError(absl::StrCat("--admin-listen=", config.admin_listen,
+                                               ": cannot listen (address in use or invalid)"));
   }
+  return absl::OkStatus();
+}
 
-  if (config.model_dir.empty()) {
+// The first poll runs in the background; without a model root there is nothing to wait for.
+void Server::StartModelPolling() {
+  if (options_.config.model_dir.empty()) {
     serving_->SetInitialPollDone();
   } else {
     source_->Start();
   }
+}
 
+void Server::LogStarted(const TlsFiles& tls, const std::string& token) const {
   LogInfo("listening")
       .Kv("listen", address())
       .Kv("admin", admin_address())
@@ -230,7 +261,6 @@ absl::Status Server::Init() {
     LogWarn("admin_unauthenticated")
         .Kv("msg", "no --admin-token-file: any client that reaches the admin port can swap models");
   }
-  return WritePortFile();
 }
 
 absl::Status Server::WritePortFile() const {

@@ -17,6 +17,7 @@
 #include "server/model_registry.h"
 #include "server/model_source.h"
 #include "server/serving_state.h"
+#include "server/tls.h"
 
 namespace grpc {
 class Server;
@@ -71,7 +72,16 @@ class Server {
  private:
   class Observer;
   explicit Server(Options options);
+  // Start's steps, in order; the first error stops it (Start then shuts down what runs).
   absl::Status Init();
+  absl::Status StartMetrics();
+  void CreateModelLifecycle();
+  void CreateAdvisoryService();
+  absl::Status StartPublicPort(const std::shared_ptr<grpc::ServerCredentials>& creds);
+  absl::Status StartAdminPort(const std::shared_ptr<grpc::ServerCredentials>& creds,
+                              const std::string& token);
+  void StartModelPolling();
+  void LogStarted(const TlsFiles& tls, const std::string& token) const;
   absl::Status WritePortFile() const;
 
   Options options_;
