@@ -4,12 +4,12 @@ find_package(absl CONFIG REQUIRED)
 
 add_library(uavcr_simclient STATIC
   admin_command.cc
+  atmosphere.cc
   bluesky_scn.cc
   channels.cc
   commands.cc
   fly.cc
   health_command.cc
-  atmosphere.cc
   json_writer.cc
   latency_histogram.cc
   load_generator.cc

@@ -1,4 +1,4 @@
-// The load test (`uavcr-sim load`), in the manner of ghz: C requests in flight over K
+// The load generator (`uavcr-sim load`), in the manner of ghz: C requests in flight over K
 // connections, closed loop (each reply immediately sends the next request) or open loop at a
 // fixed rate, for a warm-up then a measured duration; per-second progress; a final report
 // with counts by status code, throughput and latency percentiles.
