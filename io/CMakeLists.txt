@@ -1,7 +1,8 @@
-# uavcr::io: core types <-> uavcr.v1 messages, scenario files, the one JSON form of
-# messages, whole-file helpers. Messages only: no RPC.
+# uavcr::io: core types <-> uavcr.v1 messages, scenario files and the evaluation set, the one
+# JSON form of messages, whole-file helpers. Messages only: no RPC.
 find_package(absl CONFIG REQUIRED)
 add_library(uavcr_io STATIC
+  eval_set.cc
   message_json.cc
   scenario_file.cc
   text_file.cc

@@ -11,6 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "core/city.h"
 #include "cli/flags.h"
+#include "io/eval_set.h"
 #include "io/scenario_file.h"
 #include "io/text_file.h"
 #include "report/episode_svg.h"
@@ -308,8 +309,6 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
   const double connect_timeout = rd.Double("connect-timeout");
   if (!rd.status.ok()) return Usage(err, "fly", flags, rd.status);
   const bool city = flags.Switch("city");
-  if (episodes < 1)
-    return Usage(err, "fly", flags, absl::InvalidArgumentError("--episodes must be >= 1"));
   std::ostream* progress = flags.Switch("quiet") ? nullptr : &err;
 
   // The traffic to fly.
@@ -319,6 +318,8 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
   int reported_non_coop = non_coop;  // a file's: the most non-cooperative UAVs of a scenario
   CityParams city_params;
   if (city) {
+    if (episodes < 1)
+      return Usage(err, "fly", flags, absl::InvalidArgumentError("--episodes must be >= 1"));
     city_params.uavs = city_uavs;
     if (city_side > 0) {
       city_params.side_m = city_side;
@@ -332,41 +333,34 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
     }
     agents = city_uavs;
     source = "city";
-  } else if (!flags.Str("scenarios").empty()) {
-    auto scenarios = io::ReadScenarioFile(flags.Str("scenarios"));
-    if (!scenarios.ok()) return Fail(err, scenarios.status());
-    const int n = std::min<int>(episodes, static_cast<int>(scenarios->size()));
-    for (int i = 0; i < n; ++i) {
-      initial.push_back((*scenarios)[i].traffic);
-      names.push_back((*scenarios)[i].name.empty() ? absl::StrCat("scenario ", i)
-                                                   : (*scenarios)[i].name);
-    }
-    // As `uavcr-train eval --scenarios` reports a file that may mix sizes: the largest
-    // scenario, and the most non-cooperative UAVs of any.
-    agents = 0;
-    reported_non_coop = 0;
-    for (const Traffic& t : initial) {
-      agents = std::max(agents, t.size());
-      reported_non_coop = std::max(reported_non_coop, t.non_cooperative());
-    }
-    for (const char* ignored : {"agents", "non-cooperative", "seed"}) {
-      if (flags.IsSet(ignored))
-        err << "uavcr-sim fly: --" << ignored << " is ignored with --scenarios\n";
-    }
-    source = flags.Str("scenarios");
   } else {
-    if (agents < 2 || non_coop < 0 || non_coop > agents) {
-      return Usage(err, "fly", flags,
-                   absl::InvalidArgumentError(
-                       absl::StrCat("--agents=", agents, " --non-cooperative=", non_coop,
-                                    ": want agents >= 2, 0 <= non-cooperative <= agents")));
+    io::EvalSetSpec spec;
+    spec.agents = agents;
+    spec.episodes = episodes;
+    spec.seed = seed;
+    spec.non_cooperative = non_coop;
+    spec.scenarios_file = flags.Str("scenarios");
+    auto set = io::MakeEvalSet(spec);
+    if (!set.ok()) {
+      if (spec.scenarios_file.empty() && absl::IsInvalidArgument(set.status())) {
+        return Usage(err, "fly", flags, set.status());
+      }
+      return Fail(err, set.status());
     }
-    for (Scenario& s : EvalScenarios(agents, episodes, seed, non_coop)) {
-      names.push_back(s.name.empty() ? absl::StrCat("eval seed ", seed) : s.name);
+    if (!spec.scenarios_file.empty()) {
+      for (const char* ignored : {"agents", "non-cooperative", "seed"}) {
+        if (flags.IsSet(ignored))
+          err << "uavcr-sim fly: --" << ignored << " is ignored with --scenarios\n";
+      }
+    }
+    for (Scenario& s : set->scenarios) {
+      names.push_back(s.name);
       initial.push_back(std::move(s.traffic));
     }
+    agents = set->agents;
+    reported_non_coop = set->non_cooperative;
+    source = set->source;
   }
-  if (initial.empty()) return Fail(err, absl::InvalidArgumentError("no scenario to fly"));
 
   const std::string target = flags.Str("target");
   auto channel = MakeChannel(target, TlsOptions(flags));
@@ -512,15 +506,20 @@ int ScenariosCommand(int argc, const char* const* argv, std::ostream& out, std::
   if (!rd.status.ok()) return Usage(err, "scenarios", flags, rd.status);
   if (flags.Str("out").empty())
     return Usage(err, "scenarios", flags, absl::InvalidArgumentError("--out is required"));
-  if (agents < 2 || count < 1 || non_coop < 0 || non_coop > agents) {
-    return Usage(err, "scenarios", flags,
-                 absl::InvalidArgumentError(
-                     "want --agents >= 2, --count >= 1, 0 <= --non-cooperative <= agents"));
+  io::EvalSetSpec spec;
+  spec.agents = agents;
+  spec.episodes = count;
+  spec.seed = seed;
+  spec.non_cooperative = non_coop;
+  spec.episodes_flag = "count";
+  auto set = io::MakeEvalSet(spec);
+  if (!set.ok()) {
+    if (absl::IsInvalidArgument(set.status())) return Usage(err, "scenarios", flags, set.status());
+    return Fail(err, set.status());
   }
-  const std::vector<Scenario> scenarios = EvalScenarios(agents, count, seed, non_coop);
-  if (auto s = io::WriteScenarioFile(flags.Str("out"), scenarios); !s.ok())
+  if (auto s = io::WriteScenarioFile(flags.Str("out"), set->scenarios); !s.ok())
     return Fail(err, s);
-  out << "wrote " << scenarios.size() << " scenarios of " << agents << " UAVs (seed " << seed
+  out << "wrote " << set->scenarios.size() << " scenarios of " << agents << " UAVs (seed " << seed
       << ") to " << flags.Str("out") << "\n";
   return kOk;
 }

@@ -5,17 +5,16 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "io/eval_set.h"
 #include "io/text_file.h"
 #include "core/episode.h"
 #include "core/mvp.h"
-#include "core/scenario.h"
 #include "report/summary.h"
 
 namespace {
@@ -119,12 +118,6 @@ Flags ParseFlags(int argc, char** argv) {
       UsageError("unknown flag " + std::string(name));
     }
   }
-  for (int k : flags.agents) {
-    if (flags.non_cooperative > k) {
-      UsageError("--non-cooperative=" + std::to_string(flags.non_cooperative) +
-                 " exceeds --agents " + std::to_string(k));
-    }
-  }
   return flags;
 }
 
@@ -135,21 +128,33 @@ int main(int argc, char** argv) {
   const uavcr::SimOptions sim_options;
   const auto start = std::chrono::steady_clock::now();
 
-  std::vector<uavcr::report::EvalReport> reports;
+  // Every agent count's set before any is flown: a count the rule refuses fails at once.
+  std::vector<uavcr::io::EvalSet> sets;
   for (const int agents : flags.agents) {
-    std::vector<uavcr::Scenario> scenarios;
-    try {
-      scenarios = uavcr::EvalScenarios(agents, flags.episodes, flags.seed, flags.non_cooperative);
-    } catch (const std::exception& ex) {
-      std::cerr << "uavcr-baselines: scenario generation failed: " << ex.what() << "\n";
+    uavcr::io::EvalSetSpec spec;
+    spec.agents = agents;
+    spec.episodes = flags.episodes;
+    spec.seed = flags.seed;
+    spec.non_cooperative = flags.non_cooperative;
+    absl::StatusOr<uavcr::io::EvalSet> set = uavcr::io::MakeEvalSet(spec);
+    if (!set.ok()) {
+      if (absl::IsInvalidArgument(set.status())) UsageError(std::string(set.status().message()));
+      std::cerr << "uavcr-baselines: " << set.status().message() << "\n";
       return 1;
     }
+    sets.push_back(*std::move(set));
+  }
 
+  std::vector<uavcr::report::EvalReport> reports;
+  for (const uavcr::io::EvalSet& set : sets) {
+    const std::vector<uavcr::Scenario>& scenarios = set.scenarios;
+    const int agents = set.agents;
     uavcr::report::EvalReport report;
-    report.agents = agents;
-    report.episodes = flags.episodes;
-    report.seed = flags.seed;
-    report.non_cooperative = flags.non_cooperative;
+    report.agents = set.agents;
+    report.episodes = static_cast<int>(scenarios.size());
+    report.seed = set.seed;
+    report.non_cooperative = set.non_cooperative;
+    report.scenarios = set.source;
     for (const std::string& name : flags.policies) {
       const std::unique_ptr<uavcr::Policy> policy =
           uavcr::MakeBaselinePolicy(name, sim_options.separation);

@@ -9,7 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "model/model_store.h"
-#include "io/scenario_file.h"
+#include "io/eval_set.h"
 #include "io/text_file.h"
 #include "report/episode_svg.h"
 #include "core/mvp.h"
@@ -61,22 +61,9 @@ static absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Sce
   return absl::OkStatus();
 }
 
-// What the report says of a file's scenarios: their count, the largest UAV count, and the
-// non-cooperative UAVs of the scenario that has most of them (a file may mix sizes, unlike
-// a generated set).
-static void DescribeFileScenarios(const std::vector<Scenario>& scenarios, EvalSetup* setup) {
-  setup->episodes = static_cast<int>(scenarios.size());
-  setup->agents = 0;
-  setup->non_cooperative = 0;
-  for (const Scenario& s : scenarios) {
-    setup->agents = std::max(setup->agents, s.traffic.size());
-    setup->non_cooperative = std::max(setup->non_cooperative, s.traffic.non_cooperative());
-  }
-}
-
 absl::Status RunEvalCommand(const cli::Flags& f) {
   if (f.Str("model").empty()) return absl::InvalidArgumentError("--model DIR is required");
-  EvalSetup setup;
+  io::EvalSetSpec setup;
   long long i = 0;
   if (auto st = f.Int("agents", &i); !st.ok()) return st;
   setup.agents = static_cast<int>(i);
@@ -90,43 +77,23 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
   double baseline_lookahead = 0.0;
   if (auto st = f.Double("lookahead", &lookahead); !st.ok()) return st;
   if (auto st = f.Double("baseline-lookahead", &baseline_lookahead); !st.ok()) return st;
-  const std::string file = f.Str("scenarios");
-  if (setup.episodes <= 0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--episodes=", setup.episodes, " must be positive"));
-  }
-  if (file.empty()) {
-    if (setup.agents < 2) {
-      return absl::InvalidArgumentError(absl::StrCat("--agents=", setup.agents, " is below 2"));
-    }
-    if (setup.non_cooperative < 0 || setup.non_cooperative >= setup.agents) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("--non-cooperative=", setup.non_cooperative, " must be in [0, --agents)"));
-    }
-  }
-  auto model = model::LoadModel(f.Str("model"));
-  if (!model.ok()) return model.status();
-  SimOptions sim;
-  sim.separation.radius_m = model->info.radius_m();
-  sim.separation.half_height_m = model->info.half_height_m();
-  sim.separation.lookahead_s = lookahead > 0 ? lookahead : model->info.lookahead_s();
-
-  std::vector<Scenario> scenarios;
-  if (file.empty()) {
-    scenarios = EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
-  } else {
-    auto read = io::ReadScenarioFile(file);
-    if (!read.ok()) return read.status();
-    scenarios = *std::move(read);
-    if (scenarios.empty()) return absl::InvalidArgumentError(absl::StrCat(file, ": no scenarios"));
-    if (static_cast<int>(scenarios.size()) > setup.episodes) scenarios.resize(setup.episodes);
-    DescribeFileScenarios(scenarios, &setup);
+  setup.scenarios_file = f.Str("scenarios");
+  absl::StatusOr<io::EvalSet> set = io::MakeEvalSet(setup);
+  if (!set.ok()) return set.status();
+  if (!setup.scenarios_file.empty()) {
     for (const char* ignored : {"agents", "non-cooperative", "seed"}) {
       if (f.IsSet(ignored)) {
         std::fprintf(stderr, "uavcr-train eval: --%s is ignored with --scenarios\n", ignored);
       }
     }
   }
+  const std::vector<Scenario>& scenarios = set->scenarios;
+  auto model = model::LoadModel(f.Str("model"));
+  if (!model.ok()) return model.status();
+  SimOptions sim;
+  sim.separation.radius_m = model->info.radius_m();
+  sim.separation.half_height_m = model->info.half_height_m();
+  sim.separation.lookahead_s = lookahead > 0 ? lookahead : model->info.lookahead_s();
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<report::PolicyResult> results;
@@ -150,15 +117,15 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
               static_cast<long long>(model->info.version()), model->info.feature_set().c_str(),
               sim.separation.lookahead_s);
   report::EvalReport report;
-  report.agents = setup.agents;
-  report.episodes = setup.episodes;
-  report.seed = setup.seed;
-  report.non_cooperative = setup.non_cooperative;
-  report.scenarios = file.empty() ? "generated" : file;
+  report.agents = set->agents;
+  report.episodes = static_cast<int>(scenarios.size());
+  report.seed = set->seed;
+  report.non_cooperative = set->non_cooperative;
+  report.scenarios = set->source;
   report.policies = results;
   std::fputs(report::FormatEvalTable({report}).c_str(), stdout);
-  std::printf("(%zu policies x %d episodes of %s in %.2f s)\n", results.size(), setup.episodes,
-              file.empty() ? "generated scenarios" : file.c_str(), wall);
+  std::printf("(%zu policies x %zu episodes of %s in %.2f s)\n", results.size(), scenarios.size(),
+              setup.scenarios_file.empty() ? "generated scenarios" : set->source.c_str(), wall);
   if (!f.Str("svg").empty()) {
     if (auto st = WriteEpisodeSvgs(*model->policy, scenarios, sim, f); !st.ok()) return st;
   }

@@ -1,10 +1,9 @@
 // Greedy evaluation on held-out scenarios (SPEC §9): every policy flies the same scenarios
-// of the evaluation seed domain (never a training seed) through core's episode runner, the
-// same loop the service's clients use.
+// (io/eval_set.h: of the evaluation seed domain, never a training seed, or of a file) through
+// core's episode runner, the same loop the service's clients use.
 #ifndef UAVCR_TRAINER_EVALUATION_H_
 #define UAVCR_TRAINER_EVALUATION_H_
 
-#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -15,14 +14,6 @@
 #include "report/summary.h"
 
 namespace uavcr::trainer {
-
-// What is evaluated: uavcr::EvalScenarios(agents, episodes, seed, non_cooperative).
-struct EvalSetup {
-  int agents = 3;
-  int episodes = 1000;
-  uint64_t seed = 1;
-  int non_cooperative = 0;
-};
 
 // Flies `policy` on every scenario with `options` (its separation builds the graph).
 report::PolicyResult EvaluatePolicy(const Policy& policy, const std::vector<Scenario>& scenarios,

@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "io/eval_set.h"
 #include "model/model_writer.h"
 #include "core/dgn_eigen.h"
 #include "core/episode.h"
@@ -117,7 +118,8 @@ double Epsilon(const TrainOptions& o, int stage, int stage_episode) {
   return std::max(o.eps_end, start + (o.eps_end - start) * f);
 }
 
-uavcr::v1::EvaluationFigures Figures(const report::PolicyResult& r, const EvalSetup& setup) {
+uavcr::v1::EvaluationFigures Figures(const report::PolicyResult& r,
+                                     const io::EvalSetSpec& setup) {
   uavcr::v1::EvaluationFigures f;
   f.set_policy(r.policy);
   f.set_agents(setup.agents);
@@ -384,7 +386,7 @@ absl::Status Trainer::Checkpoint() {
 absl::Status Trainer::FinishStage(int s) {
   const Stage& stage = o_.curriculum[s];
   // Quick greedy evaluation on held-out seeds: the same DgnPolicy the loader builds.
-  EvalSetup setup;
+  io::EvalSetSpec setup;
   setup.agents = stage.agents;
   setup.episodes = o_.stage_eval_episodes;
   setup.seed = o_.eval_seed;

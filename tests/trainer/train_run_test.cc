@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/eval_set.h"
 #include "io/message_json.h"
 #include "model/model_store.h"
 #include "io/scenario_file.h"
@@ -71,7 +72,7 @@ TEST(TrainRun, ShortTrainingBeatsNoResolutionOnHeldOutScenarios) {
   EXPECT_EQ(model->info.training().episodes(), 200);
   EXPECT_EQ(model->info.lookahead_s(), 20.0);
   EXPECT_EQ(model->info.feature_set(), "relative");
-  EvalSetup setup;
+  io::EvalSetSpec setup;
   setup.agents = 3;
   setup.episodes = 200;
   setup.seed = 12;
