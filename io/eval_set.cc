@@ -21,9 +21,9 @@ absl::StatusOr<EvalSet> MakeEvalSet(const EvalSetSpec& spec) {
       return absl::InvalidArgumentError(absl::StrCat("--agents=", spec.agents, " is below 2"));
     }
     if (spec.non_cooperative < 0 || spec.non_cooperative >= spec.agents) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("--non-cooperative=", spec.non_cooperative, " must be in [0, --agents=",
-                       spec.agents, "): a scenario needs a UAV that takes advice"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--non-cooperative=", spec.non_cooperative, " must be in [0, --agents=", spec.agents,
+          "): a scenario needs a UAV that takes advice"));
     }
     try {
       set.scenarios = EvalScenarios(spec.agents, spec.episodes, spec.seed, spec.non_cooperative);
@@ -40,8 +40,8 @@ absl::StatusOr<EvalSet> MakeEvalSet(const EvalSetSpec& spec) {
   if (!read.ok()) return read.status();
   set.scenarios = *std::move(read);
   if (set.scenarios.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat("--scenarios ", spec.scenarios_file,
-                                                   ": no scenarios"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--scenarios ", spec.scenarios_file, ": no scenarios"));
   }
   if (static_cast<int>(set.scenarios.size()) > spec.episodes) set.scenarios.resize(spec.episodes);
   for (size_t i = 0; i < set.scenarios.size(); ++i) {
@@ -50,10 +50,9 @@ absl::StatusOr<EvalSet> MakeEvalSet(const EvalSetSpec& spec) {
     const int n = s.traffic.size();
     const int k = s.traffic.non_cooperative();
     if (k >= n) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("--scenarios ", spec.scenarios_file, ": scenario[", i, "] \"", s.name,
-                       "\": ", k, " of its ", n,
-                       " UAVs are non-cooperative: a scenario needs a UAV that takes advice"));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--scenarios ", spec.scenarios_file, ": scenario[", i, "] \"", s.name, "\": ", k,
+          " of its ", n, " UAVs are non-cooperative: a scenario needs a UAV that takes advice"));
     }
     set.agents = std::max(set.agents, n);
     set.non_cooperative = std::max(set.non_cooperative, k);

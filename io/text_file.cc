@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -28,6 +29,21 @@ absl::Status WriteTextFile(const std::string& path, std::string_view text) {
   out.write(text.data(), static_cast<std::streamsize>(text.size()));
   out.close();
   if (!out) return absl::DataLossError(absl::StrCat("writing ", path, " failed"));
+  return absl::OkStatus();
+}
+
+absl::Status WriteTextFiles(const std::string& dir,
+                            const std::vector<std::pair<std::string, std::string>>& files) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec)
+    return absl::PermissionDeniedError(absl::StrCat("cannot create ", dir, ": ", ec.message()));
+  for (const auto& [name, text] : files) {
+    if (absl::Status s = WriteTextFile((std::filesystem::path(dir) / name).string(), text);
+        !s.ok()) {
+      return s;
+    }
+  }
   return absl::OkStatus();
 }
 

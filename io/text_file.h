@@ -5,6 +5,8 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -15,6 +17,10 @@ namespace uavcr::io {
 absl::StatusOr<std::string> ReadTextFile(const std::string& path);
 // Truncates; PERMISSION_DENIED when the file cannot be opened, DATA_LOSS when writing fails.
 absl::Status WriteTextFile(const std::string& path, std::string_view text);
+// Writes each (file name, text) of `files` into `dir`, created with its parents when missing
+// (PERMISSION_DENIED when it cannot be), stopping at the first file that fails.
+absl::Status WriteTextFiles(const std::string& dir,
+                            const std::vector<std::pair<std::string, std::string>>& files);
 
 }  // namespace uavcr::io
 

@@ -380,4 +380,18 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
   return svg;
 }
 
+std::vector<std::pair<std::string, std::string>> RenderEpisodeSvgs(
+    const std::vector<EpisodeResult>& episodes, const std::vector<std::string>& names,
+    const EpisodeSvgOptions& common, const std::string& title_suffix) {
+  std::vector<std::pair<std::string, std::string>> files;
+  const size_t n = std::min(episodes.size(), names.size());
+  files.reserve(n);
+  EpisodeSvgOptions options = common;
+  for (size_t i = 0; i < n; ++i) {
+    options.title = Fmt("%s - episode %zu%s", names[i].c_str(), i, title_suffix.c_str());
+    files.emplace_back(Fmt("episode_%04zu.svg", i), RenderEpisodeSvg(episodes[i], options));
+  }
+  return files;
+}
+
 }  // namespace uavcr::report

@@ -1,5 +1,6 @@
 // One episode as a picture (SVG 1.1, no library): what people look at before the tables.
-// Used by `uavcr-sim fly --svg` and the trainer's `eval --svg`.
+// Used by `uavcr-sim fly --svg` and the trainer's `eval --svg`, both through
+// RenderEpisodeSvgs (one file per episode).
 //
 // Drawn from the decision trace of RunEpisode(..., keep_trace = true), north up, in the
 // episode's local frame:
@@ -22,6 +23,7 @@
 #define UAVCR_REPORT_EPISODE_SVG_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/cpa.h"
@@ -41,6 +43,14 @@ struct EpisodeSvgOptions {
 // `result` must hold the trace (keep_trace = true); with an empty trace the picture shows
 // the final traffic only.
 std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOptions& options = {});
+
+// The pictures of a run, one per episode, as (file name, document) pairs for a directory:
+// episode i is "episode_%04d.svg", titled "<names[i]> - episode <i><title_suffix>" (e.g.
+// suffix " (dgn)"), with the rest of `common`. As many as the shorter of `episodes` and
+// `names`.
+std::vector<std::pair<std::string, std::string>> RenderEpisodeSvgs(
+    const std::vector<EpisodeResult>& episodes, const std::vector<std::string>& names,
+    const EpisodeSvgOptions& common, const std::string& title_suffix = "");
 
 }  // namespace uavcr::report
 

@@ -1,11 +1,12 @@
 #include "simclient/commands.h"
 
 #include <algorithm>
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -420,24 +421,16 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
   out << "\n";
 
   if (loop.keep_traces) {
-    std::error_code ec;
-    std::filesystem::create_directories(flags.Str("svg"), ec);
-    if (ec)
-      return Fail(err, absl::PermissionDeniedError(
-                           absl::StrCat("cannot create ", flags.Str("svg"), ": ", ec.message())));
-    for (size_t i = 0; i < run->episodes.size(); ++i) {
-      report::EpisodeSvgOptions svg;
-      svg.title = absl::StrCat(names[i], " - episode ", i);
-      svg.notes.push_back(absl::StrCat("flown through ", target, " by ", run->label));
-      svg.separation = loop.sim.separation;
-      svg.episode_length_s = loop.sim.episode_length_s;
-      svg.label_ids = agents <= 40;
-      if (city) svg.width_px = 1600;
-      const std::string path = absl::StrFormat("%s/episode_%04d.svg", flags.Str("svg"), i);
-      if (auto s = io::WriteTextFile(path, report::RenderEpisodeSvg(run->episodes[i], svg));
-          !s.ok()) {
-        return Fail(err, s);
-      }
+    report::EpisodeSvgOptions svg;
+    svg.notes.push_back(absl::StrCat("flown through ", target, " by ", run->label));
+    svg.separation = loop.sim.separation;
+    svg.episode_length_s = loop.sim.episode_length_s;
+    svg.label_ids = agents <= 40;
+    if (city) svg.width_px = 1600;
+    if (auto s = io::WriteTextFiles(flags.Str("svg"),
+                                    report::RenderEpisodeSvgs(run->episodes, names, svg));
+        !s.ok()) {
+      return Fail(err, s);
     }
     if (progress)
       *progress << "wrote " << run->episodes.size() << " SVG files to " << flags.Str("svg") << "\n";
@@ -554,16 +547,12 @@ int ScnCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
     if (!rd.status.ok()) return Usage(err, "scn export", flags, rd.status);
     auto scenarios = io::ReadScenarioFile(flags.Str("scenarios"));
     if (!scenarios.ok()) return Fail(err, scenarios.status());
-    std::error_code ec;
-    std::filesystem::create_directories(flags.Str("out"), ec);
-    if (ec)
-      return Fail(err,
-                  absl::PermissionDeniedError(absl::StrCat("cannot create ", flags.Str("out"))));
+    std::vector<std::pair<std::string, std::string>> files;
     for (size_t i = 0; i < scenarios->size(); ++i) {
-      const std::string path = absl::StrFormat("%s/scenario_%04d.scn", flags.Str("out"), i);
-      if (auto s = io::WriteTextFile(path, ScenarioToScn((*scenarios)[i], options)); !s.ok())
-        return Fail(err, s);
+      files.emplace_back(absl::StrFormat("scenario_%04d.scn", i),
+                         ScenarioToScn((*scenarios)[i], options));
     }
+    if (auto s = io::WriteTextFiles(flags.Str("out"), files); !s.ok()) return Fail(err, s);
     out << "wrote " << scenarios->size() << " .scn files to " << flags.Str("out") << "\n";
     return kOk;
   }

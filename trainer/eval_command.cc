@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 
 #include "absl/strings/str_cat.h"
@@ -40,24 +39,20 @@ static absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Sce
                                      const SimOptions& sim, const cli::Flags& f) {
   long long count = 0;
   if (auto st = f.Int("svg-episodes", &count); !st.ok()) return st;
-  const std::string dir = f.Str("svg");
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec)
-    return absl::InvalidArgumentError(absl::StrCat("cannot create ", dir, ": ", ec.message()));
   const size_t n = std::min(scenarios.size(), static_cast<size_t>(std::max(0LL, count)));
+  std::vector<EpisodeResult> flown;
+  std::vector<std::string> names;
   for (size_t e = 0; e < n; ++e) {
-    report::EpisodeSvgOptions svg;
-    const std::string name =
-        scenarios[e].name.empty() ? absl::StrCat("eval seed ", f.Str("seed")) : scenarios[e].name;
-    svg.title = absl::StrCat(name, " - episode ", e, " (", policy.Name(), ")");
-    svg.separation = sim.separation;
-    svg.episode_length_s = sim.episode_length_s;
-    const EpisodeResult result = RunEpisode(scenarios[e].traffic, policy, sim, /*keep_trace=*/true);
-    const std::string path = absl::StrFormat("%s/episode_%04d.svg", dir, e);
-    if (auto st = io::WriteTextFile(path, report::RenderEpisodeSvg(result, svg)); !st.ok()) return st;
+    flown.push_back(RunEpisode(scenarios[e].traffic, policy, sim, /*keep_trace=*/true));
+    names.push_back(scenarios[e].name);
   }
-  std::printf("wrote %zu SVG files to %s\n", n, dir.c_str());
+  report::EpisodeSvgOptions svg;
+  svg.separation = sim.separation;
+  svg.episode_length_s = sim.episode_length_s;
+  const std::string dir = f.Str("svg");
+  const auto files = report::RenderEpisodeSvgs(flown, names, svg, " (" + policy.Name() + ")");
+  if (auto st = io::WriteTextFiles(dir, files); !st.ok()) return st;
+  std::printf("wrote %zu SVG files to %s\n", files.size(), dir.c_str());
   return absl::OkStatus();
 }
 

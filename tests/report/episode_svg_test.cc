@@ -60,5 +60,27 @@ TEST(EpisodeSvgTest, MarksEachTurnAdvisoryWhereItWasGiven) {
   EXPECT_NE(svg.find("solved (no loss of separation)"), std::string::npos);
 }
 
+TEST(EpisodeSvgTest, RenderEpisodeSvgsNamesAndTitlesOneFilePerEpisode) {
+  const NonePolicy none;
+  std::vector<EpisodeResult> episodes;
+  for (const Scenario& s : EvalScenarios(3, 3, 2, 0)) {
+    episodes.push_back(RunEpisode(s.traffic, none, SimOptions{}, /*keep_trace=*/true));
+  }
+  report::EpisodeSvgOptions common;
+  common.notes = {"a note"};
+  const auto files =
+      report::RenderEpisodeSvgs(episodes, {"first", "second", "third"}, common, " (none)");
+  ASSERT_EQ(files.size(), 3u);
+  for (size_t i = 0; i < files.size(); ++i) {
+    report::EpisodeSvgOptions one = common;
+    one.title = std::string(i == 0 ? "first" : i == 1 ? "second" : "third") + " - episode " +
+                std::to_string(i) + " (none)";
+    EXPECT_EQ(files[i].first, "episode_000" + std::to_string(i) + ".svg");
+    EXPECT_EQ(files[i].second, report::RenderEpisodeSvg(episodes[i], one)) << i;
+  }
+  // As many as the shorter list.
+  EXPECT_EQ(report::RenderEpisodeSvgs(episodes, {"only"}, common).size(), 1u);
+}
+
 }  // namespace
 }  // namespace uavcr
