@@ -13,6 +13,7 @@ add_library(uavcr_core STATIC
   json_text.cc
   mvp.cc
   policy.cc
+  policy_registry.cc
   reward.cc
   scenario.cc
   simulator.cc

@@ -34,8 +34,12 @@ class DisjointSets {
 
 }  // namespace
 
-ConflictGraph::ConflictGraph(int num_nodes, std::vector<Conflict> edges)
-    : num_nodes_(num_nodes), edges_(std::move(edges)), node_edges_(num_nodes) {
+ConflictGraph::ConflictGraph(int num_nodes, std::vector<Conflict> edges,
+                             const SeparationParams& separation)
+    : num_nodes_(num_nodes),
+      separation_(separation),
+      edges_(std::move(edges)),
+      node_edges_(num_nodes) {
   // A malformed edge list is a programming error (see the header's precondition).
   for (size_t k = 0; k < edges_.size(); ++k) {
     const Conflict& c = edges_[k];
@@ -88,7 +92,7 @@ std::vector<std::vector<int>> ConflictGraph::Components() const {
 }
 
 ConflictGraph BuildConflictGraph(const Traffic& traffic, const SeparationParams& params) {
-  return ConflictGraph(traffic.size(), DetectConflicts(traffic, params));
+  return ConflictGraph(traffic.size(), DetectConflicts(traffic, params), params);
 }
 
 std::vector<CompoundConflict> FindCompoundConflicts(const ConflictGraph& graph,

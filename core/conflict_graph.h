@@ -13,10 +13,14 @@ class ConflictGraph {
  public:
   ConflictGraph() = default;
   // `edges` must have 0 <= a < b < num_nodes (std::invalid_argument otherwise) and no
-  // duplicates; they are kept in the given order.
-  ConflictGraph(int num_nodes, std::vector<Conflict> edges);
+  // duplicates; they are kept in the given order. `separation` is the standard they were
+  // detected with.
+  ConflictGraph(int num_nodes, std::vector<Conflict> edges,
+                const SeparationParams& separation = {});
 
   int num_nodes() const { return num_nodes_; }
+  // The separation standard of the conflicts: what a policy resolves for.
+  const SeparationParams& separation() const { return separation_; }
   const std::vector<Conflict>& edges() const { return edges_; }
   // Indices into edges() of the conflicts of `node`, ascending.
   const std::vector<int>& EdgesOf(int node) const { return node_edges_[node]; }
@@ -30,11 +34,12 @@ class ConflictGraph {
 
  private:
   int num_nodes_ = 0;
+  SeparationParams separation_;
   std::vector<Conflict> edges_;
   std::vector<std::vector<int>> node_edges_;
 };
 
-// Detects conflicts (broad phase) and builds the graph.
+// Detects conflicts (broad phase) and builds the graph, which keeps `params`.
 ConflictGraph BuildConflictGraph(const Traffic& traffic, const SeparationParams& params);
 
 struct CompoundConflict {

@@ -97,9 +97,13 @@ class DgnEigen {
   std::shared_ptr<const Layers> layers_;
 };
 
+inline constexpr char kDgnPolicyName[] = "dgn";
+
 // The DGN as a Policy: for each connected component of the conflict graph, features of its
 // UAVs, adjacency from the edges plus self loops, Forward, argmax per advised UAV.
 // Non-cooperative UAVs are in the graph (their features say so) but get no advisory.
+// Features are normalised by the standard the policy was built with (the model's: what it was
+// trained for), whatever standard the graph was detected with.
 // Scores are the component's Q values; ties go to the lowest action index; the target track
 // is WrapDeg360(track + ActionDeltaDeg(action)).
 class DgnPolicy final : public Policy {
@@ -107,7 +111,8 @@ class DgnPolicy final : public Policy {
   // Precondition (throws std::invalid_argument otherwise): net is non-null and
   // net->config().obs_dim == FeatureDim(features) and num_actions == kNumActions.
   DgnPolicy(std::shared_ptr<const DgnEigen> net, FeatureSet features, SeparationParams separation);
-  std::string Name() const override { return "dgn"; }
+  std::string Name() const override { return kDgnPolicyName; }
+  bool continuous() const override { return false; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
   const SeparationParams& separation() const { return separation_; }
   FeatureSet features() const { return features_; }

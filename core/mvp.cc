@@ -30,18 +30,20 @@ Decision NonePolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) 
 }
 
 MvpPolicy::MvpPolicy(MvpOptions options) : options_(options) {
-  if (!(options_.zone_factor > 0.0) || !(options_.separation.radius_m > 0.0)) {
-    throw std::invalid_argument("MvpOptions: zone_factor and separation.radius_m must be positive");
+  if (!(options_.zone_factor > 0.0)) {
+    throw std::invalid_argument("MvpOptions: zone_factor must be positive");
   }
 }
 
-std::string MvpPolicy::Name() const { return options_.continuous ? "mvp_continuous" : "mvp"; }
+std::string MvpPolicy::Name() const {
+  return options_.continuous ? kMvpContinuousPolicyName : kMvpPolicyName;
+}
 
 double MvpPolicy::ResolutionTrackDeg(const ConflictGraph& graph, const Traffic& traffic,
                                      int i) const {
   const UavState& own = traffic.uavs[i];
   const Eigen::Vector2d v_own = own.velocity();
-  const double pz = options_.zone_factor * options_.separation.radius_m;
+  const double pz = options_.zone_factor * graph.separation().radius_m;
   Eigen::Vector2d dv = Eigen::Vector2d::Zero();
   // bluesky/traffic/asas/mvp.py, MVP(): per conflict, move the predicted CPA to the edge of
   // the enlarged zone within t_cpa; the ownship takes the whole push (each UAV of a
@@ -106,19 +108,6 @@ Decision MvpPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) c
     }
   }
   return decision;
-}
-
-std::unique_ptr<Policy> MakeBaselinePolicy(std::string_view name,
-                                           const SeparationParams& separation) {
-  if (name == "none") return std::make_unique<NonePolicy>();
-  MvpOptions options;
-  options.separation = separation;
-  if (name == "mvp") return std::make_unique<MvpPolicy>(options);
-  if (name == "mvp_continuous") {
-    options.continuous = true;
-    return std::make_unique<MvpPolicy>(options);
-  }
-  return nullptr;
 }
 
 }  // namespace uavcr

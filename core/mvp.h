@@ -11,34 +11,40 @@
 // with BlueSky's head-on exception (CPA under 10 m: push perpendicular to the line of sight)
 // and its tangent correction for an intruder outside the zone; pushes summed over the
 // conflicts; the new track is the direction of the new velocity (speed kept).
-// Non-cooperative UAVs are never advised. Thread-safe (const, no shared state).
+// The protected zone is the one of the conflict graph's standard (graph.separation()), so one
+// resolver serves every standard. Non-cooperative UAVs are never advised. Thread-safe (const,
+// no shared state).
 #ifndef UAVCR_CORE_MVP_H_
 #define UAVCR_CORE_MVP_H_
 
-#include <memory>
-#include <string_view>
+#include <string>
 
-#include "core/cpa.h"
 #include "core/policy.h"
 
 namespace uavcr {
 
+inline constexpr char kNonePolicyName[] = "none";
+inline constexpr char kMvpPolicyName[] = "mvp";
+inline constexpr char kMvpContinuousPolicyName[] = "mvp_continuous";
+
 class NonePolicy final : public Policy {
  public:
-  std::string Name() const override { return "none"; }
+  std::string Name() const override { return kNonePolicyName; }
+  bool continuous() const override { return false; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
 };
 
 struct MvpOptions {
   bool continuous = false;
   double zone_factor = 1.05;  // protected zone enlarged as in BlueSky
-  SeparationParams separation{};
 };
 
 class MvpPolicy final : public Policy {
  public:
+  // Throws std::invalid_argument for a zone_factor that is not positive.
   explicit MvpPolicy(MvpOptions options = {});
   std::string Name() const override;
+  bool continuous() const override { return options_.continuous; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
 
   // The MVP resolution track of UAV `i` (local grid), summed over its conflicts.
@@ -47,10 +53,6 @@ class MvpPolicy final : public Policy {
  private:
   MvpOptions options_;
 };
-
-// "none", "mvp" or "mvp_continuous"; nullptr for any other name.
-std::unique_ptr<Policy> MakeBaselinePolicy(std::string_view name,
-                                           const SeparationParams& separation = {});
 
 }  // namespace uavcr
 

@@ -1,7 +1,7 @@
 // The Policy interface (ARCHITECTURE.md): one decision for every UAV of a snapshot, from the
 // conflict graph. Implementations: none, mvp, mvp_continuous (core/mvp.h) and the DGN
-// (core/dgn_eigen.h). The service, the trainer's evaluation and the simulated-traffic client
-// all call the same implementations.
+// (core/dgn_eigen.h), built by name through core/policy_registry.h. The service, the
+// trainer's evaluation and the simulated-traffic client all call the same implementations.
 #ifndef UAVCR_CORE_POLICY_H_
 #define UAVCR_CORE_POLICY_H_
 
@@ -43,9 +43,13 @@ struct Decision {
 class Policy {
  public:
   virtual ~Policy() = default;
-  // "none", "mvp", "mvp_continuous", "dgn".
+  // The name it is registered under: "none", "mvp", "mvp_continuous", "dgn".
   virtual std::string Name() const = 0;
-  // `graph` must be built from `traffic`. Thread-safe: const and free of shared mutable state.
+  // True when its target tracks are free (any track; ADVISORY_ACTION_TRACK in the API), false
+  // when they are track + ActionDeltaDeg(action).
+  virtual bool continuous() const = 0;
+  // `graph` must be built from `traffic`; graph.separation() is the standard the conflicts
+  // were detected with. Thread-safe: const and free of shared mutable state.
   virtual Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const = 0;
 };
 

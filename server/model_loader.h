@@ -40,7 +40,8 @@ class DgnModelLoader final : public ModelLoader {
   absl::StatusOr<uavcr::v1::ModelInfo> ReadInfo(const ModelVersionPath& version) const override;
 };
 
-// The warm-up: one Decide of `servable.policy` and of each baseline on a synthetic snapshot.
+// The warm-up: one Decide of `servable.policy` and of each baseline on a synthetic snapshot
+// detected with the model's standard.
 absl::Status WarmUp(const ServableModel& servable);
 
 }  // namespace uavcr::server

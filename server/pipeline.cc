@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/conflict_graph.h"
+#include "core/dgn_eigen.h"
 #include "core/geodesy.h"
 #include "core/mvp.h"
 #include "server/convert.h"
@@ -57,11 +58,6 @@ void SetApplied(const SeparationParams& sep, Response* r) {
   r->set_lookahead_s(sep.lookahead_s);
 }
 
-bool SameSeparation(const SeparationParams& a, const SeparationParams& b) {
-  return a.radius_m == b.radius_m && a.half_height_m == b.half_height_m &&
-         a.lookahead_s == b.lookahead_s;
-}
-
 // Runs `body`, turning an exception into a status: the server never dies of one request.
 template <typename F>
 absl::Status Guarded(std::string_view method, F&& body) {
@@ -83,15 +79,15 @@ absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
                                           FallbackPolicy fallback,
                                           const BaselinePolicies& server_baselines) {
   PolicyChoice c;
-  if (requested.empty() || requested == "dgn") {
+  if (requested.empty() || requested == kDgnPolicyName) {
     if (model) {
       c.policy = model->policy.get();
-      c.name = "dgn";
+      c.name = c.policy->Name();
       c.defaults = model->separation;
       c.model = std::move(model);
       return c;
     }
-    if (requested == "dgn") {
+    if (!requested.empty()) {
       return absl::UnavailableError("no DGN model is active (policy \"dgn\" was asked for)");
     }
     switch (fallback) {
@@ -99,37 +95,30 @@ absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
         return absl::UnavailableError(
             "no model is active and the server's fallback policy is \"unavailable\"");
       case FallbackPolicy::kMvp:
-        c.policy = server_baselines.mvp.get();
-        c.name = "mvp";
+        c.policy = server_baselines.Get(kMvpPolicyName);
         break;
       case FallbackPolicy::kNone:
-        c.policy = server_baselines.none.get();
-        c.name = "none";
+        c.policy = server_baselines.Get(kNonePolicyName);
         break;
     }
+    c.name = c.policy->Name();
     c.fallback = true;
-    c.defaults = server_baselines.separation;
-    return c;
+    return c;  // core's default standard
   }
   // A baseline by name, with the active model's separation standard when there is one.
-  const BaselinePolicies& b = model ? model->baselines : server_baselines;
-  c.policy = b.Get(requested);
+  c.policy = server_baselines.Get(requested);
   if (c.policy == nullptr) {
     return absl::InvalidArgumentError(
         absl::StrCat("unknown policy \"", std::string(requested), "\""));
   }
-  c.name = std::string(requested);
-  c.continuous = requested == "mvp_continuous";
-  c.defaults = b.separation;
+  c.name = c.policy->Name();
+  if (model) c.defaults = model->separation;
   c.model = std::move(model);
   return c;
 }
 
 AdvisoryPipeline::AdvisoryPipeline(Options options, const ModelRegistry* registry, Metrics* metrics)
-    : options_(std::move(options)),
-      registry_(registry),
-      metrics_(metrics),
-      server_baselines_(BaselinePolicies::Make(SeparationParams{})) {}
+    : options_(std::move(options)), registry_(registry), metrics_(metrics) {}
 
 absl::Time AdvisoryPipeline::Now() const { return options_.clock ? options_.clock() : absl::Now(); }
 
@@ -171,14 +160,8 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   if (cancelled()) return CancelledBefore("policy");
 
   const Clock::time_point t2 = Clock::now();
-  // A baseline resolver with an overridden standard resolves for that standard.
-  std::unique_ptr<Policy> own;
+  // The graph carries `sep`: a baseline resolves for an overridden standard as it is.
   const Policy* policy = choice->policy;
-  if ((choice->name == "mvp" || choice->name == "mvp_continuous") &&
-      !SameSeparation(sep, choice->defaults)) {
-    own = MakeBaselinePolicy(choice->name, sep);
-    if (own != nullptr) policy = own.get();
-  }
   const Decision decision = policy->Decide(graph, traffic);
   const double policy_s = Since(t2);
   if (decision.uavs.size() != traffic.uavs.size()) {
@@ -190,8 +173,8 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   const bool graph_out = !options.omit_graph();
   response->set_request_id(request.request_id());
   ToProtoTime(prepared->snapshot_time, response->mutable_time());
-  DecisionToProto(request.snapshot(), traffic, prepared->frame, graph, decision, choice->continuous,
-                  graph_out, response->mutable_advisories());
+  DecisionToProto(request.snapshot(), traffic, prepared->frame, graph, decision,
+                  policy->continuous(), graph_out, response->mutable_advisories());
   if (graph_out) {
     ConflictsToProto(traffic, graph, response->mutable_conflicts());
     CompoundConflictsToProto(traffic, compounds, response->mutable_compound_conflicts());
@@ -230,7 +213,7 @@ absl::Status AdvisoryPipeline::DetectImpl(const uavcr::v1::DetectConflictsReques
   const std::shared_ptr<const ServableModel> model =
       registry_ != nullptr ? registry_->Active() : nullptr;
   const SeparationParams sep =
-      ResolveSeparation(model ? model->separation : server_baselines_.separation, options);
+      ResolveSeparation(model ? model->separation : SeparationParams{}, options);
   if (absl::Status s = ValidatePairBudget(prepared->traffic, sep, options_.limits); !s.ok()) {
     return s;
   }

@@ -4,9 +4,9 @@
 //     -> BuildConflictGraph -> FindCompoundConflicts -> Policy::Decide -> response
 //
 // The model is read once at the start of a request (one atomic load) and held to its end.
-// Nothing is built per request except what depends on it: policies come prebuilt with the
-// servable (or with the server's baselines); only a request that overrides the separation
-// standard for mvp/mvp_continuous gets its own resolver object (a few bytes).
+// No policy is built per request: the DGN comes with the servable, the baselines are the
+// server's, and a request that overrides the separation standard gets it through the conflict
+// graph, which carries the standard it was detected with.
 //
 // Thread safety: const methods; any number of requests run concurrently.
 #ifndef UAVCR_SERVER_PIPELINE_H_
@@ -37,8 +37,7 @@ struct PolicyChoice {
   const Policy* policy = nullptr;
   std::string name;  // DecisionSource.policy
   bool fallback = false;
-  bool continuous = false;  // target tracks are free (ADVISORY_ACTION_TRACK)
-  SeparationParams defaults;
+  SeparationParams defaults;                   // the request's standard unless it overrides it
   std::shared_ptr<const ServableModel> model;  // holds the model for the request
 };
 
@@ -83,7 +82,7 @@ class AdvisoryPipeline {
   const Options options_;
   const ModelRegistry* const registry_;
   Metrics* const metrics_;
-  const BaselinePolicies server_baselines_;  // core defaults: the fallback
+  const BaselinePolicies server_baselines_;  // also the fallback
 };
 
 }  // namespace uavcr::server

@@ -1,22 +1,21 @@
 #include "server/servable.h"
 
-#include "core/mvp.h"
+#include "core/policy_registry.h"
 
 namespace uavcr::server {
 
-BaselinePolicies BaselinePolicies::Make(const SeparationParams& separation) {
-  BaselinePolicies b;
-  b.separation = separation;
-  b.none = MakeBaselinePolicy("none", separation);
-  b.mvp = MakeBaselinePolicy("mvp", separation);
-  b.mvp_continuous = MakeBaselinePolicy("mvp_continuous", separation);
-  return b;
+BaselinePolicies::BaselinePolicies() {
+  const PolicyRegistry& registry = PolicyRegistry::Baselines();
+  // The baselines take their standard from each conflict graph, not from the factory.
+  for (const std::string& name : registry.Names()) {
+    policies_.push_back(registry.Make(name, SeparationParams{}));
+  }
 }
 
 const Policy* BaselinePolicies::Get(std::string_view name) const {
-  if (name == "none") return none.get();
-  if (name == "mvp") return mvp.get();
-  if (name == "mvp_continuous") return mvp_continuous.get();
+  for (const auto& p : policies_) {
+    if (p->Name() == name) return p.get();
+  }
   return nullptr;
 }
 

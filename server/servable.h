@@ -1,7 +1,7 @@
-// What a request runs on: a loaded model version and the baseline policies built for its
-// separation standard, or the server's baselines when no model is active. Built once (at
-// load, or at start), immutable, shared by every request that holds it: a request keeps the
-// servable it started with even when another one is activated meanwhile.
+// What a request runs on: a loaded model version (built once at load, immutable, shared by
+// every request that holds it: a request keeps the servable it started with even when another
+// one is activated meanwhile), and the baseline policies, which serve every model and request
+// alike (they resolve for the standard of each request's conflict graph).
 #ifndef UAVCR_SERVER_SERVABLE_H_
 #define UAVCR_SERVER_SERVABLE_H_
 
@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/cpa.h"
 #include "core/policy.h"
@@ -37,16 +38,17 @@ struct ModelVersionPath {
   std::filesystem::path dir;
 };
 
-// none, mvp and mvp_continuous for one separation standard.
-struct BaselinePolicies {
-  SeparationParams separation;
-  std::shared_ptr<const Policy> none;
-  std::shared_ptr<const Policy> mvp;
-  std::shared_ptr<const Policy> mvp_continuous;
-
-  static BaselinePolicies Make(const SeparationParams& separation);
+// One of each of core's baselines (PolicyRegistry::Baselines()), built once. Immutable.
+class BaselinePolicies {
+ public:
+  BaselinePolicies();
   // "none", "mvp", "mvp_continuous"; nullptr for any other name.
   const Policy* Get(std::string_view name) const;
+  // In the registry's order.
+  const std::vector<std::unique_ptr<const Policy>>& all() const { return policies_; }
+
+ private:
+  std::vector<std::unique_ptr<const Policy>> policies_;
 };
 
 struct ServableModel {
@@ -57,7 +59,6 @@ struct ServableModel {
   SeparationParams separation;
   // The DGN (thread-safe, const).
   std::shared_ptr<const Policy> policy;
-  BaselinePolicies baselines;
 };
 
 }  // namespace uavcr::server

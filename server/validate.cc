@@ -9,6 +9,8 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "core/dgn_eigen.h"
+#include "core/policy_registry.h"
 #include "server/proto_time.h"
 
 namespace uavcr::server {
@@ -125,8 +127,7 @@ absl::Status CheckUniqueIds(const uavcr::v1::TrafficSnapshot& snapshot) {
 }  // namespace
 
 bool IsKnownPolicyName(std::string_view name) {
-  return name.empty() || name == "dgn" || name == "mvp" || name == "mvp_continuous" ||
-         name == "none";
+  return name.empty() || name == kDgnPolicyName || PolicyRegistry::Baselines().Contains(name);
 }
 
 std::string UavLabel(int index, absl::string_view id) {
@@ -139,10 +140,13 @@ std::string UavLabel(int index, absl::string_view id) {
 absl::Status ValidateOptions(const uavcr::v1::RequestOptions& options,
                              const ValidationLimits& limits) {
   if (!IsKnownPolicyName(options.policy())) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("options.policy=\"", absl::CHexEscape(options.policy().substr(0, 64)),
-                     "\" is not one of \"\" (the active model), \"dgn\", \"mvp\", "
-                     "\"mvp_continuous\", \"none\""));
+    std::string known = absl::StrCat("\"\" (the active model), \"", kDgnPolicyName, "\"");
+    for (const std::string& name : PolicyRegistry::Baselines().Names()) {
+      absl::StrAppend(&known, ", \"", name, "\"");
+    }
+    return absl::InvalidArgumentError(absl::StrCat("options.policy=\"",
+                                                   absl::CHexEscape(options.policy().substr(0, 64)),
+                                                   "\" is not one of ", known));
   }
   if (options.has_separation()) {
     const auto& sep = options.separation();

@@ -14,7 +14,7 @@
 #include "io/eval_set.h"
 #include "io/text_file.h"
 #include "core/episode.h"
-#include "core/mvp.h"
+#include "core/policy_registry.h"
 #include "report/summary.h"
 
 namespace {
@@ -41,7 +41,7 @@ struct Flags {
   int episodes = 1000;
   uint64_t seed = 1;
   int non_cooperative = 0;
-  std::vector<std::string> policies = {"none", "mvp", "mvp_continuous"};
+  std::vector<std::string> policies = uavcr::PolicyRegistry::Baselines().Names();
   std::string json_path;
 };
 
@@ -110,7 +110,10 @@ Flags ParseFlags(int argc, char** argv) {
       flags.policies = SplitList(value);
       if (flags.policies.empty()) UsageError("--policies is empty");
       for (const std::string& p : flags.policies) {
-        if (!uavcr::MakeBaselinePolicy(p)) UsageError("--policies: unknown policy \"" + p + "\"");
+        std::string unknown;
+        if (!uavcr::PolicyRegistry::Baselines().Make(p, {}, &unknown)) {
+          UsageError("--policies: " + unknown);
+        }
       }
     } else if (name == "--json") {
       flags.json_path = std::string(value);
@@ -157,7 +160,7 @@ int main(int argc, char** argv) {
     report.scenarios = set.source;
     for (const std::string& name : flags.policies) {
       const std::unique_ptr<uavcr::Policy> policy =
-          uavcr::MakeBaselinePolicy(name, sim_options.separation);
+          uavcr::PolicyRegistry::Baselines().Make(name, sim_options.separation);
       std::vector<uavcr::EpisodeStats> stats;
       stats.reserve(scenarios.size());
       for (size_t e = 0; e < scenarios.size(); ++e) {

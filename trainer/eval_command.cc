@@ -11,7 +11,9 @@
 #include "io/eval_set.h"
 #include "io/text_file.h"
 #include "report/episode_svg.h"
+#include "core/dgn_eigen.h"
 #include "core/mvp.h"
+#include "core/policy_registry.h"
 #include "trainer/evaluation.h"
 #include "report/summary.h"
 
@@ -90,19 +92,23 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
   sim.separation.half_height_m = model->info.half_height_m();
   sim.separation.lookahead_s = lookahead > 0 ? lookahead : model->info.lookahead_s();
 
+  PolicyRegistry policies = PolicyRegistry::Baselines();
+  policies.Register(kDgnPolicyName, [net = model->net, features = model->feature_set](
+                                        const SeparationParams& separation) {
+    return std::make_unique<DgnPolicy>(net, features, separation);
+  });
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<report::PolicyResult> results;
-  results.push_back(EvaluatePolicy(*model->policy, scenarios, sim));
-  for (const char* name : {"mvp", "mvp_continuous", "none"}) {
-    std::unique_ptr<Policy> p = MakeBaselinePolicy(name, sim.separation);
-    results.push_back(EvaluatePolicy(*p, scenarios, sim));
+  // The DGN normalises its features by the model's standard, as the service's does.
+  for (const char* name :
+       {kDgnPolicyName, kMvpPolicyName, kMvpContinuousPolicyName, kNonePolicyName}) {
+    results.push_back(EvaluatePolicy(*policies.Make(name, model->separation), scenarios, sim));
   }
   if (baseline_lookahead > 0) {
     SimOptions b = sim;
     b.separation.lookahead_s = baseline_lookahead;
-    for (const char* name : {"mvp", "mvp_continuous"}) {
-      std::unique_ptr<Policy> p = MakeBaselinePolicy(name, b.separation);
-      report::PolicyResult r = EvaluatePolicy(*p, scenarios, b);
+    for (const char* name : {kMvpPolicyName, kMvpContinuousPolicyName}) {
+      report::PolicyResult r = EvaluatePolicy(*policies.Make(name, b.separation), scenarios, b);
       r.policy = absl::StrFormat("%s_la%gs", name, baseline_lookahead);
       results.push_back(r);
     }
@@ -122,7 +128,8 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
   std::printf("(%zu policies x %zu episodes of %s in %.2f s)\n", results.size(), scenarios.size(),
               setup.scenarios_file.empty() ? "generated scenarios" : set->source.c_str(), wall);
   if (!f.Str("svg").empty()) {
-    if (auto st = WriteEpisodeSvgs(*model->policy, scenarios, sim, f); !st.ok()) return st;
+    const auto dgn = policies.Make(kDgnPolicyName, model->separation);
+    if (auto st = WriteEpisodeSvgs(*dgn, scenarios, sim, f); !st.ok()) return st;
   }
   if (!f.Str("json").empty()) {
     return io::WriteTextFile(f.Str("json"), report::EvalReportsJson({report}));

@@ -118,8 +118,7 @@ double Epsilon(const TrainOptions& o, int stage, int stage_episode) {
   return std::max(o.eps_end, start + (o.eps_end - start) * f);
 }
 
-uavcr::v1::EvaluationFigures Figures(const report::PolicyResult& r,
-                                     const io::EvalSetSpec& setup) {
+uavcr::v1::EvaluationFigures Figures(const report::PolicyResult& r, const io::EvalSetSpec& setup) {
   uavcr::v1::EvaluationFigures f;
   f.set_policy(r.policy);
   f.set_agents(setup.agents);
@@ -395,7 +394,7 @@ absl::Status Trainer::FinishStage(int s) {
   const std::vector<Scenario> scenarios =
       EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
   DgnPolicy dgn(acting_, o_.env.features, o_.env.separation);
-  MvpPolicy mvp(MvpOptions{false, 1.05, o_.env.separation});
+  const MvpPolicy mvp;
   std::vector<report::PolicyResult> results;
   if (setup.episodes > 0) {
     results.push_back(EvaluatePolicy(dgn, scenarios, sim));

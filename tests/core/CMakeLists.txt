@@ -11,6 +11,7 @@ foreach(stem
     flight_path_test
     geodesy_test
     mvp_test
+    policy_registry_test
     reward_test
     scenario_test
     simulator_test)

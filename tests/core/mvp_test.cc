@@ -121,7 +121,7 @@ TEST(MvpTest, ContinuousMvpClearsAHoveringObstacle) {
     SimOptions options;
     options.separation.lookahead_s = 60.0;
     options.episode_length_s = 240.0;
-    const MvpPolicy continuous({.continuous = true, .zone_factor = 1.05, .separation = {}});
+    const MvpPolicy continuous({.continuous = true, .zone_factor = 1.05});
     const EpisodeResult r = RunEpisode(traffic, continuous, options);
     EXPECT_EQ(r.stats.los_events, 0) << offset;
     EXPECT_GE(r.stats.min_separation_m, 240.0) << offset;
@@ -146,7 +146,7 @@ TEST(MvpTest, ResolvesAHeadOnPairThatNoneDoesNot) {
   const Traffic traffic = Make({Uav(0.0, 0.0, 0.0, 10.0), Uav(3.0, 700.0, 180.0, 10.0)});
   const EpisodeResult none = RunEpisode(traffic, NonePolicy());
   const EpisodeResult mvp = RunEpisode(traffic, MvpPolicy());
-  const EpisodeResult cont = RunEpisode(traffic, *MakeBaselinePolicy("mvp_continuous"));
+  const EpisodeResult cont = RunEpisode(traffic, MvpPolicy({.continuous = true}));
   EXPECT_EQ(none.stats.los_events, 1);
   EXPECT_EQ(none.stats.nmac_events, 1);
   EXPECT_EQ(mvp.stats.los_events, 0);
@@ -155,11 +155,31 @@ TEST(MvpTest, ResolvesAHeadOnPairThatNoneDoesNot) {
   EXPECT_EQ(cont.stats.los_events, 0);
 }
 
-TEST(MvpTest, MakeBaselinePolicyKnowsTheBaselines) {
-  EXPECT_EQ(MakeBaselinePolicy("none")->Name(), "none");
-  EXPECT_EQ(MakeBaselinePolicy("mvp")->Name(), "mvp");
-  EXPECT_EQ(MakeBaselinePolicy("mvp_continuous")->Name(), "mvp_continuous");
-  EXPECT_EQ(MakeBaselinePolicy("dgn"), nullptr);
+TEST(MvpTest, ResolvesForTheStandardOfTheConflictGraph) {
+  // A crossing pair seen with R = 240 and with R = 500: the push grows with the zone, so the
+  // same resolver object gives a larger turn for the larger standard.
+  const Traffic traffic = Make({Uav(0.0, 0.0, 0.0, 10.0), Uav(-300.0, 300.0, 90.0, 10.0)});
+  SeparationParams wide;
+  wide.radius_m = 500.0;
+  wide.lookahead_s = 60.0;
+  SeparationParams standard;
+  standard.lookahead_s = 60.0;
+  const ConflictGraph g240 = BuildConflictGraph(traffic, standard);
+  const ConflictGraph g500 = BuildConflictGraph(traffic, wide);
+  ASSERT_EQ(g240.edges().size(), 1u);
+  ASSERT_EQ(g500.edges().size(), 1u);
+  EXPECT_EQ(g500.separation().radius_m, 500.0);
+  const MvpPolicy mvp;
+  const double turn240 = std::abs(AngleDiffDeg(mvp.ResolutionTrackDeg(g240, traffic, 0), 0.0));
+  const double turn500 = std::abs(AngleDiffDeg(mvp.ResolutionTrackDeg(g500, traffic, 0), 0.0));
+  EXPECT_GT(turn240, 0.0);
+  EXPECT_GT(turn500, turn240);
+}
+
+TEST(MvpTest, ContinuousIsSaidByThePolicy) {
+  EXPECT_FALSE(NonePolicy().continuous());
+  EXPECT_FALSE(MvpPolicy().continuous());
+  EXPECT_TRUE(MvpPolicy({.continuous = true}).continuous());
 }
 
 }  // namespace

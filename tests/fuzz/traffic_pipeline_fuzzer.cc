@@ -22,6 +22,7 @@
 #include "core/features.h"
 #include "core/mvp.h"
 #include "core/policy.h"
+#include "core/policy_registry.h"
 #include "core/traffic.h"
 #include "tests/fuzz/fuzz_check.h"
 
@@ -173,9 +174,9 @@ void CheckDecision(const Policy& policy, const ConflictGraph& graph, const Traff
 }
 
 struct Policies {
-  std::unique_ptr<Policy> none = MakeBaselinePolicy("none");
-  std::unique_ptr<Policy> mvp = MakeBaselinePolicy("mvp");
-  std::unique_ptr<Policy> mvp_continuous = MakeBaselinePolicy("mvp_continuous");
+  std::unique_ptr<Policy> none = PolicyRegistry::Baselines().Make("none", {});
+  std::unique_ptr<Policy> mvp = PolicyRegistry::Baselines().Make("mvp", {});
+  std::unique_ptr<Policy> mvp_continuous = PolicyRegistry::Baselines().Make("mvp_continuous", {});
   std::shared_ptr<const DgnEigen> relative_net = MakeNet(FeatureSet::kRelative);
   std::shared_ptr<const DgnEigen> paper_net = MakeNet(FeatureSet::kPaper);
 

@@ -103,9 +103,7 @@ TEST_F(FlyTest, MvpThroughTheServiceGivesTheInProcessFigures) {
     EXPECT_EQ(remote.graph_mismatches(), 0);
     EXPECT_EQ(remote.policies().at("mvp"), remote.requests());
 
-    MvpOptions mvp_options;
-    mvp_options.separation = *separation;
-    const FlyRun local = FlyLocal(initial, MvpPolicy(mvp_options), sim);
+    const FlyRun local = FlyLocal(initial, MvpPolicy(), sim);
     ExpectSameEpisodes(through, local);
 
     // Not vacuous: advisories were given, and they changed the outcome.

@@ -235,7 +235,7 @@ TEST(TrainRun, EvalFliesTheScenariosOfAFile) {
   auto read = io::ReadScenarioFile(file);
   ASSERT_TRUE(read.ok()) << read.status();
   read->resize(2);
-  const report::PolicyResult mvp = EvaluatePolicy(*MakeBaselinePolicy("mvp", sim.separation), *read, sim);
+  const report::PolicyResult mvp = EvaluatePolicy(MvpPolicy(), *read, sim);
   const auto& m = f.at("policies").struct_value().fields().at("mvp").struct_value().fields();
   EXPECT_EQ(m.at("los_steps_per_episode").number_value(), mvp.summary.los_steps_per_episode);
   EXPECT_EQ(m.at("solved").number_value(), mvp.summary.solved);
