@@ -64,8 +64,8 @@
 // got (the proposal held, or the chosen plan): exact when below radius + comfort_margin_m;
 // otherwise a value at least that large (+infinity when no UAV comes within reach).
 //
-// Separation standard: the graph's (ConflictGraph::separation()) when it carries one, else
-// ShieldOptions::separation.
+// Separation standard: the conflict graph's (ConflictGraph::separation()), the one detection
+// used.
 //
 // Limits. The plans assume the UAV keeps its advisories; a UAV that drops out of the conflict
 // graph before a multi-decision plan ends holds its track (SPEC §3), which can cut the plan
@@ -106,14 +106,12 @@ struct ShieldOptions {
   double comfort_margin_m = 30.0;
   double decision_interval_s = kDecisionIntervalS;
   double yaw_rate_deg_per_s = kMaxYawRateDegPerS;
-  // Used when the conflict graph carries no separation standard.
-  SeparationParams separation{};
 };
 
 class ShieldPolicy final : public Policy {
  public:
   // Throws std::invalid_argument for a null inner policy or unusable options (non-positive
-  // times, yaw rate, radius or budget, max_turns outside [1, 12], a horizon not beyond
+  // times, yaw rate or budget, max_turns outside [1, 12], a horizon not beyond
   // max_turns - 1 decisions, a negative margin).
   ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions options = {});
 

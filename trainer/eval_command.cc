@@ -3,16 +3,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "model/model_store.h"
-#include "io/scenario_file.h"
+#include "io/eval_set.h"
 #include "io/text_file.h"
 #include "report/episode_svg.h"
+#include "core/dgn_eigen.h"
 #include "core/mvp.h"
+#include "core/policy_registry.h"
 #include "trainer/evaluation.h"
 #include "report/summary.h"
 
@@ -40,43 +41,26 @@ static absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Sce
                                      const SimOptions& sim, const cli::Flags& f) {
   long long count = 0;
   if (auto st = f.Int("svg-episodes", &count); !st.ok()) return st;
-  const std::string dir = f.Str("svg");
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec)
-    return absl::InvalidArgumentError(absl::StrCat("cannot create ", dir, ": ", ec.message()));
   const size_t n = std::min(scenarios.size(), static_cast<size_t>(std::max(0LL, count)));
+  std::vector<EpisodeResult> flown;
+  std::vector<std::string> names;
   for (size_t e = 0; e < n; ++e) {
-    report::EpisodeSvgOptions svg;
-    const std::string name =
-        scenarios[e].name.empty() ? absl::StrCat("eval seed ", f.Str("seed")) : scenarios[e].name;
-    svg.title = absl::StrCat(name, " - episode ", e, " (", policy.Name(), ")");
-    svg.separation = sim.separation;
-    svg.episode_length_s = sim.episode_length_s;
-    const EpisodeResult result = RunEpisode(scenarios[e].traffic, policy, sim, /*keep_trace=*/true);
-    const std::string path = absl::StrFormat("%s/episode_%04d.svg", dir, e);
-    if (auto st = io::WriteTextFile(path, report::RenderEpisodeSvg(result, svg)); !st.ok()) return st;
+    flown.push_back(RunEpisode(scenarios[e].traffic, policy, sim, /*keep_trace=*/true));
+    names.push_back(scenarios[e].name);
   }
-  std::printf("wrote %zu SVG files to %s\n", n, dir.c_str());
+  report::EpisodeSvgOptions svg;
+  svg.separation = sim.separation;
+  svg.episode_length_s = sim.episode_length_s;
+  const std::string dir = f.Str("svg");
+  const auto files = report::RenderEpisodeSvgs(flown, names, svg, " (" + policy.Name() + ")");
+  if (auto st = io::WriteTextFiles(dir, files); !st.ok()) return st;
+  std::printf("wrote %zu SVG files to %s\n", files.size(), dir.c_str());
   return absl::OkStatus();
-}
-
-// What the report says of a file's scenarios: their count, the largest UAV count, and the
-// non-cooperative UAVs of the scenario that has most of them (a file may mix sizes, unlike
-// a generated set).
-static void DescribeFileScenarios(const std::vector<Scenario>& scenarios, EvalSetup* setup) {
-  setup->episodes = static_cast<int>(scenarios.size());
-  setup->agents = 0;
-  setup->non_cooperative = 0;
-  for (const Scenario& s : scenarios) {
-    setup->agents = std::max(setup->agents, s.traffic.size());
-    setup->non_cooperative = std::max(setup->non_cooperative, s.traffic.non_cooperative());
-  }
 }
 
 absl::Status RunEvalCommand(const cli::Flags& f) {
   if (f.Str("model").empty()) return absl::InvalidArgumentError("--model DIR is required");
-  EvalSetup setup;
+  io::EvalSetSpec setup;
   long long i = 0;
   if (auto st = f.Int("agents", &i); !st.ok()) return st;
   setup.agents = static_cast<int>(i);
@@ -90,20 +74,17 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
   double baseline_lookahead = 0.0;
   if (auto st = f.Double("lookahead", &lookahead); !st.ok()) return st;
   if (auto st = f.Double("baseline-lookahead", &baseline_lookahead); !st.ok()) return st;
-  const std::string file = f.Str("scenarios");
-  if (setup.episodes <= 0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--episodes=", setup.episodes, " must be positive"));
-  }
-  if (file.empty()) {
-    if (setup.agents < 2) {
-      return absl::InvalidArgumentError(absl::StrCat("--agents=", setup.agents, " is below 2"));
-    }
-    if (setup.non_cooperative < 0 || setup.non_cooperative >= setup.agents) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("--non-cooperative=", setup.non_cooperative, " must be in [0, --agents)"));
+  setup.scenarios_file = f.Str("scenarios");
+  absl::StatusOr<io::EvalSet> set = io::MakeEvalSet(setup);
+  if (!set.ok()) return set.status();
+  if (!setup.scenarios_file.empty()) {
+    for (const char* ignored : {"agents", "non-cooperative", "seed"}) {
+      if (f.IsSet(ignored)) {
+        std::fprintf(stderr, "uavcr-train eval: --%s is ignored with --scenarios\n", ignored);
+      }
     }
   }
+  const std::vector<Scenario>& scenarios = set->scenarios;
   auto model = model::LoadModel(f.Str("model"));
   if (!model.ok()) return model.status();
   SimOptions sim;
@@ -111,36 +92,23 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
   sim.separation.half_height_m = model->info.half_height_m();
   sim.separation.lookahead_s = lookahead > 0 ? lookahead : model->info.lookahead_s();
 
-  std::vector<Scenario> scenarios;
-  if (file.empty()) {
-    scenarios = EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
-  } else {
-    auto read = io::ReadScenarioFile(file);
-    if (!read.ok()) return read.status();
-    scenarios = *std::move(read);
-    if (scenarios.empty()) return absl::InvalidArgumentError(absl::StrCat(file, ": no scenarios"));
-    if (static_cast<int>(scenarios.size()) > setup.episodes) scenarios.resize(setup.episodes);
-    DescribeFileScenarios(scenarios, &setup);
-    for (const char* ignored : {"agents", "non-cooperative", "seed"}) {
-      if (f.IsSet(ignored)) {
-        std::fprintf(stderr, "uavcr-train eval: --%s is ignored with --scenarios\n", ignored);
-      }
-    }
-  }
-
+  PolicyRegistry policies = PolicyRegistry::Baselines();
+  policies.Register(kDgnPolicyName, [net = model->net, features = model->feature_set](
+                                        const SeparationParams& separation) {
+    return std::make_unique<DgnPolicy>(net, features, separation);
+  });
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<report::PolicyResult> results;
-  results.push_back(EvaluatePolicy(*model->policy, scenarios, sim));
-  for (const char* name : {"mvp", "mvp_continuous", "none"}) {
-    std::unique_ptr<Policy> p = MakeBaselinePolicy(name, sim.separation);
-    results.push_back(EvaluatePolicy(*p, scenarios, sim));
+  // The DGN normalises its features by the model's standard, as the service's does.
+  for (const char* name :
+       {kDgnPolicyName, kMvpPolicyName, kMvpContinuousPolicyName, kNonePolicyName}) {
+    results.push_back(EvaluatePolicy(*policies.Make(name, model->separation), scenarios, sim));
   }
   if (baseline_lookahead > 0) {
     SimOptions b = sim;
     b.separation.lookahead_s = baseline_lookahead;
-    for (const char* name : {"mvp", "mvp_continuous"}) {
-      std::unique_ptr<Policy> p = MakeBaselinePolicy(name, b.separation);
-      report::PolicyResult r = EvaluatePolicy(*p, scenarios, b);
+    for (const char* name : {kMvpPolicyName, kMvpContinuousPolicyName}) {
+      report::PolicyResult r = EvaluatePolicy(*policies.Make(name, b.separation), scenarios, b);
       r.policy = absl::StrFormat("%s_la%gs", name, baseline_lookahead);
       results.push_back(r);
     }
@@ -150,17 +118,18 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
               static_cast<long long>(model->info.version()), model->info.feature_set().c_str(),
               sim.separation.lookahead_s);
   report::EvalReport report;
-  report.agents = setup.agents;
-  report.episodes = setup.episodes;
-  report.seed = setup.seed;
-  report.non_cooperative = setup.non_cooperative;
-  report.scenarios = file.empty() ? "generated" : file;
+  report.agents = set->agents;
+  report.episodes = static_cast<int>(scenarios.size());
+  report.seed = set->seed;
+  report.non_cooperative = set->non_cooperative;
+  report.scenarios = set->source;
   report.policies = results;
   std::fputs(report::FormatEvalTable({report}).c_str(), stdout);
-  std::printf("(%zu policies x %d episodes of %s in %.2f s)\n", results.size(), setup.episodes,
-              file.empty() ? "generated scenarios" : file.c_str(), wall);
+  std::printf("(%zu policies x %zu episodes of %s in %.2f s)\n", results.size(), scenarios.size(),
+              setup.scenarios_file.empty() ? "generated scenarios" : set->source.c_str(), wall);
   if (!f.Str("svg").empty()) {
-    if (auto st = WriteEpisodeSvgs(*model->policy, scenarios, sim, f); !st.ok()) return st;
+    const auto dgn = policies.Make(kDgnPolicyName, model->separation);
+    if (auto st = WriteEpisodeSvgs(*dgn, scenarios, sim, f); !st.ok()) return st;
   }
   if (!f.Str("json").empty()) {
     return io::WriteTextFile(f.Str("json"), report::EvalReportsJson({report}));

@@ -12,12 +12,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "io/eval_set.h"
+#include "model/model_writer.h"
 #include "core/dgn_eigen.h"
 #include "core/episode.h"
 #include "core/mvp.h"
 #include "core/params.h"
 #include "core/scenario.h"
-#include "model/model_writer.h"
 #include "trainer/episode_log.h"
 #include "trainer/evaluation.h"
 #include "trainer/plots.h"
@@ -117,7 +118,7 @@ double Epsilon(const TrainOptions& o, int stage, int stage_episode) {
   return std::max(o.eps_end, start + (o.eps_end - start) * f);
 }
 
-uavcr::v1::EvaluationFigures Figures(const report::PolicyResult& r, const EvalSetup& setup) {
+uavcr::v1::EvaluationFigures Figures(const report::PolicyResult& r, const io::EvalSetSpec& setup) {
   uavcr::v1::EvaluationFigures f;
   f.set_policy(r.policy);
   f.set_agents(setup.agents);
@@ -156,12 +157,12 @@ class Trainer {
 
   absl::Status FinishStage(int stage_index);
   // FinishStage's steps, in order.
-  EvalSetup StageEvalSetup(int stage_index) const;
-  std::vector<report::PolicyResult> EvaluateStage(const EvalSetup& setup);
+  io::EvalSetSpec StageEvalSetup(int stage_index) const;
+  std::vector<report::PolicyResult> EvaluateStage(const io::EvalSetSpec& setup);
   int SolvedInTraining(int stage_index) const;
-  void ReportStage(int stage_index, const EvalSetup& setup,
+  void ReportStage(int stage_index, const io::EvalSetSpec& setup,
                    const std::vector<report::PolicyResult>& results, int solved_in_training);
-  absl::Status PublishStage(int stage_index, const EvalSetup& setup,
+  absl::Status PublishStage(int stage_index, const io::EvalSetSpec& setup,
                             const std::vector<report::PolicyResult>& results,
                             int solved_in_training);
   void SetProvenance(int stage_index, uavcr::v1::ModelInfo* info) const;
@@ -437,7 +438,7 @@ absl::Status Trainer::Checkpoint() {
 }
 
 absl::Status Trainer::FinishStage(int s) {
-  const EvalSetup setup = StageEvalSetup(s);
+  const io::EvalSetSpec setup = StageEvalSetup(s);
   const std::vector<report::PolicyResult> results = EvaluateStage(setup);
   const int solved_in_training = SolvedInTraining(s);
   ReportStage(s, setup, results, solved_in_training);
@@ -445,9 +446,9 @@ absl::Status Trainer::FinishStage(int s) {
   return PublishStage(s, setup, results, solved_in_training);
 }
 
-EvalSetup Trainer::StageEvalSetup(int s) const {
+io::EvalSetSpec Trainer::StageEvalSetup(int s) const {
   const Stage& stage = o_.curriculum[s];
-  EvalSetup setup;
+  io::EvalSetSpec setup;
   setup.agents = stage.agents;
   setup.episodes = o_.stage_eval_episodes;
   setup.seed = o_.eval_seed;
@@ -457,12 +458,12 @@ EvalSetup Trainer::StageEvalSetup(int s) const {
 
 // Quick greedy evaluation on held-out seeds (the same DgnPolicy the loader builds), beside
 // mvp and none; nothing with no episodes.
-std::vector<report::PolicyResult> Trainer::EvaluateStage(const EvalSetup& setup) {
+std::vector<report::PolicyResult> Trainer::EvaluateStage(const io::EvalSetSpec& setup) {
   SimOptions sim = env_.sim_options();
   const std::vector<Scenario> scenarios =
       EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
   DgnPolicy dgn(acting_, o_.env.features, o_.env.separation);
-  MvpPolicy mvp(MvpOptions{false, 1.05, o_.env.separation});
+  const MvpPolicy mvp;
   std::vector<report::PolicyResult> results;
   if (setup.episodes > 0) {
     results.push_back(EvaluatePolicy(dgn, scenarios, sim));
@@ -482,7 +483,7 @@ int Trainer::SolvedInTraining(int s) const {
 }
 
 // The stage's summary on stderr and in <out>/stage<k>_eval.txt.
-void Trainer::ReportStage(int s, const EvalSetup& setup,
+void Trainer::ReportStage(int s, const io::EvalSetSpec& setup,
                           const std::vector<report::PolicyResult>& results,
                           int solved_in_training) {
   const Stage& stage = o_.curriculum[s];
@@ -505,7 +506,7 @@ void Trainer::ReportStage(int s, const EvalSetup& setup,
 
 // The stage's model as the next version under the model root: architecture, features,
 // action set and separation of the acting network, provenance, the stage's evaluation.
-absl::Status Trainer::PublishStage(int s, const EvalSetup& setup,
+absl::Status Trainer::PublishStage(int s, const io::EvalSetSpec& setup,
                                    const std::vector<report::PolicyResult>& results,
                                    int solved_in_training) {
   const Stage& stage = o_.curriculum[s];

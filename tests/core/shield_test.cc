@@ -326,7 +326,7 @@ TEST(ShieldTest, SeparationStandardComesWithTheGraph) {
   // No standard on the graph: the options' 240 m apply and the shield turns someone.
   const Decision from_options = shield->Decide(ConflictGraph(2, edges), t);
   EXPECT_TRUE(from_options.uavs[0].shield_changed || from_options.uavs[1].shield_changed);
-  EXPECT_EQ(BuildConflictGraph(t, narrow).separation()->radius_m, 150.0);
+  EXPECT_EQ(BuildConflictGraph(t, narrow).separation().radius_m, 150.0);
 }
 
 // A generated compound conflict: the same input gives the same output, and so does the same
