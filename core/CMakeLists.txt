@@ -14,6 +14,7 @@ add_library(uavcr_core STATIC
   mvp.cc
   policy.cc
   policy_registry.cc
+  random.cc
   reward.cc
   scenario.cc
   simulator.cc

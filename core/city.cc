@@ -4,16 +4,9 @@
 #include <random>
 #include <utility>
 
+#include "core/random.h"
+
 namespace uavcr {
-namespace {
-
-// Our own uniform mapping (53 random bits), so the traffic is the same on every standard
-// library, unlike std::uniform_real_distribution.
-double CityUniform(std::mt19937_64& rng, double lo, double hi) {
-  return lo + (hi - lo) * static_cast<double>(rng() >> 11) * 0x1.0p-53;
-}
-
-}  // namespace
 
 Traffic GenerateCityTraffic(const CityParams& params, uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -26,11 +19,11 @@ Traffic GenerateCityTraffic(const CityParams& params, uint64_t seed) {
     char id[16];
     std::snprintf(id, sizeof(id), "C%05d", i + 1);
     u.id = id;
-    u.east_m = CityUniform(rng, -half, half);
-    u.north_m = CityUniform(rng, -half, half);
-    u.track_deg = CityUniform(rng, 0.0, 360.0);
-    u.speed_mps = CityUniform(rng, params.spd_min_mps, params.spd_max_mps);
-    u.alt_m = CityUniform(rng, params.alt_min_m, params.alt_max_m);
+    u.east_m = UniformReal(rng, -half, half);
+    u.north_m = UniformReal(rng, -half, half);
+    u.track_deg = UniformReal(rng, 0.0, 360.0);
+    u.speed_mps = UniformReal(rng, params.spd_min_mps, params.spd_max_mps);
+    u.alt_m = UniformReal(rng, params.alt_min_m, params.alt_max_m);
     u.intended_track_deg = u.track_deg;
     traffic.uavs.push_back(std::move(u));
   }

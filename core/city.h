@@ -24,7 +24,7 @@ struct CityParams {
 // [-side/2, side/2)^2 of the local frame around `params.origin`, grid track uniform in
 // [0, 360), speed and altitude uniform in their ranges, level (vertical speed 0),
 // cooperative, intended track = track. The same (params, seed) gives the same traffic on
-// every platform (std::mt19937_64 with a fixed mapping to doubles).
+// every platform (std::mt19937_64 with core/random.h's UniformReal).
 Traffic GenerateCityTraffic(const CityParams& params, uint64_t seed);
 
 }  // namespace uavcr

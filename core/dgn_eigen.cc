@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "core/angles.h"
+#include "core/random.h"
 
 namespace uavcr {
 
@@ -29,19 +30,9 @@ std::string RelationModule(int layer, const char* part) {
   return "relation_" + std::to_string(layer) + "_" + part;
 }
 
-// SplitMix64: a fixed, portable generator, so random weights and golden inputs are the same
-// on every platform (std:: distributions are implementation-defined).
-uint64_t SplitMix64(uint64_t* state) {
-  uint64_t z = (*state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
+// SplitMix64 (core/random.h): random weights are the same on every platform.
 float UniformSymmetric(uint64_t* state, float bound) {
-  // 24 random bits: exact in float.
-  const float u = static_cast<float>(SplitMix64(state) >> 40) * (1.0f / 16777216.0f);
-  return (2.0f * u - 1.0f) * bound;
+  return (2.0f * UnitFloat(SplitMix64(state)) - 1.0f) * bound;
 }
 
 // ---------------------------------------------------------------------------------------

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/angles.h"
+#include "core/random.h"
 
 namespace uavcr {
 namespace {
@@ -17,13 +18,6 @@ constexpr std::array<double, 8> kConflictAnglesDeg = {0, 45, 90, 135, 180, -45, 
 // Proposals whose relative speed is below this are rejected: the pair would drift together
 // for minutes, and CRECONF's placement degenerates.
 constexpr double kMinRelativeSpeedMps = 0.5;
-
-uint64_t SplitMix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
 
 void Validate(const ScenarioParams& p) {
   auto fail = [](const std::string& what) {
@@ -52,26 +46,9 @@ void Validate(const ScenarioParams& p) {
 
 }  // namespace
 
-double UniformReal(std::mt19937_64& rng, double lo, double hi) {
-  // The top 53 bits as a double in [0, 1): exact, and the same on every platform.
-  const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-  return lo + (hi - lo) * u;
-}
-
-int UniformIndex(std::mt19937_64& rng, int n) {
-  if (n <= 0) throw std::invalid_argument("UniformIndex: n=" + std::to_string(n));
-  const uint64_t un = static_cast<uint64_t>(n);
-  // Rejection keeps it unbiased: accept only below the largest multiple of n.
-  const uint64_t skip = (0 - un) % un;  // 2^64 mod n
-  while (true) {
-    const uint64_t r = rng();
-    if (r >= skip) return static_cast<int>(r % un);
-  }
-}
-
 uint64_t ScenarioSeed(SeedDomain domain, uint64_t base_seed, uint64_t episode_index) {
   constexpr uint64_t kTopBit = 1ULL << 63;
-  const uint64_t h = SplitMix64(SplitMix64(base_seed) ^ episode_index);
+  const uint64_t h = SplitMix64Hash(SplitMix64Hash(base_seed) ^ episode_index);
   return domain == SeedDomain::kEval ? (h | kTopBit) : (h & ~kTopBit);
 }
 

@@ -1,12 +1,11 @@
 // Scenario generation, paper Algorithm 1 (SPEC §5), with a CRECONF-equivalent placement
 // (SPEC §11). Seeded and reproducible: the same parameters and seed give the same scenario
-// on every machine (std::mt19937_64 with our own uniform mapping, not std distributions).
+// on every machine (std::mt19937_64 with core/random.h's mappings, not std distributions).
 #ifndef UAVCR_CORE_SCENARIO_H_
 #define UAVCR_CORE_SCENARIO_H_
 
 #include <cstdint>
 #include <optional>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -70,8 +69,9 @@ std::optional<UavState> CreConf(const UavState& target, double dpsi_deg, double 
 // std::runtime_error when max_attempts proposals in a row are rejected.
 Scenario GenerateScenario(const ScenarioParams& params, uint64_t seed);
 
-// Seeds of training and evaluation never overlap: the seed is splitmix64 of (base, index)
-// with the top bit cleared for training and set for evaluation.
+// Seeds of training and evaluation never overlap: the seed is
+// SplitMix64Hash(SplitMix64Hash(base) ^ index) (core/random.h) with the top bit cleared for
+// training and set for evaluation.
 enum class SeedDomain { kTrain, kEval };
 uint64_t ScenarioSeed(SeedDomain domain, uint64_t base_seed, uint64_t episode_index);
 
@@ -79,11 +79,6 @@ uint64_t ScenarioSeed(SeedDomain domain, uint64_t base_seed, uint64_t episode_in
 // `agents` UAVs (`non_cooperative` of them taking no advice) with
 // ScenarioSeed(kEval, seed, i), i in [0, count).
 std::vector<Scenario> EvalScenarios(int agents, int count, uint64_t seed, int non_cooperative);
-
-// Uniform double in [lo, hi) from a 64-bit generator, the same on every platform.
-double UniformReal(std::mt19937_64& rng, double lo, double hi);
-// Uniform integer in [0, n).
-int UniformIndex(std::mt19937_64& rng, int n);
 
 }  // namespace uavcr
 

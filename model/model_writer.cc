@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "absl/strings/str_cat.h"
+#include "core/random.h"
 #include "model/model_store.h"
 #include "model/sha256.h"
 #include "model/weights_file.h"
@@ -17,17 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-uint64_t SplitMix64(uint64_t* state) {
-  uint64_t z = (*state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
 // Uniform in [0, 1) with 24 random bits (exact in float).
-float Uniform01(uint64_t* state) {
-  return static_cast<float>(SplitMix64(state) >> 40) * (1.0f / 16777216.0f);
-}
+float Uniform01(uint64_t* state) { return UnitFloat(SplitMix64(state)); }
 
 bool IsModelName(const std::string& name) {
   return !name.empty() && name.size() <= 255 && name[0] != '.' &&

@@ -5,7 +5,7 @@
 #include <string>
 #include <utility>
 
-#include "core/scenario.h"
+#include "core/random.h"
 
 namespace uavcr::trainer {
 

@@ -18,6 +18,7 @@
 #include "core/episode.h"
 #include "core/mvp.h"
 #include "core/params.h"
+#include "core/random.h"
 #include "core/scenario.h"
 #include "trainer/episode_log.h"
 #include "trainer/evaluation.h"

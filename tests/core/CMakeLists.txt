@@ -12,6 +12,7 @@ foreach(stem
     geodesy_test
     mvp_test
     policy_registry_test
+    random_test
     reward_test
     scenario_test
     simulator_test)

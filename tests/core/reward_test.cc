@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "core/random.h"
 #include "core/scenario.h"
 
 namespace uavcr {

@@ -10,32 +10,13 @@
 #include "core/angles.h"
 #include "core/detection.h"
 #include "core/geodesy.h"
+#include "core/random.h"
 #include "core/simulator.h"
 
 namespace uavcr {
 namespace {
 
 constexpr double kNm = 1852.0;
-
-TEST(ScenarioRandomTest, UniformHelpersAreInRangeAndUnbiased) {
-  std::mt19937_64 rng(42);
-  std::array<int, 7> counts{};
-  for (int i = 0; i < 70000; ++i) {
-    const double x = UniformReal(rng, -10.0, 10.0);
-    ASSERT_GE(x, -10.0);
-    ASSERT_LT(x, 10.0);
-    const int k = UniformIndex(rng, 7);
-    ASSERT_GE(k, 0);
-    ASSERT_LT(k, 7);
-    ++counts[k];
-  }
-  for (int c : counts) EXPECT_NEAR(c, 10000, 500);
-  EXPECT_THROW(UniformIndex(rng, 0), std::invalid_argument);
-
-  // Same generator state, same numbers.
-  std::mt19937_64 a(7), b(7);
-  for (int i = 0; i < 100; ++i) ASSERT_EQ(UniformReal(a, 0.0, 1.0), UniformReal(b, 0.0, 1.0));
-}
 
 TEST(ScenarioSeedTest, TrainAndEvalDomainsAreDisjoint) {
   std::set<uint64_t> seen;

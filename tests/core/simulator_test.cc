@@ -12,6 +12,7 @@
 #include "core/cpa.h"
 #include "core/detection.h"
 #include "core/flight_path.h"
+#include "core/random.h"
 #include "core/scenario.h"
 
 namespace uavcr {

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <random>
 
-#include "core/scenario.h"
+#include "core/random.h"
 #include "gtest/gtest.h"
 #include "trainer/dqn_learner.h"
 
