@@ -6,10 +6,12 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
-#include <mutex>
 
+#include "absl/base/attributes.h"
+#include "absl/base/thread_annotations.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 
@@ -18,11 +20,8 @@ namespace {
 
 std::atomic<int> g_level{static_cast<int>(LogLevel::kInfo)};
 
-std::mutex& SinkMutex() {
-  static std::mutex mu;
-  return mu;
-}
-std::function<void(std::string_view)>& Sink() {
+ABSL_CONST_INIT absl::Mutex g_sink_mu(absl::kConstInit);
+std::function<void(std::string_view)>& Sink() ABSL_EXCLUSIVE_LOCKS_REQUIRED(g_sink_mu) {
   static std::function<void(std::string_view)> sink;
   return sink;
 }
@@ -41,7 +40,7 @@ void WriteAll(int fd, const char* data, size_t size) {
 
 void Emit(std::string& line) {
   {
-    std::lock_guard<std::mutex> lock(SinkMutex());
+    absl::MutexLock lock(&g_sink_mu);
     if (Sink()) {
       Sink()(line);
       return;
@@ -100,7 +99,7 @@ LogLevel GetLogLevel() { return static_cast<LogLevel>(g_level.load()); }
 bool LogEnabled(LogLevel level) { return static_cast<int>(level) >= g_level.load(); }
 
 void SetLogSink(std::function<void(std::string_view line)> sink) {
-  std::lock_guard<std::mutex> lock(SinkMutex());
+  absl::MutexLock lock(&g_sink_mu);
   Sink() = std::move(sink);
 }
 
