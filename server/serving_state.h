@@ -16,7 +16,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
-#include "server/config.h"
+#include "server/fallback_policy.h"
 #include "server/metrics.h"
 
 namespace uavcr::server {
