@@ -117,6 +117,8 @@ class ShieldPolicy final : public Policy {
 
   // The inner policy's name + "+shield", e.g. "dgn+shield".
   std::string Name() const override;
+  // The inner policy's: a kept proposal is sent as the inner policy made it.
+  bool continuous() const override { return inner_->continuous(); }
   // The inner decision with the shield's verdict per component (see above). Every UAV gets
   // an entry; advised UAVs carry shield_changed and predicted_min_separation_m. Throws
   // std::logic_error when the inner policy returns a decision of the wrong size.

@@ -19,6 +19,7 @@
 #include "core/episode.h"
 #include "core/flight_path.h"
 #include "core/mvp.h"
+#include "core/policy_registry.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
 
@@ -56,7 +57,8 @@ SeparationParams Standard() {
 }
 
 std::shared_ptr<const Policy> Shielded(std::string_view inner, ShieldOptions options = {}) {
-  return std::make_shared<ShieldPolicy>(MakeBaselinePolicy(inner, Standard()), options);
+  return std::make_shared<ShieldPolicy>(PolicyRegistry::Baselines().Make(inner, Standard()),
+                                        options);
 }
 
 // An inner policy that proposes fixed target tracks for the UAVs in conflict.
@@ -64,6 +66,7 @@ class FixedPolicy final : public Policy {
  public:
   explicit FixedPolicy(std::map<std::string, double> target_deg) : target_(std::move(target_deg)) {}
   std::string Name() const override { return "fixed"; }
+  bool continuous() const override { return true; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override {
     Decision d = HoldAll(traffic);
     const std::vector<bool> advised = AdvisedMask(graph, traffic);

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "core/episode.h"
-#include "core/mvp.h"
 #include "core/policy.h"
+#include "core/policy_registry.h"
 #include "gtest/gtest.h"
 #include "io/scenario_file.h"
 #include "model/model_store.h"
@@ -107,7 +107,7 @@ std::map<std::string, std::string> ComputeAll() {
   std::map<std::string, std::string> all;
   for (const char* name : {"none", "mvp", "mvp_continuous"}) {
     const SimOptions options;
-    const std::unique_ptr<Policy> policy = MakeBaselinePolicy(name, options.separation);
+    const std::unique_ptr<Policy> policy = PolicyRegistry::Baselines().Make(name, options.separation);
     for (const auto& [group, list] : groups) {
       all[std::string(name) + "@baseline/" + group] = ToJson(Fly(*policy, list, options));
     }
