@@ -6,12 +6,10 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <mutex>
 
-#include "absl/base/attributes.h"
-#include "absl/base/thread_annotations.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
-#include "absl/synchronization/mutex.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 
@@ -20,8 +18,11 @@ namespace {
 
 std::atomic<int> g_level{static_cast<int>(LogLevel::kInfo)};
 
-ABSL_CONST_INIT absl::Mutex g_sink_mu(absl::kConstInit);
-std::function<void(std::string_view)>& Sink() ABSL_EXCLUSIVE_LOCKS_REQUIRED(g_sink_mu) {
+std::mutex& SinkMutex() {
+  static std::mutex mu;
+  return mu;
+}
+std::function<void(std::string_view)>& Sink() {
   static std::function<void(std::string_view)> sink;
   return sink;
 }
@@ -40,7 +41,7 @@ void WriteAll(int fd, const char* data, size_t size) {
 
 void Emit(std::string& line) {
   {
-    absl::MutexLock lock(&g_sink_mu);
+    std::lock_guard<std::mutex> lock(SinkMutex());
     if (Sink()) {
       Sink()(line);
       return;
@@ -99,7 +100,7 @@ LogLevel GetLogLevel() { return static_cast<LogLevel>(g_level.load()); }
 bool LogEnabled(LogLevel level) { return static_cast<int>(level) >= g_level.load(); }
 
 void SetLogSink(std::function<void(std::string_view line)> sink) {
-  absl::MutexLock lock(&g_sink_mu);
+  std::lock_guard<std::mutex> lock(SinkMutex());
   Sink() = std::move(sink);
 }
 

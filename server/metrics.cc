@@ -145,7 +145,7 @@ void Metrics::RecordSnapshot(int uavs, int conflicts) {
 }
 
 void Metrics::SetActiveModel(std::string_view name, int64_t version) {
-  absl::MutexLock lock(&model_info_mu_);
+  std::lock_guard<std::mutex> lock(model_info_mu_);
   if (model_info_ != nullptr) model_info_family_->Remove(model_info_);
   model_info_ =
       &model_info_family_->Add({{"name", std::string(name)}, {"version", std::to_string(version)}});
@@ -153,7 +153,7 @@ void Metrics::SetActiveModel(std::string_view name, int64_t version) {
 }
 
 void Metrics::ClearActiveModel() {
-  absl::MutexLock lock(&model_info_mu_);
+  std::lock_guard<std::mutex> lock(model_info_mu_);
   if (model_info_ != nullptr) model_info_family_->Remove(model_info_);
   model_info_ = nullptr;
 }

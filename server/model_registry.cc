@@ -41,12 +41,11 @@ std::string_view ModelRegistry::StateName(State state) {
 
 ModelRegistry::ModelRegistry(Options options, std::shared_ptr<const ModelLoader> loader,
                              Observer* observer)
-    : options_(std::move(options)),
-      loader_(std::move(loader)),
-      observer_(observer),
-      followed_name_(options_.model_name) {}
+    : options_(std::move(options)), loader_(std::move(loader)), observer_(observer) {
+  followed_name_ = options_.model_name;
+}
 
-ModelRegistry::VersionStatus ModelRegistry::StatusOf(const Entry& e) {
+ModelRegistry::VersionStatus ModelRegistry::StatusOf(const Entry& e) const {
   VersionStatus s;
   s.id = e.path.id;
   s.dir = e.path.dir;
@@ -64,10 +63,10 @@ std::string ModelRegistry::ServedNameLocked() const {
 }
 
 void ModelRegistry::Sync(const std::vector<ModelVersionPath>& on_disk) {
-  absl::MutexLock op(&op_mu_);
+  std::lock_guard<std::mutex> op(op_mu_);
   std::vector<ModelVersionPath> fresh;
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     for (const ModelVersionPath& p : on_disk) {
       if (entries_.find(p.id) == entries_.end()) fresh.push_back(p);
     }
@@ -79,7 +78,7 @@ void ModelRegistry::Sync(const std::vector<ModelVersionPath>& on_disk) {
     if (info.ok()) infos[i] = *std::move(info);
   }
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     std::set<ModelVersionId> present;
     for (const ModelVersionPath& p : on_disk) present.insert(p.id);
     for (size_t i = 0; i < fresh.size(); ++i) {
@@ -110,7 +109,7 @@ void ModelRegistry::Sync(const std::vector<ModelVersionPath>& on_disk) {
 void ModelRegistry::FollowLatestLocked() {
   std::vector<ModelVersionId> candidates;
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     if (!following_latest_) return;
     const std::string name = ServedNameLocked();
     if (name.empty()) return;
@@ -131,7 +130,7 @@ void ModelRegistry::FollowLatestLocked() {
 absl::Status ModelRegistry::LoadLocked(const ModelVersionId& id, bool retry_refused) {
   ModelVersionPath path;
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     auto it = entries_.find(id);
     if (it == entries_.end()) {
       return absl::NotFoundError(
@@ -162,7 +161,7 @@ absl::Status ModelRegistry::LoadLocked(const ModelVersionId& id, bool retry_refu
   }
   const double seconds = absl::ToDoubleSeconds(absl::Now() - start);
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     Entry& e = entries_.at(id);  // op_mu_ is held: nothing erased it meanwhile
     if (loaded.ok()) {
       e.state = State::kReady;
@@ -203,7 +202,7 @@ absl::StatusOr<ModelRegistry::Activation> ModelRegistry::ActivateLocked(const Mo
   std::shared_ptr<const ServableModel> next;
   std::shared_ptr<const ServableModel> previous;
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     Entry& e = entries_.at(id);
     if (e.state == State::kActive) {
       if (history == History::kPopCurrent && !history_.empty()) history_.pop_back();
@@ -247,7 +246,7 @@ absl::StatusOr<ModelRegistry::Activation> ModelRegistry::ActivateLocked(const Mo
 void ModelRegistry::RetireLocked() {
   std::vector<ModelVersionId> retired;
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     std::set<ModelVersionId> keep;
     if (const auto active = active_.load()) keep.insert(active->id);
     if (history_.size() >= 2) keep.insert(history_[history_.size() - 2]);
@@ -275,16 +274,16 @@ void ModelRegistry::RetireLocked() {
 }
 
 absl::StatusOr<ModelRegistry::VersionStatus> ModelRegistry::Load(const ModelVersionId& id) {
-  absl::MutexLock op(&op_mu_);
+  std::lock_guard<std::mutex> op(op_mu_);
   if (absl::Status s = LoadLocked(id, /*retry_refused=*/true); !s.ok()) return s;
   RetireLocked();
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return StatusOf(entries_.at(id));
 }
 
 absl::StatusOr<ModelRegistry::VersionStatus> ModelRegistry::LoadDir(
     const std::filesystem::path& dir) {
-  absl::MutexLock op(&op_mu_);
+  std::lock_guard<std::mutex> op(op_mu_);
   ModelVersionPath probe;  // identity unknown until model.json is read
   probe.dir = dir;
   absl::StatusOr<uavcr::v1::ModelInfo> info = loader_->ReadInfo(probe);
@@ -296,7 +295,7 @@ absl::StatusOr<ModelRegistry::VersionStatus> ModelRegistry::LoadDir(
                      id.name, "\" and ", id.version, ")"));
   }
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     auto it = entries_.find(id);
     if (it != entries_.end()) {
       if (Canonical(it->second.path.dir) != Canonical(dir)) {
@@ -312,16 +311,16 @@ absl::StatusOr<ModelRegistry::VersionStatus> ModelRegistry::LoadDir(
   }
   if (absl::Status s = LoadLocked(id, /*retry_refused=*/true); !s.ok()) return s;
   RetireLocked();
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return StatusOf(entries_.at(id));
 }
 
 absl::StatusOr<ModelRegistry::Activation> ModelRegistry::Activate(std::string_view name,
                                                                   int64_t version) {
-  absl::MutexLock op(&op_mu_);
+  std::lock_guard<std::mutex> op(op_mu_);
   ModelVersionId id;
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     std::string n(name);
     if (n.empty()) {
       const auto active = active_.load();
@@ -352,17 +351,17 @@ absl::StatusOr<ModelRegistry::Activation> ModelRegistry::Activate(std::string_vi
   }
   absl::StatusOr<Activation> result = ActivateLocked(id, History::kPush);
   if (!result.ok()) return result.status();
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   following_latest_ = version == 0;
   if (version == 0) followed_name_ = id.name;
   return result;
 }
 
 absl::StatusOr<ModelRegistry::Activation> ModelRegistry::Rollback() {
-  absl::MutexLock op(&op_mu_);
+  std::lock_guard<std::mutex> op(op_mu_);
   ModelVersionId target;
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     if (history_.size() < 2) {
       return absl::FailedPreconditionError(
           history_.empty() ? "no model has been active: nothing to roll back to"
@@ -373,13 +372,13 @@ absl::StatusOr<ModelRegistry::Activation> ModelRegistry::Rollback() {
   }
   absl::StatusOr<Activation> result = ActivateLocked(target, History::kPopCurrent);
   if (!result.ok()) return result.status();
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   following_latest_ = false;
   return result;
 }
 
 std::vector<ModelRegistry::VersionStatus> ModelRegistry::List() const {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   std::vector<VersionStatus> out;
   out.reserve(entries_.size());
   for (const auto& [id, e] : entries_) out.push_back(StatusOf(e));
@@ -387,7 +386,7 @@ std::vector<ModelRegistry::VersionStatus> ModelRegistry::List() const {
 }
 
 ModelRegistry::Summary ModelRegistry::GetSummary() const {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   Summary s;
   if (const auto active = active_.load()) {
     auto it = entries_.find(active->id);

@@ -1,10 +1,11 @@
 #include "server/model_source.h"
 
+#include <chrono>
 #include <exception>
 #include <utility>
 
-#include "model/model_store.h"
 #include "server/log.h"
+#include "model/model_store.h"
 
 namespace uavcr::server {
 
@@ -24,19 +25,18 @@ ModelSource::ModelSource(Options options, ModelRegistry* registry, ScanFn scan)
 ModelSource::~ModelSource() { Stop(); }
 
 void ModelSource::Start() {
+  std::lock_guard<std::mutex> lock(mu_);
   if (thread_.joinable()) return;
-  {
-    absl::MutexLock lock(&mu_);
-    stop_ = false;
-  }
+  stop_ = false;
   thread_ = std::thread([this] { Run(); });
 }
 
 void ModelSource::Stop() {
   {
-    absl::MutexLock lock(&mu_);
-    stop_ = true;  // wakes Run's wait: absl::Mutex re-checks its condition on unlock
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
   }
+  cv_.notify_all();
   if (thread_.joinable()) thread_.join();
 }
 
@@ -55,14 +55,15 @@ void ModelSource::PollNow() {
 void ModelSource::Run() {
   PollNow();
   if (options_.on_first_poll) options_.on_first_poll();
-  mu_.Lock();
-  // Real time between polls (not a test clock); true once Stop was called.
-  while (!mu_.AwaitWithTimeout(absl::Condition(&stop_), options_.poll_interval)) {
-    mu_.Unlock();
+  const auto interval = std::chrono::nanoseconds(absl::ToInt64Nanoseconds(options_.poll_interval));
+  std::unique_lock<std::mutex> lock(mu_);
+  while (!stop_) {
+    cv_.wait_for(lock, interval, [this] { return stop_; });
+    if (stop_) break;
+    lock.unlock();
     PollNow();
-    mu_.Lock();
+    lock.lock();
   }
-  mu_.Unlock();
 }
 
 }  // namespace uavcr::server

@@ -9,13 +9,13 @@
 #ifndef UAVCR_SERVER_MODEL_SOURCE_H_
 #define UAVCR_SERVER_MODEL_SOURCE_H_
 
+#include <condition_variable>
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <thread>
 #include <vector>
 
-#include "absl/base/thread_annotations.h"
-#include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "server/model_registry.h"
 #include "server/servable.h"
@@ -41,9 +41,9 @@ class ModelSource {
   ModelSource& operator=(const ModelSource&) = delete;
 
   // Starts the poll thread; its first poll runs at once.
-  void Start() ABSL_LOCKS_EXCLUDED(mu_);
+  void Start();
   // Stops and joins the poll thread (a load in progress finishes first). Idempotent.
-  void Stop() ABSL_LOCKS_EXCLUDED(mu_);
+  void Stop();
   // One scan handed to the registry, on the calling thread.
   void PollNow();
 
@@ -53,14 +53,15 @@ class ModelSource {
   static std::vector<ModelVersionPath> ScanModelStore(const std::filesystem::path& root);
 
  private:
-  void Run() ABSL_LOCKS_EXCLUDED(mu_);
+  void Run();
 
   const Options options_;
   ModelRegistry* const registry_;
   const ScanFn scan_;
-  absl::Mutex mu_;
-  bool stop_ ABSL_GUARDED_BY(mu_) = false;  // the poll thread waits on it
-  std::thread thread_;                      // Start and Stop only (one thread)
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool stop_ = false;
+  std::thread thread_;
 };
 
 }  // namespace uavcr::server

@@ -6,11 +6,10 @@
 
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 
-#include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
-#include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "server/config.h"
 #include "server/metrics.h"
@@ -63,7 +62,7 @@ class Server {
 
   // Health NOT_SERVING, stop polling, let calls in flight finish for up to `drain_deadline`
   // (then cancel them), stop every port. Idempotent; blocks until done.
-  void Shutdown(absl::Duration drain_deadline) ABSL_LOCKS_EXCLUDED(shutdown_mu_);
+  void Shutdown(absl::Duration drain_deadline);
 
   ModelRegistry& registry() { return *registry_; }
   ModelSource& source() { return *source_; }
@@ -101,8 +100,8 @@ class Server {
   int port_ = 0;
   int admin_port_ = 0;
   int metrics_port_ = 0;
-  absl::Mutex shutdown_mu_;  // held for the whole of Shutdown
-  bool shut_down_ ABSL_GUARDED_BY(shutdown_mu_) = false;
+  std::mutex shutdown_mu_;
+  bool shut_down_ = false;
 };
 
 }  // namespace uavcr::server

@@ -13,9 +13,10 @@ WorkPool::~WorkPool() { Stop(); }
 
 void WorkPool::Submit(std::function<void()> task) {
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     if (!stop_) {
       queue_.push_back(std::move(task));
+      cv_.notify_one();
       return;
     }
   }
@@ -24,9 +25,10 @@ void WorkPool::Submit(std::function<void()> task) {
 
 void WorkPool::Stop() {
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     stop_ = true;
   }
+  cv_.notify_all();
   for (std::thread& t : threads_) {
     if (t.joinable()) t.join();
   }
@@ -36,8 +38,8 @@ void WorkPool::Run() {
   while (true) {
     std::function<void()> task;
     {
-      absl::MutexLock lock(&mu_);
-      mu_.Await(absl::Condition(this, &WorkPool::TaskOrStopLocked));
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
       if (queue_.empty()) return;  // stopping, nothing left
       task = std::move(queue_.front());
       queue_.pop_front();

@@ -5,7 +5,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/time/clock.h"
 
 namespace uavcr::sim {
 namespace {
@@ -42,41 +41,36 @@ absl::Status SwapDrill::Start() {
     return absl::UnavailableError(absl::StrCat("admin service: ", RpcError("ListModels", status)));
   }
   t0_ = std::chrono::steady_clock::now();
-  t0_wall_ = absl::Now();
-  {
-    absl::MutexLock lock(&mu_);
-    stop_ = false;
-  }
+  stop_ = false;
   thread_ = std::thread([this] { Loop(); });
   return absl::OkStatus();
 }
 
 void SwapDrill::Stop() {
   {
-    absl::MutexLock lock(&mu_);
-    stop_ = true;  // wakes Loop's wait: absl::Mutex re-checks its condition on unlock
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = true;
   }
+  wake_.notify_all();
   if (thread_.joinable()) thread_.join();
 }
 
 void SwapDrill::Loop() {
-  const absl::Duration period = absl::Microseconds(static_cast<int64_t>(options_.every_s * 1e6));
-  mu_.Lock();
-  // True once Stop was called.
-  for (absl::Time next = t0_wall_ + period; !mu_.AwaitWithDeadline(absl::Condition(&stop_), next);
-       next += period) {
-    mu_.Unlock();
+  std::unique_lock<std::mutex> lock(mu_);
+  const auto period = std::chrono::microseconds(static_cast<int64_t>(options_.every_s * 1e6));
+  for (auto next = t0_ + period;; next += period) {
+    if (wake_.wait_until(lock, next, [this] { return stop_; })) return;
+    lock.unlock();
     SwapOnce();
-    mu_.Lock();
+    lock.lock();
   }
-  mu_.Unlock();
 }
 
 SwapRecord SwapDrill::SwapOnce() {
   SwapRecord rec;
   rec.t_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   auto finish = [&](SwapRecord r) {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     (r.ok ? report_.swaps : report_.failures) += 1;
     report_.records.push_back(r);
     if (options_.log != nullptr) {
@@ -110,7 +104,7 @@ SwapRecord SwapDrill::SwapOnce() {
     return a->version() < b->version();
   });
   {
-    absl::MutexLock lock(&mu_);
+    std::lock_guard<std::mutex> lock(mu_);
     report_.versions_available.clear();
     for (const auto* v : candidates) report_.versions_available.push_back(v->version());
   }
@@ -172,7 +166,7 @@ absl::Status SwapDrill::ResumeFollowingLatest() {
 }
 
 SwapDrillReport SwapDrill::report() const {
-  absl::MutexLock lock(&mu_);
+  std::lock_guard<std::mutex> lock(mu_);
   return report_;
 }
 
