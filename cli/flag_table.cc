@@ -75,6 +75,12 @@ void TableCore::AddSpec(FlagSpec spec) {
 
 FlagSpec& TableCore::last() { return specs_.back(); }
 
+int TableCore::UsageError(absl::string_view message, std::ostream& err) const {
+  err << command_ << ": " << message << "\nusage: " << Synopsis()
+      << "   (--help lists the flags)\n";
+  return kExitUsage;
+}
+
 std::string TableCore::Synopsis() const {
   return absl::StrCat(command_, " [flags]",
                       positionals_ ? absl::StrCat(" ", positional_placeholder_) : "");

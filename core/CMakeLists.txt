@@ -13,6 +13,8 @@ add_library(uavcr_core STATIC
   json_text.cc
   mvp.cc
   policy.cc
+  policy_registry.cc
+  random.cc
   reward.cc
   scenario.cc
   shield.cc

@@ -35,11 +35,11 @@ class DisjointSets {
 }  // namespace
 
 ConflictGraph::ConflictGraph(int num_nodes, std::vector<Conflict> edges,
-                             std::optional<SeparationParams> separation)
+                             const SeparationParams& separation)
     : num_nodes_(num_nodes),
+      separation_(separation),
       edges_(std::move(edges)),
-      node_edges_(num_nodes),
-      separation_(separation) {
+      node_edges_(num_nodes) {
   // A malformed edge list is a programming error (see the header's precondition).
   for (size_t k = 0; k < edges_.size(); ++k) {
     const Conflict& c = edges_[k];

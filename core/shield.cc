@@ -841,7 +841,6 @@ ShieldPolicy::ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions op
   if (!(o.comfort_margin_m >= 0.0) || !std::isfinite(o.comfort_margin_m)) {
     fail("comfort_margin_m=" + std::to_string(o.comfort_margin_m) + " must be finite, >= 0");
   }
-  if (!(o.separation.radius_m > 0.0)) fail("separation.radius_m must be positive");
 }
 
 std::string ShieldPolicy::Name() const { return inner_->Name() + "+shield"; }
@@ -855,7 +854,7 @@ Decision ShieldPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic
   }
   const std::vector<std::vector<int>> components = graph.Components();
   if (components.empty()) return decision;
-  const SeparationParams& sep = graph.separation() ? *graph.separation() : options_.separation;
+  const SeparationParams& sep = graph.separation();
   // Taken after the inner policy ran, so a shield inside a shield does not share it.
   Scratch& scratch = ThreadScratch();
   Run run(options_, sep, traffic, decision, scratch);

@@ -2,17 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "cli/dispatch.h"
 #include "core/city.h"
 #include "core/mvp.h"
+#include "io/eval_set.h"
 #include "io/scenario_file.h"
 #include "io/text_file.h"
 #include "report/episode_svg.h"
@@ -314,16 +316,10 @@ namespace {
 
 using FlyO = FlyCommandOptions;
 
+// The set's own rule (io/eval_set.h) is checked when it is made, in RunFlyCommand.
 absl::Status CheckFly(const cli::ParseContext& context, FlyO& o) {
-  if (o.city) return absl::OkStatus();
-  if (!o.scenarios_path.empty()) {
+  if (!o.city && !o.scenarios_path.empty()) {
     o.ignored = context.GivenAmong({"agents", "non-cooperative", "seed"});
-    return absl::OkStatus();
-  }
-  if (o.agents < 2 || o.non_cooperative < 0 || o.non_cooperative > o.agents) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--agents=", o.agents, " --non-cooperative=", o.non_cooperative,
-                     ": want agents >= 2, 0 <= non-cooperative <= agents"));
   }
   return absl::OkStatus();
 }
@@ -362,55 +358,46 @@ cli::FlagTable<FlyO> MakeFlyFlags() {
   return t;
 }
 
-// The traffic to fly: generated, a file's, or city runs.
+// The traffic to fly: city runs, or the evaluation set (generated or a file's).
 struct FlySet {
   std::vector<Traffic> initial;
   std::vector<std::string> names;
-  std::string source = "generated";
+  std::string source = "city";
   int agents = 0;
   int non_cooperative = 0;  // a file's: the most non-cooperative UAVs of a scenario
   CityParams city;
 };
 
-absl::StatusOr<FlySet> TrafficToFly(const FlyO& o) {
+FlySet CityTraffic(const FlyO& o) {
   FlySet set;
-  set.agents = o.agents;
-  set.non_cooperative = o.non_cooperative;
-  if (o.city) {
-    set.city.uavs = o.city_uavs;
-    set.city.side_m = o.city_side_m > 0 ? o.city_side_m : 20000.0 * std::sqrt(o.city_uavs / 1000.0);
-    for (int i = 0; i < o.episodes; ++i) {
-      set.initial.push_back(GenerateCityTraffic(
-          set.city, ScenarioSeed(SeedDomain::kEval, o.seed, static_cast<uint64_t>(i))));
-      set.names.push_back(absl::StrCat("city seed ", o.seed, " run ", i));
-    }
-    set.agents = o.city_uavs;
-    set.source = "city";
-  } else if (!o.scenarios_path.empty()) {
-    auto scenarios = io::ReadScenarioFile(o.scenarios_path);
-    if (!scenarios.ok()) return scenarios.status();
-    const int n = std::min<int>(o.episodes, static_cast<int>(scenarios->size()));
-    for (int i = 0; i < n; ++i) {
-      set.initial.push_back((*scenarios)[i].traffic);
-      set.names.push_back((*scenarios)[i].name.empty() ? absl::StrCat("scenario ", i)
-                                                       : (*scenarios)[i].name);
-    }
-    // As `uavcr-train eval --scenarios` reports a file that may mix sizes: the largest
-    // scenario, and the most non-cooperative UAVs of any.
-    set.agents = 0;
-    set.non_cooperative = 0;
-    for (const Traffic& t : set.initial) {
-      set.agents = std::max(set.agents, t.size());
-      set.non_cooperative = std::max(set.non_cooperative, t.non_cooperative());
-    }
-    set.source = o.scenarios_path;
-  } else {
-    for (Scenario& s : EvalScenarios(o.agents, o.episodes, o.seed, o.non_cooperative)) {
-      set.names.push_back(s.name.empty() ? absl::StrCat("eval seed ", o.seed) : s.name);
-      set.initial.push_back(std::move(s.traffic));
-    }
+  set.city.uavs = o.city_uavs;
+  set.city.side_m = o.city_side_m > 0 ? o.city_side_m : 20000.0 * std::sqrt(o.city_uavs / 1000.0);
+  for (int i = 0; i < o.episodes; ++i) {
+    set.initial.push_back(GenerateCityTraffic(
+        set.city, ScenarioSeed(SeedDomain::kEval, o.seed, static_cast<uint64_t>(i))));
+    set.names.push_back(absl::StrCat("city seed ", o.seed, " run ", i));
   }
-  if (set.initial.empty()) return absl::InvalidArgumentError("no scenario to fly");
+  set.agents = o.city_uavs;
+  return set;
+}
+
+absl::StatusOr<FlySet> EvalTraffic(const FlyO& o) {
+  io::EvalSetSpec spec;
+  spec.agents = o.agents;
+  spec.episodes = o.episodes;
+  spec.seed = o.seed;
+  spec.non_cooperative = o.non_cooperative;
+  spec.scenarios_file = o.scenarios_path;
+  absl::StatusOr<io::EvalSet> eval = io::MakeEvalSet(spec);
+  if (!eval.ok()) return eval.status();
+  FlySet set;
+  for (Scenario& s : eval->scenarios) {
+    set.names.push_back(s.name);
+    set.initial.push_back(std::move(s.traffic));
+  }
+  set.source = eval->source;
+  set.agents = eval->agents;
+  set.non_cooperative = eval->non_cooperative;
   return set;
 }
 
@@ -443,24 +430,16 @@ void PrintFly(const FlyRun& run, const FlyRun* baseline, const RemoteDecider& re
 
 absl::Status WriteFlySvgs(const FlyO& o, const FlySet& set, const FlyRun& run,
                           const EpisodeLoopOptions& loop, std::ostream* progress) {
-  std::error_code ec;
-  std::filesystem::create_directories(o.svg_dir, ec);
-  if (ec) {
-    return absl::PermissionDeniedError(
-        absl::StrCat("cannot create ", o.svg_dir, ": ", ec.message()));
-  }
-  for (size_t i = 0; i < run.episodes.size(); ++i) {
-    report::EpisodeSvgOptions svg;
-    svg.title = absl::StrCat(set.names[i], " - episode ", i);
-    svg.notes.push_back(absl::StrCat("flown through ", o.target, " by ", run.label));
-    svg.separation = loop.sim.separation;
-    svg.episode_length_s = loop.sim.episode_length_s;
-    svg.label_ids = set.agents <= 40;
-    if (o.city) svg.width_px = 1600;
-    const std::string path = absl::StrFormat("%s/episode_%04d.svg", o.svg_dir, i);
-    if (auto s = io::WriteTextFile(path, report::RenderEpisodeSvg(run.episodes[i], svg)); !s.ok()) {
-      return s;
-    }
+  report::EpisodeSvgOptions svg;
+  svg.notes.push_back(absl::StrCat("flown through ", o.target, " by ", run.label));
+  svg.separation = loop.sim.separation;
+  svg.episode_length_s = loop.sim.episode_length_s;
+  svg.label_ids = set.agents <= 40;
+  if (o.city) svg.width_px = 1600;
+  if (auto s =
+          io::WriteTextFiles(o.svg_dir, report::RenderEpisodeSvgs(run.episodes, set.names, svg));
+      !s.ok()) {
+    return s;
   }
   if (progress)
     *progress << "wrote " << run.episodes.size() << " SVG files to " << o.svg_dir << "\n";
@@ -523,8 +502,14 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
     err << "uavcr-sim fly: --" << flag << " is ignored with --scenarios\n";
   }
   std::ostream* progress = o.quiet ? nullptr : &err;
-  auto set = TrafficToFly(o);
-  if (!set.ok()) return Fail(err, set.status());
+  absl::StatusOr<FlySet> set = o.city ? absl::StatusOr<FlySet>(CityTraffic(o)) : EvalTraffic(o);
+  if (!set.ok()) {
+    // A generated set the rule refuses is a matter of the flags alone.
+    if (o.scenarios_path.empty() && absl::IsInvalidArgument(set.status())) {
+      return FlyFlags().UsageError(set.status().message(), err);
+    }
+    return Fail(err, set.status());
+  }
 
   auto channel = MakeChannel(o.target, o.tls);
   if (!channel.ok()) return Fail(err, channel.status());
@@ -608,11 +593,6 @@ const cli::FlagTable<ScenariosOptions>& ScenariosFlags() {
                 &S::out_path)
         .Finally([](const cli::ParseContext&, S& o) -> absl::Status {
           if (o.out_path.empty()) return absl::InvalidArgumentError("--out is required");
-          if (o.agents < 2 || o.count < 1 || o.non_cooperative < 0 ||
-              o.non_cooperative > o.agents) {
-            return absl::InvalidArgumentError(
-                "want --agents >= 2, --count >= 1, 0 <= --non-cooperative <= agents");
-          }
           return absl::OkStatus();
         });
     return t;
@@ -621,11 +601,22 @@ const cli::FlagTable<ScenariosOptions>& ScenariosFlags() {
 }
 
 int RunScenarios(const ScenariosOptions& o, std::ostream& out, std::ostream& err) {
-  const std::vector<Scenario> scenarios =
-      EvalScenarios(o.agents, o.count, o.seed, o.non_cooperative);
-  if (auto s = io::WriteScenarioFile(o.out_path, scenarios); !s.ok()) return Fail(err, s);
-  out << "wrote " << scenarios.size() << " scenarios of " << o.agents << " UAVs (seed " << o.seed
-      << ") to " << o.out_path << "\n";
+  io::EvalSetSpec spec;
+  spec.agents = o.agents;
+  spec.episodes = o.count;
+  spec.seed = o.seed;
+  spec.non_cooperative = o.non_cooperative;
+  spec.episodes_flag = "count";
+  auto set = io::MakeEvalSet(spec);
+  if (!set.ok()) {
+    if (absl::IsInvalidArgument(set.status())) {
+      return ScenariosFlags().UsageError(set.status().message(), err);
+    }
+    return Fail(err, set.status());
+  }
+  if (auto s = io::WriteScenarioFile(o.out_path, set->scenarios); !s.ok()) return Fail(err, s);
+  out << "wrote " << set->scenarios.size() << " scenarios of " << o.agents << " UAVs (seed "
+      << o.seed << ") to " << o.out_path << "\n";
   return kExitOk;
 }
 
@@ -680,15 +671,12 @@ const cli::FlagTable<ScnExportCommandOptions>& ScnExportFlags() {
 int RunScnExport(const ScnExportCommandOptions& o, std::ostream& out, std::ostream& err) {
   auto scenarios = io::ReadScenarioFile(o.scenarios_path);
   if (!scenarios.ok()) return Fail(err, scenarios.status());
-  std::error_code ec;
-  std::filesystem::create_directories(o.out_dir, ec);
-  if (ec) return Fail(err, absl::PermissionDeniedError(absl::StrCat("cannot create ", o.out_dir)));
+  std::vector<std::pair<std::string, std::string>> files;
   for (size_t i = 0; i < scenarios->size(); ++i) {
-    const std::string path = absl::StrFormat("%s/scenario_%04d.scn", o.out_dir, i);
-    if (auto s = io::WriteTextFile(path, ScenarioToScn((*scenarios)[i], o.scn)); !s.ok()) {
-      return Fail(err, s);
-    }
+    files.emplace_back(absl::StrFormat("scenario_%04d.scn", i),
+                       ScenarioToScn((*scenarios)[i], o.scn));
   }
+  if (auto s = io::WriteTextFiles(o.out_dir, files); !s.ok()) return Fail(err, s);
   out << "wrote " << scenarios->size() << " .scn files to " << o.out_dir << "\n";
   return kExitOk;
 }

@@ -2,7 +2,6 @@
 // generated scenarios (paper Algorithm 1, evaluation seed domain) and prints the paper's
 // figures (SPEC §9). Core only: no LibTorch.
 #include <chrono>
-#include <exception>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -13,8 +12,8 @@
 #include "absl/strings/str_split.h"
 #include "cli/flag_table.h"
 #include "core/episode.h"
-#include "core/mvp.h"
-#include "core/scenario.h"
+#include "core/policy_registry.h"
+#include "io/eval_set.h"
 #include "io/text_file.h"
 #include "report/summary.h"
 
@@ -32,7 +31,7 @@ struct BaselinesOptions {
   int episodes = 1000;
   uint64_t seed = 1;
   int non_cooperative = 0;
-  std::vector<std::string> policies = {"none", "mvp", "mvp_continuous"};
+  std::vector<std::string> policies = PolicyRegistry::Baselines().Names();
   std::string json_path;
 };
 
@@ -51,19 +50,9 @@ absl::Status SetPolicies(absl::string_view text, BaselinesOptions& o) {
   o.policies = absl::StrSplit(text, ',', absl::SkipEmpty());
   if (o.policies.empty()) return absl::InvalidArgumentError("is empty");
   for (const std::string& p : o.policies) {
-    if (!MakeBaselinePolicy(p)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("\"", p, "\" is not a baseline policy (none, mvp, mvp_continuous)"));
-    }
-  }
-  return absl::OkStatus();
-}
-
-absl::Status CheckNonCooperative(const cli::ParseContext&, BaselinesOptions& o) {
-  for (int k : o.agents) {
-    if (o.non_cooperative > k) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("--non-cooperative=", o.non_cooperative, " exceeds --agents ", k));
+    std::string unknown;
+    if (!PolicyRegistry::Baselines().Make(p, {}, &unknown)) {
+      return absl::InvalidArgumentError(unknown);
     }
   }
   return absl::OkStatus();
@@ -85,37 +74,33 @@ const cli::FlagTable<BaselinesOptions>& BaselinesFlags() {
                 "also write the figures as JSON: one object for one agent count, an array of "
                 "objects (one per agent count, in order) for several",
                 &BaselinesOptions::json_path)
-        .DefaultMeans("(none)")
-        .Finally(CheckNonCooperative);
+        .DefaultMeans("(none)");
     return t;
   }();
   return *table;
 }
 
-// The figures of every policy on the same scenarios, for one agent count.
-absl::StatusOr<report::EvalReport> EvaluateBaselines(const BaselinesOptions& o, int agents,
-                                                     std::ostream& err) {
+// The figures of every policy on one evaluation set.
+report::EvalReport EvaluateBaselines(const BaselinesOptions& o, const io::EvalSet& set,
+                                     std::ostream& err) {
   const SimOptions sim_options;
-  std::vector<Scenario> scenarios;
-  try {
-    scenarios = EvalScenarios(agents, o.episodes, o.seed, o.non_cooperative);
-  } catch (const std::exception& ex) {
-    return absl::InternalError(absl::StrCat("scenario generation failed: ", ex.what()));
-  }
+  const std::vector<Scenario>& scenarios = set.scenarios;
   report::EvalReport report;
-  report.agents = agents;
-  report.episodes = o.episodes;
-  report.seed = o.seed;
-  report.non_cooperative = o.non_cooperative;
+  report.agents = set.agents;
+  report.episodes = static_cast<int>(scenarios.size());
+  report.seed = set.seed;
+  report.non_cooperative = set.non_cooperative;
+  report.scenarios = set.source;
   for (const std::string& name : o.policies) {
-    const std::unique_ptr<Policy> policy = MakeBaselinePolicy(name, sim_options.separation);
+    const std::unique_ptr<Policy> policy =
+        PolicyRegistry::Baselines().Make(name, sim_options.separation);
     std::vector<EpisodeStats> stats;
     stats.reserve(scenarios.size());
     for (size_t e = 0; e < scenarios.size(); ++e) {
       stats.push_back(RunEpisode(scenarios[e].traffic, *policy, sim_options).stats);
       if ((e + 1) % 100 == 0 || e + 1 == scenarios.size()) {
-        err << "\r" << agents << " UAVs, " << name << ": " << (e + 1) << "/" << scenarios.size()
-            << " episodes" << std::flush;
+        err << "\r" << set.agents << " UAVs, " << name << ": " << (e + 1) << "/"
+            << scenarios.size() << " episodes" << std::flush;
       }
     }
     err << "\n";
@@ -126,15 +111,23 @@ absl::StatusOr<report::EvalReport> EvaluateBaselines(const BaselinesOptions& o, 
 
 int RunBaselines(const BaselinesOptions& o, std::ostream& out, std::ostream& err) {
   const auto start = std::chrono::steady_clock::now();
-  std::vector<report::EvalReport> reports;
+  // Every agent count's set before any is flown: a count the rule refuses fails at once.
+  std::vector<io::EvalSet> sets;
   for (const int agents : o.agents) {
-    absl::StatusOr<report::EvalReport> report = EvaluateBaselines(o, agents, err);
-    if (!report.ok()) {
-      err << "uavcr-baselines: " << report.status().message() << "\n";
-      return cli::kExitFailed;
+    io::EvalSetSpec spec;
+    spec.agents = agents;
+    spec.episodes = o.episodes;
+    spec.seed = o.seed;
+    spec.non_cooperative = o.non_cooperative;
+    absl::StatusOr<io::EvalSet> set = io::MakeEvalSet(spec);
+    if (!set.ok()) {
+      err << "uavcr-baselines: " << set.status().message() << "\n";
+      return absl::IsInvalidArgument(set.status()) ? cli::kExitUsage : cli::kExitFailed;
     }
-    reports.push_back(*std::move(report));
+    sets.push_back(*std::move(set));
   }
+  std::vector<report::EvalReport> reports;
+  for (const io::EvalSet& set : sets) reports.push_back(EvaluateBaselines(o, set, err));
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   err << "done in " << seconds << " s\n";

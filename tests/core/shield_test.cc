@@ -19,6 +19,7 @@
 #include "core/episode.h"
 #include "core/flight_path.h"
 #include "core/mvp.h"
+#include "core/policy_registry.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
 
@@ -56,7 +57,8 @@ SeparationParams Standard() {
 }
 
 std::shared_ptr<const Policy> Shielded(std::string_view inner, ShieldOptions options = {}) {
-  return std::make_shared<ShieldPolicy>(MakeBaselinePolicy(inner, Standard()), options);
+  return std::make_shared<ShieldPolicy>(PolicyRegistry::Baselines().Make(inner, Standard()),
+                                        options);
 }
 
 // An inner policy that proposes fixed target tracks for the UAVs in conflict.
@@ -64,6 +66,7 @@ class FixedPolicy final : public Policy {
  public:
   explicit FixedPolicy(std::map<std::string, double> target_deg) : target_(std::move(target_deg)) {}
   std::string Name() const override { return "fixed"; }
+  bool continuous() const override { return true; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override {
     Decision d = HoldAll(traffic);
     const std::vector<bool> advised = AdvisedMask(graph, traffic);
@@ -326,7 +329,7 @@ TEST(ShieldTest, SeparationStandardComesWithTheGraph) {
   // No standard on the graph: the options' 240 m apply and the shield turns someone.
   const Decision from_options = shield->Decide(ConflictGraph(2, edges), t);
   EXPECT_TRUE(from_options.uavs[0].shield_changed || from_options.uavs[1].shield_changed);
-  EXPECT_EQ(BuildConflictGraph(t, narrow).separation()->radius_m, 150.0);
+  EXPECT_EQ(BuildConflictGraph(t, narrow).separation().radius_m, 150.0);
 }
 
 // A generated compound conflict: the same input gives the same output, and so does the same

@@ -78,8 +78,6 @@ TEST(SimCommandFlags, CrossFlagChecksAndIgnoredFlags) {
             "--swap-every needs --admin HOST:PORT");
   EXPECT_EQ(Parse(LoadFlags(), {"--method=ping"}).status().message(),
             "--method: \"ping\" is not one of advisories, stream, detect, health");
-  EXPECT_EQ(Parse(FlyFlags(), {"--agents=1"}).status().message(),
-            "--agents=1 --non-cooperative=0: want agents >= 2, 0 <= non-cooperative <= agents");
   const auto fly = Parse(FlyFlags(), {"--scenarios", "set.json", "--seed", "3", "--agents", "1"});
   ASSERT_TRUE(fly.ok()) << fly.status();
   EXPECT_EQ(fly->ignored, (std::vector<std::string>{"agents", "seed"}));
@@ -97,6 +95,12 @@ TEST(SimCommandFlags, UsageErrorsExitTwoNamingTheFlag) {
   EXPECT_NE(err2.str().find("unknown flag --concurency; did you mean --concurrency?"),
             std::string::npos)
       << err2.str();
+  // The evaluation set's rule (io/eval_set.h) is a usage error too, found before connecting.
+  const char* few[] = {"fly", "--agents", "1", "--target", "127.0.0.1:1"};
+  std::ostringstream out4, err4;
+  EXPECT_EQ(FlyCommand(5, few, out4, err4), 2);
+  EXPECT_NE(err4.str().find("uavcr-sim fly: --agents=1 is below 2"), std::string::npos)
+      << err4.str();
   const char* scn[] = {"scn", "import"};
   std::ostringstream out3, err3;
   EXPECT_EQ(ScnCommand(2, scn, out3, err3), 2);
