@@ -75,6 +75,12 @@ void TableCore::AddSpec(FlagSpec spec) {
 
 FlagSpec& TableCore::last() { return specs_.back(); }
 
+int TableCore::UsageError(absl::string_view message, std::ostream& err) const {
+  err << command_ << ": " << message << "\nusage: " << Synopsis()
+      << "   (--help lists the flags)\n";
+  return kExitUsage;
+}
+
 std::string TableCore::Synopsis() const {
   return absl::StrCat(command_, " [flags]",
                       positionals_ ? absl::StrCat(" ", positional_placeholder_) : "");
@@ -172,7 +178,8 @@ std::string TableCore::HelpText(const std::function<std::string(size_t)>& defaul
       shown = "\"\"";
     }
     absl::StrAppend(&out, "  --", f.name, f.is_switch ? "" : absl::StrCat("=", f.placeholder),
-                    "   [$", f.env, "]  default: ", shown, "\n");
+                    "   [$", f.env, "]  default: ", shown, f.provenance ? "  (provenance)" : "",
+                    "\n");
     AppendWrapped(f.help, &out);
   }
   absl::StrAppend(&out, "  --help\n      This text.\n");

@@ -105,6 +105,10 @@ class TableCore {
   const std::string& command() const { return command_; }
   // "<command> [flags] <positionals>".
   std::string Synopsis() const;
+  // Writes "<command>: <message>" and the usage line to `err`; returns kExitUsage. cli::Main
+  // reports parse errors so; a Run reports a usage error it finds later (a value that only
+  // the work can judge) the same way.
+  int UsageError(absl::string_view message, std::ostream& err) const;
 
  protected:
   TableCore(std::string command, std::string about, std::string env_prefix);
@@ -375,11 +379,7 @@ int Main(
         run,
     const EnvLookup& env = nullptr) {
   absl::StatusOr<Parsed<Options>> parsed = table.Parse(argc, argv, first, env);
-  if (!parsed.ok()) {
-    err << table.command() << ": " << parsed.status().message() << "\nusage: " << table.Synopsis()
-        << "   (--help lists the flags)\n";
-    return kExitUsage;
-  }
+  if (!parsed.ok()) return table.UsageError(parsed.status().message(), err);
   if (parsed->help) {
     out << table.Help();
     return kExitOk;

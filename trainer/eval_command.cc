@@ -2,46 +2,65 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <memory>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "model/model_store.h"
-#include "io/eval_set.h"
-#include "io/text_file.h"
-#include "report/episode_svg.h"
 #include "core/dgn_eigen.h"
 #include "core/mvp.h"
 #include "core/policy_registry.h"
-#include "trainer/evaluation.h"
+#include "io/eval_set.h"
+#include "io/text_file.h"
+#include "model/model_store.h"
+#include "report/episode_svg.h"
 #include "report/summary.h"
+#include "trainer/evaluation.h"
 
 namespace uavcr::trainer {
+namespace {
 
-void DefineEvalFlags(cli::Flags& f) {
-  f.Define("model", "", "model version directory (<root>/<name>/<version>)");
-  f.Define("agents", "3", "UAVs per scenario");
-  f.Define("episodes", "1000", "held-out scenarios (with --scenarios: at most this many)");
-  f.Define("seed", "1", "evaluation seed (evaluation seed domain: never a training seed)");
-  f.Define("non-cooperative", "0", "UAVs of each scenario that take no advice");
-  f.Define("lookahead", "0", "look-ahead of the conflict graph, seconds (0: the model's)");
-  f.Define("baseline-lookahead", "0",
-           "also run mvp at this look-ahead, reported as mvp_la<S>s (0: no)");
-  f.Define("scenarios", "",
-           "evaluate on the scenarios of this file (JSON of uavcr.v1.ScenarioSet, as "
-           "`uavcr-sim scenarios` writes it) instead of generated ones");
-  f.Define("json", "", "write the figures as JSON to FILE");
-  f.Define("svg", "", "draw the model's episodes, one SVG each, into DIR");
-  f.Define("svg-episodes", "20", "how many episodes --svg draws (the first ones)");
+using E = EvalCommandOptions;
+
+// The rest of the checks are the evaluation set's (io/eval_set.h), made in RunEvalCommand.
+absl::Status CheckEval(const cli::ParseContext& context, E& o) {
+  if (o.model_dir.empty()) return absl::InvalidArgumentError("--model DIR is required");
+  if (!o.scenarios_path.empty()) {
+    o.ignored = context.GivenAmong({"agents", "non-cooperative", "seed"});
+  }
+  return absl::OkStatus();
+}
+
+cli::FlagTable<E> MakeEvalFlags() {
+  cli::FlagTable<E> t("uavcr-train eval",
+                      "uavcr-train eval: greedy evaluation of a model version against mvp,\n"
+                      "mvp_continuous and none on the same held-out scenarios.");
+  t.String("model", "DIR", "model version directory (<root>/<name>/<version>); required",
+           &E::model_dir)
+      .Int("agents", "K", "UAVs per scenario", &E::agents)
+      .Int("episodes", "E", "held-out scenarios (with --scenarios: at most this many)",
+           &E::episodes, {.lo = 1})
+      .Int("seed", "S", "evaluation seed (evaluation seed domain: never a training seed)", &E::seed)
+      .Int("non-cooperative", "K", "UAVs of each scenario that take no advice", &E::non_cooperative)
+      .Double("lookahead", "SECONDS", "look-ahead of the conflict graph, seconds", &E::lookahead_s)
+      .DefaultMeans("(the model's)")
+      .Double("baseline-lookahead", "SECONDS",
+              "also run mvp at this look-ahead, reported as mvp_la<S>s", &E::baseline_lookahead_s)
+      .DefaultMeans("(no)")
+      .String("scenarios", "FILE",
+              "evaluate on the scenarios of this file (JSON of uavcr.v1.ScenarioSet, as "
+              "`uavcr-sim scenarios` writes it) instead of generated ones",
+              &E::scenarios_path)
+      .String("json", "FILE", "write the figures as JSON to FILE", &E::json_path)
+      .String("svg", "DIR", "draw the model's episodes, one SVG each, into DIR", &E::svg_dir)
+      .Int("svg-episodes", "N", "how many episodes --svg draws (the first ones)", &E::svg_episodes)
+      .Finally(CheckEval);
+  return t;
 }
 
 // The same pictures as `uavcr-sim fly --svg`, flown in process.
-static absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Scenario>& scenarios,
-                                     const SimOptions& sim, const cli::Flags& f) {
-  long long count = 0;
-  if (auto st = f.Int("svg-episodes", &count); !st.ok()) return st;
-  const size_t n = std::min(scenarios.size(), static_cast<size_t>(std::max(0LL, count)));
+absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Scenario>& scenarios,
+                              const SimOptions& sim, const E& o, std::ostream& out) {
+  const size_t n = std::min(scenarios.size(), static_cast<size_t>(std::max(0, o.svg_episodes)));
   std::vector<EpisodeResult> flown;
   std::vector<std::string> names;
   for (size_t e = 0; e < n; ++e) {
@@ -51,90 +70,109 @@ static absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Sce
   report::EpisodeSvgOptions svg;
   svg.separation = sim.separation;
   svg.episode_length_s = sim.episode_length_s;
-  const std::string dir = f.Str("svg");
   const auto files = report::RenderEpisodeSvgs(flown, names, svg, " (" + policy.Name() + ")");
-  if (auto st = io::WriteTextFiles(dir, files); !st.ok()) return st;
-  std::printf("wrote %zu SVG files to %s\n", files.size(), dir.c_str());
+  if (auto st = io::WriteTextFiles(o.svg_dir, files); !st.ok()) return st;
+  out << "wrote " << files.size() << " SVG files to " << o.svg_dir << "\n";
   return absl::OkStatus();
 }
 
-absl::Status RunEvalCommand(const cli::Flags& f) {
-  if (f.Str("model").empty()) return absl::InvalidArgumentError("--model DIR is required");
-  io::EvalSetSpec setup;
-  long long i = 0;
-  if (auto st = f.Int("agents", &i); !st.ok()) return st;
-  setup.agents = static_cast<int>(i);
-  if (auto st = f.Int("episodes", &i); !st.ok()) return st;
-  setup.episodes = static_cast<int>(i);
-  if (auto st = f.Int("seed", &i); !st.ok()) return st;
-  setup.seed = static_cast<uint64_t>(i);
-  if (auto st = f.Int("non-cooperative", &i); !st.ok()) return st;
-  setup.non_cooperative = static_cast<int>(i);
-  double lookahead = 0.0;
-  double baseline_lookahead = 0.0;
-  if (auto st = f.Double("lookahead", &lookahead); !st.ok()) return st;
-  if (auto st = f.Double("baseline-lookahead", &baseline_lookahead); !st.ok()) return st;
-  setup.scenarios_file = f.Str("scenarios");
-  absl::StatusOr<io::EvalSet> set = io::MakeEvalSet(setup);
-  if (!set.ok()) return set.status();
-  if (!setup.scenarios_file.empty()) {
-    for (const char* ignored : {"agents", "non-cooperative", "seed"}) {
-      if (f.IsSet(ignored)) {
-        std::fprintf(stderr, "uavcr-train eval: --%s is ignored with --scenarios\n", ignored);
-      }
+// The model (registered beside the baselines), then every baseline, on the same scenarios.
+// The DGN normalises its features by the model's standard, as the service's does.
+std::vector<report::PolicyResult> EvaluateAll(const PolicyRegistry& policies,
+                                              const SeparationParams& model_separation,
+                                              const std::vector<Scenario>& scenarios,
+                                              const SimOptions& sim, double baseline_lookahead_s) {
+  std::vector<report::PolicyResult> results;
+  for (const char* name :
+       {kDgnPolicyName, kMvpPolicyName, kMvpContinuousPolicyName, kNonePolicyName}) {
+    results.push_back(EvaluatePolicy(*policies.Make(name, model_separation), scenarios, sim));
+  }
+  if (baseline_lookahead_s > 0) {
+    SimOptions b = sim;
+    b.separation.lookahead_s = baseline_lookahead_s;
+    for (const char* name : {kMvpPolicyName, kMvpContinuousPolicyName}) {
+      report::PolicyResult r = EvaluatePolicy(*policies.Make(name, b.separation), scenarios, b);
+      r.policy = absl::StrFormat("%s_la%gs", name, baseline_lookahead_s);
+      results.push_back(r);
     }
   }
-  const std::vector<Scenario>& scenarios = set->scenarios;
-  auto model = model::LoadModel(f.Str("model"));
+  return results;
+}
+
+absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
+  auto model = model::LoadModel(o.model_dir);
   if (!model.ok()) return model.status();
   SimOptions sim;
   sim.separation.radius_m = model->info.radius_m();
   sim.separation.half_height_m = model->info.half_height_m();
-  sim.separation.lookahead_s = lookahead > 0 ? lookahead : model->info.lookahead_s();
-
+  sim.separation.lookahead_s = o.lookahead_s > 0 ? o.lookahead_s : model->info.lookahead_s();
   PolicyRegistry policies = PolicyRegistry::Baselines();
   policies.Register(kDgnPolicyName, [net = model->net, features = model->feature_set](
                                         const SeparationParams& separation) {
     return std::make_unique<DgnPolicy>(net, features, separation);
   });
+
+  const std::vector<Scenario>& scenarios = set.scenarios;
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<report::PolicyResult> results;
-  // The DGN normalises its features by the model's standard, as the service's does.
-  for (const char* name :
-       {kDgnPolicyName, kMvpPolicyName, kMvpContinuousPolicyName, kNonePolicyName}) {
-    results.push_back(EvaluatePolicy(*policies.Make(name, model->separation), scenarios, sim));
-  }
-  if (baseline_lookahead > 0) {
-    SimOptions b = sim;
-    b.separation.lookahead_s = baseline_lookahead;
-    for (const char* name : {kMvpPolicyName, kMvpContinuousPolicyName}) {
-      report::PolicyResult r = EvaluatePolicy(*policies.Make(name, b.separation), scenarios, b);
-      r.policy = absl::StrFormat("%s_la%gs", name, baseline_lookahead);
-      results.push_back(r);
-    }
-  }
+  std::vector<report::PolicyResult> results =
+      EvaluateAll(policies, model->separation, scenarios, sim, o.baseline_lookahead_s);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("model %s/%lld (%s features, look-ahead %g s)\n", model->info.name().c_str(),
-              static_cast<long long>(model->info.version()), model->info.feature_set().c_str(),
-              sim.separation.lookahead_s);
+  out << absl::StrFormat("model %s/%d (%s features, look-ahead %g s)\n", model->info.name(),
+                         model->info.version(), model->info.feature_set(),
+                         sim.separation.lookahead_s);
   report::EvalReport report;
-  report.agents = set->agents;
+  report.agents = set.agents;
   report.episodes = static_cast<int>(scenarios.size());
-  report.seed = set->seed;
-  report.non_cooperative = set->non_cooperative;
-  report.scenarios = set->source;
+  report.seed = set.seed;
+  report.non_cooperative = set.non_cooperative;
+  report.scenarios = set.source;
   report.policies = results;
-  std::fputs(report::FormatEvalTable({report}).c_str(), stdout);
-  std::printf("(%zu policies x %zu episodes of %s in %.2f s)\n", results.size(), scenarios.size(),
-              setup.scenarios_file.empty() ? "generated scenarios" : set->source.c_str(), wall);
-  if (!f.Str("svg").empty()) {
+  out << report::FormatEvalTable({report});
+  out << absl::StrFormat("(%d policies x %d episodes of %s in %.2f s)\n", results.size(),
+                         scenarios.size(),
+                         o.scenarios_path.empty() ? "generated scenarios" : set.source, wall);
+  if (!o.svg_dir.empty()) {
     const auto dgn = policies.Make(kDgnPolicyName, model->separation);
-    if (auto st = WriteEpisodeSvgs(*dgn, scenarios, sim, f); !st.ok()) return st;
+    if (auto st = WriteEpisodeSvgs(*dgn, scenarios, sim, o, out); !st.ok()) return st;
   }
-  if (!f.Str("json").empty()) {
-    return io::WriteTextFile(f.Str("json"), report::EvalReportsJson({report}));
+  if (!o.json_path.empty()) {
+    return io::WriteTextFile(o.json_path, report::EvalReportsJson({report}));
   }
   return absl::OkStatus();
+}
+
+}  // namespace
+
+const cli::FlagTable<EvalCommandOptions>& EvalFlags() {
+  static const auto* table = new cli::FlagTable<E>(MakeEvalFlags());
+  return *table;
+}
+
+int RunEvalCommand(const EvalCommandOptions& options, std::ostream& out, std::ostream& err) {
+  io::EvalSetSpec spec;
+  spec.agents = options.agents;
+  spec.episodes = options.episodes;
+  spec.seed = options.seed;
+  spec.non_cooperative = options.non_cooperative;
+  spec.scenarios_file = options.scenarios_path;
+  absl::StatusOr<io::EvalSet> set = io::MakeEvalSet(spec);
+  // A generated set the rule refuses is a matter of the flags alone.
+  if (!set.ok() && spec.scenarios_file.empty() && absl::IsInvalidArgument(set.status())) {
+    return EvalFlags().UsageError(set.status().message(), err);
+  }
+  for (const std::string& flag : options.ignored) {
+    err << "uavcr-train eval: --" << flag << " is ignored with --scenarios\n";
+  }
+  absl::Status status = set.ok() ? Evaluate(options, *set, out) : set.status();
+  if (!status.ok()) {
+    err << "uavcr-train eval: " << status.ToString() << "\n";
+    return cli::kExitFailed;
+  }
+  return cli::kExitOk;
+}
+
+int EvalCommand(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  return cli::Main(EvalFlags(), argc, argv, 1, out, err, RunEvalCommand);
 }
 
 }  // namespace uavcr::trainer
