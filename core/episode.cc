@@ -59,6 +59,8 @@ Summary Summarize(const std::vector<EpisodeStats>& episodes) {
     deviation_samples += e.deviation_samples;
     s.min_separation_m = std::min(s.min_separation_m, e.min_separation_m);
     for (int a = 0; a < kNumActions; ++a) actions[a] += e.action_counts[a];
+    s.shield_overrides += e.shield_overrides;
+    s.unresolvable_components += e.unresolvable_components;
   }
   const double n = static_cast<double>(s.episodes);
   s.solved_rate = s.solved / n;

@@ -53,6 +53,10 @@ struct Summary {
   double min_separation_m = 0.0;                       // smallest over the episodes
   std::array<double, kNumActions> action_frequency{};  // shares of advised actions
   long total_actions = 0;
+  // Totals over the episodes (EpisodeStats): advisories the shield changed, and components
+  // unresolvable at decision time. Zero for unshielded policies.
+  long shield_overrides = 0;
+  long unresolvable_components = 0;
 };
 
 // Means per episode; mean_abs_deviation_deg pools every (UAV, step) sample; action

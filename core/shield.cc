@@ -844,10 +844,22 @@ ShieldPolicy::ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions op
   if (!(o.separation.radius_m > 0.0)) fail("separation.radius_m must be positive");
 }
 
+std::shared_ptr<const ShieldPolicy> MakeShielded(std::shared_ptr<const Policy> inner,
+                                                 const SeparationParams& separation) {
+  ShieldOptions options;
+  options.separation = separation;
+  return std::make_shared<const ShieldPolicy>(std::move(inner), options);
+}
+
 std::string ShieldPolicy::Name() const { return inner_->Name() + "+shield"; }
 
 Decision ShieldPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) const {
-  Decision decision = inner_->Decide(graph, traffic);
+  return Verify(graph, traffic, inner_->Decide(graph, traffic));
+}
+
+Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic,
+                              Decision proposal) const {
+  Decision decision = std::move(proposal);
   if (decision.uavs.size() != traffic.uavs.size()) {
     throw std::logic_error("ShieldPolicy: " + inner_->Name() + " returned " +
                            std::to_string(decision.uavs.size()) + " decisions for " +

@@ -123,6 +123,11 @@ class ShieldPolicy final : public Policy {
   // an entry; advised UAVs carry shield_changed and predicted_min_separation_m. Throws
   // std::logic_error when the inner policy returns a decision of the wrong size.
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
+  // The shield alone: its verdict on `proposal`, one entry per UAV of `traffic` (a decision
+  // of the inner policy, or of any policy, for `graph`). Decide(g, t) is exactly
+  // Verify(g, t, inner().Decide(g, t)); a caller that times the two stages apart calls
+  // them in turn. Throws std::logic_error when `proposal` has the wrong size.
+  Decision Verify(const ConflictGraph& graph, const Traffic& traffic, Decision proposal) const;
 
   const Policy& inner() const { return *inner_; }
   const ShieldOptions& options() const { return options_; }
@@ -131,6 +136,12 @@ class ShieldPolicy final : public Policy {
   std::shared_ptr<const Policy> inner_;
   ShieldOptions options_;
 };
+
+// `inner` wrapped by the shield with default options, `separation` standing in for a graph
+// that carries no standard: the one way the service, `uavcr-train eval` and `uavcr-baselines`
+// build their "+shield" policies.
+std::shared_ptr<const ShieldPolicy> MakeShielded(std::shared_ptr<const Policy> inner,
+                                                 const SeparationParams& separation);
 
 }  // namespace uavcr
 

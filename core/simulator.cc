@@ -78,7 +78,9 @@ void Simulator::Apply(const Decision& decision) {
     if (!d.advised || !traffic_.uavs[i].cooperative) continue;
     commanded_track_deg_[i] = WrapDeg360(d.target_track_deg);
     ++stats_.action_counts[static_cast<int>(d.action)];
+    if (d.shield_changed) ++stats_.shield_overrides;
   }
+  stats_.unresolvable_components += decision.unresolvable_components;
   ++stats_.decisions;
 }
 

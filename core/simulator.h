@@ -56,6 +56,11 @@ struct EpisodeStats {
   double max_abs_deviation_deg = 0.0;
   double deviation_sum_deg = 0.0;  // accumulator behind the mean
   int deviation_samples = 0;
+  // From the decisions applied (shielded policies, core/shield.h; zero for others), summed
+  // over decisions: advisories of cooperative UAVs that the shield changed, and
+  // conflict-graph components unresolvable at decision time.
+  int shield_overrides = 0;
+  int unresolvable_components = 0;
 
   bool solved() const { return los_events == 0; }
 };

@@ -25,10 +25,11 @@ double ShownSeparation(double m) { return m >= 1e299 ? INFINITY : m; }
 
 std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
   std::ostringstream out;
-  char line[256];
-  std::snprintf(line, sizeof(line), "%-6s %-15s %9s %7s %8s %11s %6s %8s %9s %6s %6s %6s\n",
-                "agents", "policy", "solved", "rate", "LoS/ep", "LoSsteps/ep", "NMAC", "|dev|deg",
-                "minsep_m", "LEFT", "NONE", "RIGHT");
+  char line[320];
+  std::snprintf(line, sizeof(line),
+                "%-6s %-21s %9s %7s %8s %11s %6s %8s %9s %6s %6s %6s %9s %8s\n", "agents",
+                "policy", "solved", "rate", "LoS/ep", "LoSsteps/ep", "NMAC", "|dev|deg",
+                "minsep_m", "LEFT", "NONE", "RIGHT", "shield_ch", "unresolv");
   out << line;
   for (const EvalReport& r : reports) {
     for (const PolicyResult& p : r.policies) {
@@ -36,11 +37,13 @@ std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
       char solved[32];
       std::snprintf(solved, sizeof(solved), "%d/%d", s.solved, s.episodes);
       std::snprintf(line, sizeof(line),
-                    "%-6d %-15s %9s %7.3f %8.3f %11.3f %6d %8.2f %9.1f %6.3f %6.3f %6.3f\n",
+                    "%-6d %-21s %9s %7.3f %8.3f %11.3f %6d %8.2f %9.1f %6.3f %6.3f %6.3f %9ld "
+                    "%8ld\n",
                     r.agents, p.policy.c_str(), solved, s.solved_rate, s.los_per_episode,
                     s.los_steps_per_episode, s.nmac_episodes, s.mean_abs_deviation_deg,
                     ShownSeparation(s.min_separation_m), s.action_frequency[0],
-                    s.action_frequency[1], s.action_frequency[2]);
+                    s.action_frequency[1], s.action_frequency[2], s.shield_overrides,
+                    s.unresolvable_components);
       out << line;
     }
   }
@@ -62,7 +65,10 @@ std::string EvalReportJson(const EvalReport& report) {
         << ", \"mean_abs_deviation_deg\": " << JsonNumber(s.mean_abs_deviation_deg)
         << ", \"solved\": " << s.solved << ", \"nmac_events\": " << s.nmac_events
         << ", \"min_separation_m\": " << JsonNumber(ShownSeparation(s.min_separation_m))
-        << ", \"total_actions\": " << s.total_actions << ", \"action_frequency\": {";
+        << ", \"total_actions\": " << s.total_actions
+        << ", \"shield_overrides\": " << s.shield_overrides
+        << ", \"unresolvable_components\": " << s.unresolvable_components
+        << ", \"action_frequency\": {";
     for (int a = 0; a < kNumActions; ++a) {
       out << (a == 0 ? "" : ", ") << JsonQuote(std::string(ActionName(static_cast<Action>(a))))
           << ": " << JsonNumber(s.action_frequency[a]);

@@ -7,7 +7,11 @@
 //                          "los_steps_per_episode": .., "nmac_episodes": ..,
 //                          "mean_abs_deviation_deg": .., "solved": .., "nmac_events": ..,
 //                          "min_separation_m": .., "total_actions": ..,
+//                          "shield_overrides": .., "unresolvable_components": ..,
 //                          "action_frequency": {"LEFT": .., "NONE": .., "RIGHT": ..}}, ...}}
+// shield_overrides: advisories the verifying shield changed; unresolvable_components:
+// conflict-graph components the shield found unresolvable at decision time; both totals over
+// the episodes, 0 for unshielded policies.
 // Policies appear in the order given. No LibTorch, no gRPC: only core types.
 #ifndef UAVCR_REPORT_SUMMARY_H_
 #define UAVCR_REPORT_SUMMARY_H_
@@ -36,7 +40,8 @@ struct EvalReport {
 };
 
 // One row per (report, policy): agents, policy, solved, solved rate, LoS/episode, LoS
-// steps/episode, NMAC episodes, mean |deviation|, minimum separation, action shares.
+// steps/episode, NMAC episodes, mean |deviation|, minimum separation, action shares, shield
+// overrides and unresolvable components (totals).
 // Ends with a newline.
 std::string FormatEvalTable(const std::vector<EvalReport>& reports);
 

@@ -24,6 +24,7 @@ add_library(uavcr_server STATIC
   servable.cc
   server.cc
   serving_state.cc
+  shield_stage.cc
   status_util.cc
   tls.cc
   validate.cc

@@ -44,6 +44,14 @@ Setter Int(int ServerConfig::*field, int lo, int hi) {
   };
 }
 
+Setter OnOff(bool ServerConfig::*field) {
+  return [field](absl::string_view v, ServerConfig* c) {
+    if (v != "on" && v != "off") return Bad(v, "is not on or off");
+    c->*field = v == "on";
+    return absl::OkStatus();
+  };
+}
+
 template <typename F>
 Setter IntRef(F field, int lo, int hi) {
   return [field, lo, hi](absl::string_view v, ServerConfig* c) {
@@ -108,6 +116,10 @@ const std::vector<FlagDef>& Flags() {
          c->fallback = *p;
          return absl::OkStatus();
        }},
+      {"shield", "UAVCR_SHIELD", "on|off", "on",
+       "The verifying shield checks every policy's decision before it is sent; a request's "
+       "RequestOptions.shield overrides this.",
+       OnOff(&ServerConfig::shield)},
       {"threads", "UAVCR_THREADS", "N", "0 (one per core)",
        "Worker threads for large snapshots (more than --inline-max-uavs UAVs). Smaller "
        "ones are answered on gRPC's own threads with no thread hop, as health checks are; "

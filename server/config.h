@@ -33,6 +33,9 @@ struct ServerConfig {
   std::string metrics_listen = "127.0.0.1:9464";
   absl::Duration poll_interval = absl::Seconds(2);
   FallbackPolicy fallback = FallbackPolicy::kMvp;
+  // The verifying shield checks every decision unless a request turns it off (and the
+  // reverse when false): RequestOptions.shield overrides it per request.
+  bool shield = true;
   // Worker threads for snapshots of more than inline_max_uavs UAVs (smaller ones are
   // answered on gRPC's own threads); 0 = one per core.
   int threads = 0;

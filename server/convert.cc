@@ -141,7 +141,9 @@ void DecisionToProto(const uavcr::v1::TrafficSnapshot& snapshot, const Traffic& 
     const GeoPoint at{s.latitude_deg(), s.longitude_deg(), s.altitude_m()};
     uavcr::v1::Advisory* a = out->Add();
     a->set_uav_id(u.id);
-    a->set_action(continuous ? uavcr::v1::ADVISORY_ACTION_TRACK : ToProtoAction(d.action));
+    // A shield's own advisory is a discrete turn whatever the policy (core/shield.h).
+    a->set_action(continuous && !d.shield_changed ? uavcr::v1::ADVISORY_ACTION_TRACK
+                                                  : ToProtoAction(d.action));
     const double target_true = WrapDeg360(frame.TrackToTrue(at, d.target_track_deg));
     a->set_target_track_deg(target_true);
     // In true terms, so that target = track + delta exactly as the client sees them.
@@ -149,6 +151,10 @@ void DecisionToProto(const uavcr::v1::TrafficSnapshot& snapshot, const Traffic& 
     for (const float q : d.scores) a->add_scores(q);
     if (with_conflict_indices && i < graph.num_nodes()) {
       for (const int e : graph.EdgesOf(i)) a->add_conflict_indices(e);
+    }
+    a->set_shield_changed(d.shield_changed);
+    if (d.predicted_min_separation_m) {
+      a->set_predicted_min_separation_m(*d.predicted_min_separation_m);
     }
   }
 }

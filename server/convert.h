@@ -62,7 +62,9 @@ void CompoundConflictsToProto(const Traffic& traffic,
 // the UAV's position in the request (the point its track was converted at); the delta is
 // target minus the request's track, both true (the grid delta of the policy up to the
 // projection's angular distortion, about 1e-4 degrees 20 km from the origin). `continuous` marks a
-// policy whose target track is free (action TRACK). `with_conflict_indices`: fill conflict_indices
+// policy whose target track is free (action TRACK), except for advisories the shield changed
+// (discrete turns). The shield's fields (shield_changed, predicted_min_separation_m) are
+// copied from the decision. `with_conflict_indices`: fill conflict_indices
 // (false when the graph is omitted).
 void DecisionToProto(const uavcr::v1::TrafficSnapshot& snapshot, const Traffic& traffic,
                      const LocalFrame& frame, const ConflictGraph& graph, const Decision& decision,

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
       .Kv("version", uavcr::server::ServerVersion())
       .Kv("model_dir", config->model_dir)
       .Kv("fallback", uavcr::server::FallbackPolicyName(config->fallback))
+      .Kv("shield", config->shield ? "on" : "off")
       .Kv("pid", static_cast<int64_t>(getpid()));
 
   uavcr::server::Server::Options options;

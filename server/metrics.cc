@@ -48,6 +48,8 @@ std::string_view StageName(Stage stage) {
       return "detect";
     case Stage::kPolicy:
       return "policy";
+    case Stage::kShield:
+      return "shield";
   }
   return "unknown";
 }
@@ -78,7 +80,8 @@ Metrics::Metrics(std::shared_ptr<prometheus::Registry> registry)
                      .Help(
                          "Time of one pipeline stage of a request, seconds: validate "
                          "(checks and projection), detect (conflict graph and compound "
-                         "conflicts), policy (the decision).")
+                         "conflicts), policy (the decision), shield (the verifying shield's "
+                         "check of the decision, shielded requests only).")
                      .Register(*registry_);
   for (int s = 0; s < kNumStages; ++s) {
     stage_duration_[s] =
@@ -115,6 +118,20 @@ Metrics::Metrics(std::shared_ptr<prometheus::Registry> registry)
                                  "was active.")
                              .Register(*registry_)
                              .Add({});
+  shield_overrides_ = &prometheus::BuildCounter()
+                           .Name(std::string(kMetricShieldOverrides))
+                           .Help(
+                               "Advisories the verifying shield changed from the policy's "
+                               "proposal.")
+                           .Register(*registry_)
+                           .Add({});
+  unresolvable_components_ = &prometheus::BuildCounter()
+                                  .Name(std::string(kMetricUnresolvableComponents))
+                                  .Help(
+                                      "Conflict components for which every plan the shield "
+                                      "examined was predicted to lose separation.")
+                                  .Register(*registry_)
+                                  .Add({});
   inflight_ = &prometheus::BuildGauge()
                    .Name(std::string(kMetricInflight))
                    .Help("Requests being processed now.")
@@ -142,6 +159,12 @@ void Metrics::RecordStage(Stage stage, double seconds) {
 void Metrics::RecordSnapshot(int uavs, int conflicts) {
   snapshot_uavs_->Observe(uavs);
   snapshot_conflicts_->Observe(conflicts);
+}
+
+void Metrics::RecordShield(double seconds, int overrides, int unresolvable_components) {
+  stage_duration_[static_cast<int>(Stage::kShield)]->Observe(seconds);
+  if (overrides > 0) shield_overrides_->Increment(overrides);
+  if (unresolvable_components > 0) unresolvable_components_->Increment(unresolvable_components);
 }
 
 void Metrics::SetActiveModel(std::string_view name, int64_t version) {

@@ -5,7 +5,9 @@
 //                                                          counts each message it answers
 //                                                          (an error answer ends the stream)
 //   uavcr_request_duration_seconds{method}       histogram server time of one request
-//   uavcr_stage_duration_seconds{stage}          histogram validate | detect | policy
+//   uavcr_stage_duration_seconds{stage}          histogram validate | detect | policy |
+//                                                          shield (only requests the shield
+//                                                          checked)
 //   uavcr_snapshot_uavs                          histogram UAVs per snapshot
 //   uavcr_snapshot_conflicts                     histogram pairwise conflicts per snapshot
 //   uavcr_model_info{name,version}               gauge     1 for the active model; no series
@@ -15,6 +17,10 @@
 //   uavcr_model_refused_loads_total              counter   versions refused at load/warm-up
 //   uavcr_fallback_decisions_total               counter   requests the fallback policy
 //                                                          decided for lack of a model
+//   uavcr_shield_overrides_total                 counter   advisories the verifying shield
+//                                                          changed from the policy's proposal
+//   uavcr_unresolvable_components_total          counter   conflict components the shield
+//                                                          found unresolvable at decision time
 //   uavcr_inflight_requests                      gauge     requests being processed (a stream
 //                                                          message until its answer is sent)
 //   uavcr_serving                                gauge     1 when health says SERVING
@@ -54,6 +60,9 @@ inline constexpr std::string_view kMetricModelInfo = "uavcr_model_info";
 inline constexpr std::string_view kMetricModelSwaps = "uavcr_model_swaps_total";
 inline constexpr std::string_view kMetricRefusedLoads = "uavcr_model_refused_loads_total";
 inline constexpr std::string_view kMetricFallbackDecisions = "uavcr_fallback_decisions_total";
+inline constexpr std::string_view kMetricShieldOverrides = "uavcr_shield_overrides_total";
+inline constexpr std::string_view kMetricUnresolvableComponents =
+    "uavcr_unresolvable_components_total";
 inline constexpr std::string_view kMetricInflight = "uavcr_inflight_requests";
 inline constexpr std::string_view kMetricServing = "uavcr_serving";
 
@@ -61,8 +70,8 @@ enum class Method : int { kGetAdvisories = 0, kStreamAdvisories = 1, kDetectConf
 inline constexpr int kNumMethods = 3;
 std::string_view MethodName(Method method);
 
-enum class Stage : int { kValidate = 0, kDetect = 1, kPolicy = 2 };
-inline constexpr int kNumStages = 3;
+enum class Stage : int { kValidate = 0, kDetect = 1, kPolicy = 2, kShield = 3 };
+inline constexpr int kNumStages = 4;
 std::string_view StageName(Stage stage);
 
 class Metrics {
@@ -77,6 +86,9 @@ class Metrics {
   void RecordRequest(Method method, grpc::StatusCode code, double seconds);
   void RecordStage(Stage stage, double seconds);
   void RecordSnapshot(int uavs, int conflicts);
+  // One shielded decision: the shield stage's time, the advisories it changed and the
+  // components it found unresolvable.
+  void RecordShield(double seconds, int overrides, int unresolvable_components);
 
   // Replaces the info series: exactly one {name, version} = 1, or none after Clear.
   void SetActiveModel(std::string_view name, int64_t version);
@@ -121,6 +133,8 @@ class Metrics {
   prometheus::Counter* model_swaps_ = nullptr;
   prometheus::Counter* refused_loads_ = nullptr;
   prometheus::Counter* fallback_decisions_ = nullptr;
+  prometheus::Counter* shield_overrides_ = nullptr;
+  prometheus::Counter* unresolvable_components_ = nullptr;
   prometheus::Gauge* inflight_ = nullptr;
   prometheus::Gauge* serving_ = nullptr;
 };

@@ -65,9 +65,14 @@ absl::Status WarmUp(const ServableModel& servable) {
       return absl::InternalError(absl::StrCat(what, ": the synthetic snapshot has no conflict"));
     }
     (void)FindCompoundConflicts(graph);
-    const Policy* policies[] = {servable.policy.get(), servable.baselines.mvp.get(),
+    const Policy* policies[] = {servable.policy.get(),
+                                servable.baselines.mvp.get(),
                                 servable.baselines.mvp_continuous.get(),
-                                servable.baselines.none.get()};
+                                servable.baselines.none.get(),
+                                servable.shielded_policy.get(),
+                                servable.baselines.mvp_shielded.get(),
+                                servable.baselines.mvp_continuous_shielded.get(),
+                                servable.baselines.none_shielded.get()};
     for (const Policy* p : policies) {
       if (p == nullptr) return absl::InternalError(absl::StrCat(what, ": a policy is missing"));
       if (absl::Status s = CheckDecision(*p, traffic, p->Decide(graph, traffic), what); !s.ok()) {
@@ -100,6 +105,7 @@ absl::StatusOr<std::shared_ptr<const ServableModel>> DgnModelLoader::Load(
   servable->info = std::move(loaded->info);
   servable->separation = loaded->separation;
   servable->policy = std::move(loaded->policy);
+  servable->shielded_policy = MakeShielded(servable->policy, servable->separation);
   servable->baselines = BaselinePolicies::Make(servable->separation);
   if (absl::Status s = WarmUp(*servable); !s.ok()) return s;
   return std::shared_ptr<const ServableModel>(std::move(servable));

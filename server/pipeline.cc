@@ -13,6 +13,7 @@
 #include "server/convert.h"
 #include "server/log.h"
 #include "server/proto_time.h"
+#include "server/shield_stage.h"
 
 namespace uavcr::server {
 namespace {
@@ -88,6 +89,8 @@ absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
       c.policy = model->policy.get();
       c.name = "dgn";
       c.defaults = model->separation;
+      c.shielded = model->shielded_policy ? model->shielded_policy
+                                          : MakeShielded(model->policy, model->separation);
       c.model = std::move(model);
       return c;
     }
@@ -107,6 +110,7 @@ absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
         c.name = "none";
         break;
     }
+    c.shielded = server_baselines.GetShielded(c.name);
     c.fallback = true;
     c.defaults = server_baselines.separation;
     return c;
@@ -119,6 +123,7 @@ absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
         absl::StrCat("unknown policy \"", std::string(requested), "\""));
   }
   c.name = std::string(requested);
+  c.shielded = b.GetShielded(requested);
   c.continuous = requested == "mvp_continuous";
   c.defaults = b.separation;
   c.model = std::move(model);
@@ -170,22 +175,27 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   const double detect_s = Since(t1);
   if (cancelled()) return CancelledBefore("policy");
 
-  const Clock::time_point t2 = Clock::now();
   // A baseline resolver with an overridden standard resolves for that standard.
-  std::unique_ptr<Policy> own;
+  const bool shield_on = ShieldOn(options.shield(), options_.shield);
+  std::shared_ptr<const Policy> own;
+  std::shared_ptr<const ShieldPolicy> own_shielded;
   const Policy* policy = choice->policy;
+  const ShieldPolicy* shield = shield_on ? choice->shielded.get() : nullptr;
   if ((choice->name == "mvp" || choice->name == "mvp_continuous") &&
       !SameSeparation(sep, choice->defaults)) {
     own = MakeBaselinePolicy(choice->name, sep);
-    if (own != nullptr) policy = own.get();
+    if (own != nullptr) {
+      policy = own.get();
+      if (shield_on) {
+        own_shielded = MakeShielded(own, sep);
+        shield = own_shielded.get();
+      }
+    }
   }
-  const Decision decision = policy->Decide(graph, traffic);
-  const double policy_s = Since(t2);
-  if (decision.uavs.size() != traffic.uavs.size()) {
-    return absl::InternalError(absl::StrCat("policy ", choice->name, " returned ",
-                                            decision.uavs.size(), " decisions for ",
-                                            traffic.uavs.size(), " UAVs"));
-  }
+  absl::StatusOr<StagedDecision> staged =
+      DecideInStages(*policy, shield, choice->name, graph, traffic);
+  if (!staged.ok()) return staged.status();
+  const Decision& decision = staged->decision;
 
   const bool graph_out = !options.omit_graph();
   response->set_request_id(request.request_id());
@@ -199,6 +209,8 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   uavcr::v1::DecisionSource* source = response->mutable_source();
   source->set_policy(choice->name);
   source->set_fallback(choice->fallback);
+  source->set_shield(shield != nullptr);
+  response->set_unresolvable_components(decision.unresolvable_components);
   if (choice->model) {
     source->set_model_name(choice->model->id.name);
     source->set_model_version(choice->model->id.version);
@@ -207,13 +219,18 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   uavcr::v1::ServerTiming* timing = response->mutable_timing();
   timing->set_validate_s(validate_s);
   timing->set_detect_s(detect_s);
-  timing->set_policy_s(policy_s);
+  timing->set_policy_s(staged->policy_s);
+  timing->set_shield_s(staged->shield_s);
   timing->set_total_s(Since(t0));
 
   if (metrics_ != nullptr) {
     metrics_->RecordStage(Stage::kValidate, validate_s);
     metrics_->RecordStage(Stage::kDetect, detect_s);
-    metrics_->RecordStage(Stage::kPolicy, policy_s);
+    metrics_->RecordStage(Stage::kPolicy, staged->policy_s);
+    if (shield != nullptr) {
+      metrics_->RecordShield(staged->shield_s, staged->shield_overrides,
+                             decision.unresolvable_components);
+    }
     metrics_->RecordSnapshot(traffic.size(), static_cast<int>(graph.edges().size()));
     if (choice->fallback) metrics_->IncFallbackDecisions();
   }

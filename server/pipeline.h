@@ -1,12 +1,14 @@
 // The per-request pipeline behind the three RPCs, free of gRPC types:
 //
 //   validate (options, snapshot, extent) -> local frame + projection -> pair budget
-//     -> BuildConflictGraph -> FindCompoundConflicts -> Policy::Decide -> response
+//     -> BuildConflictGraph -> FindCompoundConflicts -> Policy::Decide
+//     -> the verifying shield (unless the request or the server turns it off) -> response
 //
 // The model is read once at the start of a request (one atomic load) and held to its end.
 // Nothing is built per request except what depends on it: policies come prebuilt with the
-// servable (or with the server's baselines); only a request that overrides the separation
-// standard for mvp/mvp_continuous gets its own resolver object (a few bytes).
+// servable (or with the server's baselines), each also wrapped by the shield; only a request
+// that overrides the separation standard for mvp/mvp_continuous gets its own resolver object
+// (and shield wrapper: a few bytes).
 //
 // Thread safety: const methods; any number of requests run concurrently.
 #ifndef UAVCR_SERVER_PIPELINE_H_
@@ -40,6 +42,8 @@ struct PolicyChoice {
   bool continuous = false;  // target tracks are free (ADVISORY_ACTION_TRACK)
   SeparationParams defaults;
   std::shared_ptr<const ServableModel> model;  // holds the model for the request
+  // `policy` wrapped by the verifying shield (applied when the request is shielded).
+  std::shared_ptr<const ShieldPolicy> shielded;
 };
 
 // requested: "" (the model, or the fallback), "dgn" (the model only) or a baseline name.
@@ -54,6 +58,8 @@ class AdvisoryPipeline {
   struct Options {
     ValidationLimits limits;
     FallbackPolicy fallback = FallbackPolicy::kMvp;
+    // Whether requests that do not say (RequestOptions.shield unset) are shielded.
+    bool shield = true;
     // Server clock (injected for tests); null = absl::Now.
     std::function<absl::Time()> clock;
   };

@@ -13,6 +13,7 @@
 
 #include "core/cpa.h"
 #include "core/policy.h"
+#include "core/shield.h"
 #include "uavcr/v1/model.pb.h"
 
 namespace uavcr::server {
@@ -37,16 +38,21 @@ struct ModelVersionPath {
   std::filesystem::path dir;
 };
 
-// none, mvp and mvp_continuous for one separation standard.
+// none, mvp and mvp_continuous for one separation standard, each also wrapped by the shield.
 struct BaselinePolicies {
   SeparationParams separation;
   std::shared_ptr<const Policy> none;
   std::shared_ptr<const Policy> mvp;
   std::shared_ptr<const Policy> mvp_continuous;
+  std::shared_ptr<const ShieldPolicy> none_shielded;
+  std::shared_ptr<const ShieldPolicy> mvp_shielded;
+  std::shared_ptr<const ShieldPolicy> mvp_continuous_shielded;
 
   static BaselinePolicies Make(const SeparationParams& separation);
   // "none", "mvp", "mvp_continuous"; nullptr for any other name.
   const Policy* Get(std::string_view name) const;
+  // The shielded twin of Get(name); null for any other name.
+  std::shared_ptr<const ShieldPolicy> GetShielded(std::string_view name) const;
 };
 
 struct ServableModel {
@@ -55,8 +61,10 @@ struct ServableModel {
   uavcr::v1::ModelInfo info;
   // The standard the model was trained for: the defaults of requests it serves.
   SeparationParams separation;
-  // The DGN (thread-safe, const).
+  // The DGN (thread-safe, const), and the same wrapped by the shield (core MakeShielded; null
+  // only in servables built by hand, which then get a request-local one).
   std::shared_ptr<const Policy> policy;
+  std::shared_ptr<const ShieldPolicy> shielded_policy;
   BaselinePolicies baselines;
 };
 

@@ -144,6 +144,12 @@ absl::Status ValidateOptions(const uavcr::v1::RequestOptions& options,
                      "\" is not one of \"\" (the active model), \"dgn\", \"mvp\", "
                      "\"mvp_continuous\", \"none\""));
   }
+  if (!uavcr::v1::ShieldMode_IsValid(options.shield())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("options.shield=", static_cast<int>(options.shield()),
+                     " is not SHIELD_MODE_UNSPECIFIED (0), SHIELD_MODE_ON (1) or "
+                     "SHIELD_MODE_OFF (2)"));
+  }
   if (options.has_separation()) {
     const auto& sep = options.separation();
     const std::string where = "options.separation.";

@@ -61,8 +61,9 @@ struct ValidationLimits {
 // Policy names a request may ask for: "", "dgn", "mvp", "mvp_continuous", "none".
 bool IsKnownPolicyName(std::string_view name);
 
-// options.policy, options.separation (each override finite and within its bounds) and
-// options.frame_origin (finite, lat [-90, 90], lon [-180, 180]).
+// options.policy, options.shield (a known ShieldMode), options.separation (each override
+// finite and within its bounds) and options.frame_origin (finite, lat [-90, 90], lon
+// [-180, 180]).
 absl::Status ValidateOptions(const uavcr::v1::RequestOptions& options,
                              const ValidationLimits& limits);
 

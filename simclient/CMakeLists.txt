@@ -14,6 +14,7 @@ add_library(uavcr_simclient STATIC
   latency_histogram.cc
   load_generator.cc
   request_pool.cc
+  shield_option.cc
   swap_drill.cc
   traffic_mapping.cc)
 add_library(uavcr::simclient ALIAS uavcr_simclient)

@@ -20,6 +20,7 @@
 #include "simclient/fly.h"
 #include "simclient/load_generator.h"
 #include "simclient/request_pool.h"
+#include "simclient/shield_option.h"
 #include "simclient/swap_drill.h"
 
 namespace uavcr::sim {
@@ -61,6 +62,12 @@ struct FlagReader {
   }
 };
 
+// p99 of the successful requests of `a` over those of `b` (0 without samples).
+double P99Ratio(const LoadReport& a, const LoadReport& b) {
+  const double pb = b.latency_ok.QuantileMs(0.99);
+  return pb > 0 ? a.latency_ok.QuantileMs(0.99) / pb : 0.0;
+}
+
 std::string MachineLine() {
   return absl::StrCat(std::thread::hardware_concurrency(), " hardware threads");
 }
@@ -79,6 +86,7 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
   flags.Define("seed", "1", "seed of the generated snapshots");
   flags.Define("policy", "", "RequestOptions.policy (\"\" = the active model; mvp, none, ...)");
   flags.DefineSwitch("omit-graph", "ask for advisories only (RequestOptions.omit_graph)");
+  flags.Define("shield", "", "RequestOptions.shield: on | off (\"\" = the server's default)");
   flags.Define("invalid-every", "0",
                "every n-th pool request is invalid on purpose (negative speed)");
   flags.Define("concurrency", "8", "requests in flight (closed loop); cap in open loop");
@@ -90,8 +98,9 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
   flags.Define("json", "", "write the report as JSON to this file");
   flags.DefineSwitch("compare-health",
                      "also measure --method health (the ceiling) and report the ratio");
+  flags.DefineSwitch("compare-shield", "alternate shield off and on rounds; report the ratio");
   flags.Define("compare-rounds", "5",
-               "with --compare-health: alternate this many rounds of health and the method, "
+               "with --compare-health or --compare-shield: alternate this many rounds of health and the method, "
                "duration/N each, so that the machine's noise hits both alike");
   flags.Define("swap-every", "0",
                "hot-swap drill: activate the next model version every S seconds");
@@ -116,6 +125,7 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
   pool_options.seed = static_cast<uint64_t>(rd.Int("seed"));
   pool_options.policy = flags.Str("policy");
   pool_options.omit_graph = flags.Switch("omit-graph");
+  const std::optional<v1::ShieldMode> shield_mode = ParseShieldMode(flags.Str("shield"));
   pool_options.invalid_every = static_cast<int>(rd.Int("invalid-every"));
   LoadOptions load;
   load.concurrency = static_cast<int>(rd.Int("concurrency"));
@@ -135,6 +145,12 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
         absl::InvalidArgumentError(absl::StrCat("--method=", flags.Str("method"),
                                                 " is not advisories, stream, detect or health")));
   }
+  if (!shield_mode) {
+    return Usage(err, "load", flags,
+                 absl::InvalidArgumentError(
+                     absl::StrCat("--shield=", flags.Str("shield"), " is not on or off")));
+  }
+  pool_options.shield = *shield_mode;
   if (rounds_flag < 1) {
     return Usage(err, "load", flags, absl::InvalidArgumentError("--compare-rounds must be >= 1"));
   }
@@ -149,10 +165,21 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
   if (!channels.ok()) return Fail(err, channels.status());
   if (auto s = WaitConnected(*channels, target, connect_timeout); !s.ok()) return Fail(err, s);
 
-  const bool compare = flags.Switch("compare-health") && *method != LoadMethod::kHealth;
+  // The reference the method's rounds alternate with: health (the ceiling), or the same
+  // requests with the shield off (the method's requests then have it on).
+  const bool compare_shield = flags.Switch("compare-shield") &&
+                              (*method == LoadMethod::kAdvisories || *method == LoadMethod::kStream);
+  const bool compare =
+      compare_shield || (flags.Switch("compare-health") && *method != LoadMethod::kHealth);
+  const std::string reference_name = compare_shield ? "unshielded" : "health";
   std::optional<RequestPool> health_pool;
   if (compare) {
-    auto hp = BuildRequestPool(LoadMethod::kHealth, pool_options);
+    PoolOptions reference_options = pool_options;
+    if (compare_shield) {
+      reference_options.shield = v1::SHIELD_MODE_OFF;
+      pool_options.shield = v1::SHIELD_MODE_ON;
+    }
+    auto hp = BuildRequestPool(compare_shield ? *method : LoadMethod::kHealth, reference_options);
     if (!hp.ok()) return Fail(err, hp.status());
     health_pool = *std::move(hp);
   }
@@ -194,10 +221,11 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
     if (r > 0) o.warmup_s = std::min(load.warmup_s, 0.5);
     double health_rps = 0.0;
     if (compare) {
-      err << absl::StrFormat("== round %d/%d: health (the ceiling: a round trip with no work)\n",
-                             r + 1, rounds);
+      err << absl::StrFormat("== round %d/%d: %s\n", r + 1, rounds,
+                             compare_shield ? "shield off"
+                                            : "health (the ceiling: a round trip with no work)");
       LoadOptions h = o;
-      h.parse_responses = false;
+      h.parse_responses = h.parse_responses && compare_shield;
       auto hr = RunLoad(*channels, *health_pool, h);
       if (!hr.ok()) {
         run_status = hr.status();
@@ -205,7 +233,8 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
       }
       health_rps = hr->rps;
       MergeLoadReport(*hr, &health);
-      err << absl::StrFormat("== round %d/%d: %s\n", r + 1, rounds, MethodName(*method));
+      err << absl::StrFormat("== round %d/%d: %s%s\n", r + 1, rounds, MethodName(*method),
+                             compare_shield ? ", shield on" : "");
     }
     auto mr = RunLoad(*channels, *pool, o);
     if (!mr.ok()) {
@@ -223,18 +252,28 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
   if (!run_status.ok()) return Fail(err, run_status);
   const LoadReport* report = &total;
 
-  if (compare) out << "== health\n" << FormatLoadReport(health) << "\n";
-  out << "== " << report->method << "\n" << FormatLoadReport(*report);
+  if (compare) out << "== " << reference_name << "\n" << FormatLoadReport(health) << "\n";
+  out << "== " << report->method << (compare_shield ? " (shielded)" : "") << "\n"
+      << FormatLoadReport(*report);
   double ratio = 0.0;
   if (compare) {
     ratio = health.rps > 0 ? report->rps / health.rps : 0.0;
-    out << absl::StrFormat("\n%s / health throughput at concurrency %d: %.1f / %.1f = %.3f",
-                           report->method, load.concurrency, report->rps, health.rps, ratio);
+    out << absl::StrFormat("\n%s%s / %s throughput at concurrency %d: %.1f / %.1f = %.3f",
+                           report->method, compare_shield ? " shielded" : "", reference_name,
+                           load.concurrency, report->rps, health.rps, ratio);
     if (rounds > 1) {
       const auto [lo, hi] = std::minmax_element(round_ratios.begin(), round_ratios.end());
       out << absl::StrFormat(" (%d alternating rounds; per round %.3f to %.3f)", rounds, *lo, *hi);
     }
     out << "\n";
+    if (compare_shield) {
+      out << absl::StrFormat("shielded / unshielded latency: p50 %.3f / %.3f ms, p99 %.3f / %.3f "
+                             "ms = %.3f\n",
+                             report->latency_ok.QuantileMs(0.5), health.latency_ok.QuantileMs(0.5),
+                             report->latency_ok.QuantileMs(0.99),
+                             health.latency_ok.QuantileMs(0.99),
+                             P99Ratio(*report, health));
+    }
   }
   SwapDrillReport swap;
   if (drill) {
@@ -251,9 +290,10 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
     j.Field("target", target);
     j.Field("machine", MachineLine());
     if (compare) {
-      j.Key("health");
+      j.Key(reference_name);
       WriteLoadReportJson(health, &j);
-      j.Field("ratio_to_health", ratio);
+      j.Field("ratio_to_" + reference_name, ratio);
+      if (compare_shield) j.Field("p99_ratio_to_unshielded", P99Ratio(*report, health));
       j.Field("compare_rounds", rounds);
       j.Key("ratio_per_round").BeginArray();
       for (double x : round_ratios) j.Double(x);
@@ -282,7 +322,9 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
   flags.Define("episodes", "100", "episodes (generated scenarios, or city runs)");
   flags.Define("seed", "1", "evaluation seed: episode i flies ScenarioSeed(kEval, seed, i)");
   flags.Define("non-cooperative", "0", "of the agents, this many are non-cooperative");
-  flags.Define("policy", "", "RequestOptions.policy (\"\" = the active model; mvp, none, ...)");
+  flags.Define("policy", "",
+               "RequestOptions.policy, shield off (\"\" = the active model; mvp, none, ...); "
+               "NAME+shield with the shield on (dgn+shield, mvp+shield, ...)");
   flags.Define("scenarios", "", "fly the scenarios of this file instead of generated ones");
   flags.Define("json", "", "write the figures as JSON to this file");
   flags.Define("svg", "", "write one SVG picture per episode into this directory");
@@ -373,7 +415,9 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
   if (!channel.ok()) return Fail(err, channel.status());
   if (auto s = WaitConnected({*channel}, target, connect_timeout); !s.ok()) return Fail(err, s);
   RemoteOptions remote_options;
-  remote_options.policy = flags.Str("policy");
+  const ShieldedPolicy asked = SplitShieldSuffix(flags.Str("policy"));
+  remote_options.policy = asked.policy;
+  remote_options.shield = asked.shield;
   remote_options.deadline_s = deadline_s;
   RemoteDecider remote(*channel, remote_options);
   auto separation = remote.ProbeSeparation(initial.front());
@@ -384,8 +428,8 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
   if (city) loop.sim.episode_length_s = city_duration;
   loop.keep_traces = !flags.Str("svg").empty();
   loop.progress = progress;
-  loop.label =
-      absl::StrCat("service:", remote_options.policy.empty() ? "active" : remote_options.policy);
+  loop.label = absl::StrCat("service:", remote_options.policy.empty() ? "active" : "",
+                            flags.Str("policy"));
   if (progress) {
     *progress << absl::StrFormat(
         "flying %d %s episodes of %d UAVs through %s (R %.0f m, half-height %.0f m, look-ahead "
@@ -456,7 +500,7 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
     j.Field("seed", static_cast<int64_t>(seed));
     j.Field("non_cooperative", city ? 0 : reported_non_coop);
     j.Field("target", target);
-    j.Field("policy", remote_options.policy);
+    j.Field("policy", flags.Str("policy"));
     j.Field("scenarios", source);
     WriteFiguresJson(*run, &j);
     j.Key("decided_by").BeginObject();
@@ -624,11 +668,12 @@ int SimMain(int argc, const char* const* argv, std::ostream& out, std::ostream& 
          "  uavcr-sim load --target HOST:PORT --method advisories|stream|detect|health --uavs N\n"
          "                 [--concurrency C] [--connections K] [--rps R] [--duration S] [--warmup "
          "S]\n"
-         "                 [--deadline MS] [--json FILE] [--compare-health]\n"
+         "                 [--deadline MS] [--json FILE] [--compare-health | --compare-shield]\n"
+         "                 [--shield on|off] [--policy P]\n"
          "                 [--swap-every S --admin HOST:PORT [--admin-token-file F]] [--tls-ca F "
          "...]\n"
          "  uavcr-sim fly --target HOST:PORT --agents K --episodes E --seed S [--json FILE]\n"
-         "                [--policy P] [--non-cooperative K] [--svg DIR] [--scenarios FILE]\n"
+         "                [--policy P[+shield]] [--non-cooperative K] [--svg DIR] [--scenarios FILE]\n"
          "                [--city --uavs N --duration S]\n"
          "  uavcr-sim scenarios --agents K --count E --seed S --out FILE\n"
          "  uavcr-sim scn export --scenarios FILE --out DIR | scn import FILE.scn [--out FILE]\n"

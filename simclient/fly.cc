@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "io/uav_mapping.h"
+#include "simclient/shield_option.h"
 #include "simclient/traffic_mapping.h"
 
 namespace uavcr::sim {
@@ -17,6 +18,7 @@ absl::StatusOr<v1::GetAdvisoriesResponse> RemoteDecider::Call(const Traffic& tra
   io::TrafficToSnapshot(traffic, request.mutable_snapshot());
   request.mutable_options()->set_policy(options_.policy);
   request.mutable_options()->set_omit_graph(options_.omit_graph);
+  request.mutable_options()->set_shield(options_.shield);
   *request.mutable_options()->mutable_frame_origin() = io::GeoToProto(traffic.origin);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() +
@@ -60,7 +62,7 @@ Decision RemoteDecider::Decide(const ConflictGraph& graph, const Traffic& traffi
     status_ = response.status();
     return HoldAll(traffic);
   }
-  ++policies_[response->source().policy()];
+  ++policies_[DecidedBy(response->source())];
   if (response->source().policy() == "dgn") ++versions_[response->source().model_version()];
   if (!options_.omit_graph &&
       response->conflicts_size() != static_cast<int>(graph.edges().size())) {
@@ -134,16 +136,18 @@ absl::StatusOr<FlyRun> FlyEpisodes(const std::vector<Traffic>& initial, const De
 
 std::string FormatFlyTable(const std::vector<const FlyRun*>& runs, int agents, bool city) {
   std::string out =
-      absl::StrFormat("%-22s %6s %8s %11s %9s %12s %9s %12s", "run", "uavs", "episodes",
-                      "solved_rate", "LoS/ep", "LoS_steps/ep", "NMAC_eps", "mean_dev_deg");
+      absl::StrFormat("%-30s %6s %8s %11s %9s %12s %9s %12s %10s %9s", "run", "uavs",
+                      "episodes", "solved_rate", "LoS/ep", "LoS_steps/ep", "NMAC_eps",
+                      "mean_dev_deg", "shield_chg", "unresolv");
   if (city) absl::StrAppend(&out, absl::StrFormat(" %13s %11s", "conflicts/min", "LoS/min"));
   out += "\n";
   for (const FlyRun* r : runs) {
     const Summary& s = r->summary;
     absl::StrAppend(
-        &out, absl::StrFormat("%-22s %6d %8d %11.4f %9.4f %12.4f %9d %12.4f", r->label, agents,
-                              s.episodes, s.solved_rate, s.los_per_episode, s.los_steps_per_episode,
-                              s.nmac_episodes, s.mean_abs_deviation_deg));
+        &out, absl::StrFormat("%-30s %6d %8d %11.4f %9.4f %12.4f %9d %12.4f %10d %9d", r->label,
+                              agents, s.episodes, s.solved_rate, s.los_per_episode,
+                              s.los_steps_per_episode, s.nmac_episodes, s.mean_abs_deviation_deg,
+                              s.shield_overrides, s.unresolvable_components));
     if (city) {
       const double los_per_min =
           r->sim_minutes > 0 ? s.los_per_episode * s.episodes / r->sim_minutes : 0.0;
@@ -173,6 +177,8 @@ void WriteFiguresJson(const FlyRun& run, JsonWriter* json) {
   }
   j.EndObject();
   j.Field("total_actions", static_cast<int64_t>(s.total_actions));
+  j.Field("shield_overrides", static_cast<int64_t>(s.shield_overrides));
+  j.Field("unresolvable_components", static_cast<int64_t>(s.unresolvable_components));
   j.Field("decisions", run.decisions);
   j.Field("sim_minutes", run.sim_minutes);
   j.Field("new_conflicts", run.new_conflicts);

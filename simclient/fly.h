@@ -39,6 +39,9 @@ struct RemoteOptions {
   std::string policy;        // RequestOptions.policy: "" = the active model
   double deadline_s = 10.0;  // per GetAdvisories call
   bool omit_graph = false;   // false: the reply's conflicts are compared with the local graph
+  // RequestOptions.shield: off unless asked, so that a policy name flies unshielded whatever
+  // the server's default (shield_option.h).
+  v1::ShieldMode shield = v1::SHIELD_MODE_OFF;
 };
 
 // A DecideFn backed by the service. Not thread-safe (one per episode loop).
@@ -62,6 +65,7 @@ class RemoteDecider {
   // (a different frame or standard on the two sides).
   int64_t graph_mismatches() const { return graph_mismatches_; }
   const LatencyHistogram& latency() const { return latency_; }
+  // By DecidedBy (shield_option.h): "dgn", "mvp+shield", ...
   const std::map<std::string, int64_t>& policies() const { return policies_; }
   const std::map<int64_t, int64_t>& versions() const { return versions_; }
 
@@ -124,7 +128,8 @@ absl::StatusOr<FlyRun> FlyEpisodes(const std::vector<Traffic>& initial, const De
 // "label  agents  episodes  solved_rate ..." rows.
 std::string FormatFlyTable(const std::vector<const FlyRun*>& runs, int agents, bool city);
 // The figures of one run as JSON fields of the current object (solved_rate, los_per_episode,
-// los_steps_per_episode, nmac_episodes, mean_abs_deviation_deg, and more).
+// los_steps_per_episode, nmac_episodes, mean_abs_deviation_deg, shield_overrides,
+// unresolvable_components, and more).
 void WriteFiguresJson(const FlyRun& run, JsonWriter* json);
 
 }  // namespace uavcr::sim

@@ -89,6 +89,7 @@ absl::StatusOr<RequestPool> BuildRequestPool(LoadMethod method, const PoolOption
     v1::RequestOptions request_options;
     request_options.set_policy(options.policy);
     request_options.set_omit_graph(options.omit_graph);
+    request_options.set_shield(options.shield);
     *request_options.mutable_frame_origin() = io::GeoToProto(traffic.origin);
     v1::TrafficSnapshot snapshot;
     io::TrafficToSnapshot(traffic, &snapshot);

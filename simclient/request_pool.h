@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "uavcr/v1/advisory_service.pb.h"
 
 namespace uavcr::sim {
 
@@ -36,6 +37,7 @@ struct PoolOptions {
   double city_side_m = 0.0;  // 0 = keep the default city density
   std::string policy;        // RequestOptions.policy ("" = the active model)
   bool omit_graph = false;
+  v1::ShieldMode shield = v1::SHIELD_MODE_UNSPECIFIED;  // RequestOptions.shield
   // Every n-th request (n > 0) carries a negative ground speed, which the service must refuse
   // with INVALID_ARGUMENT: exercises the error path and the per-code counting.
   int invalid_every = 0;

@@ -81,7 +81,12 @@ absl::StatusOr<Decision> DecisionFromResponse(const v1::GetAdvisoriesResponse& r
     if (adv.scores_size() == kNumActions) {
       for (int a = 0; a < kNumActions; ++a) d.scores[a] = adv.scores(a);
     }
+    d.shield_changed = adv.shield_changed();
+    if (adv.has_predicted_min_separation_m()) {
+      d.predicted_min_separation_m = adv.predicted_min_separation_m();
+    }
   }
+  decision.unresolvable_components = response.unresolvable_components();
   return decision;
 }
 

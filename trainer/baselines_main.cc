@@ -1,4 +1,5 @@
-// uavcr-baselines: evaluates the baseline policies (none, mvp, mvp_continuous) on the same
+// uavcr-baselines: evaluates the baseline policies (none, mvp, mvp_continuous, and the last two
+// wrapped by the verifying shield) on the same
 // generated scenarios (paper Algorithm 1, evaluation seed domain) and prints the paper's
 // figures (SPEC §9). Core only: no LibTorch.
 #include <charconv>
@@ -10,12 +11,14 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "io/text_file.h"
 #include "core/episode.h"
 #include "core/mvp.h"
 #include "core/scenario.h"
+#include "core/shield.h"
 #include "report/summary.h"
 
 namespace {
@@ -31,7 +34,9 @@ Flags:
   --episodes E            scenarios per agent count (default 1000)
   --seed S                base seed of the evaluation scenarios (default 1)
   --non-cooperative C     the last C UAVs of each scenario hold their track (default 0)
-  --policies LIST         comma-separated subset of none,mvp,mvp_continuous (default all)
+  --policies LIST         comma-separated subset of none, mvp, mvp_continuous, each also as
+                          NAME+shield (the verifying shield around it); default none, mvp,
+                          mvp+shield, mvp_continuous, mvp_continuous+shield
   --json FILE             also write the figures as JSON: one object for one agent count,
                           an array of objects (one per agent count, in order) for several
   --help                  this text
@@ -42,9 +47,23 @@ struct Flags {
   int episodes = 1000;
   uint64_t seed = 1;
   int non_cooperative = 0;
-  std::vector<std::string> policies = {"none", "mvp", "mvp_continuous"};
+  std::vector<std::string> policies = {"none", "mvp", "mvp+shield", "mvp_continuous",
+                                       "mvp_continuous+shield"};
   std::string json_path;
 };
+
+// "mvp" -> the resolver; "mvp+shield" -> the resolver wrapped by the shield; null for an
+// unknown name.
+std::shared_ptr<const uavcr::Policy> MakeNamedPolicy(std::string_view name,
+                                                     const uavcr::SeparationParams& separation) {
+  constexpr std::string_view kSuffix = "+shield";
+  const bool shielded =
+      name.size() > kSuffix.size() && name.substr(name.size() - kSuffix.size()) == kSuffix;
+  std::shared_ptr<const uavcr::Policy> base = uavcr::MakeBaselinePolicy(
+      shielded ? name.substr(0, name.size() - kSuffix.size()) : name, separation);
+  if (base == nullptr || !shielded) return base;
+  return uavcr::MakeShielded(std::move(base), separation);
+}
 
 [[noreturn]] void UsageError(const std::string& message) {
   std::cerr << "uavcr-baselines: " << message << "\n(see --help)\n";
@@ -111,7 +130,7 @@ Flags ParseFlags(int argc, char** argv) {
       flags.policies = SplitList(value);
       if (flags.policies.empty()) UsageError("--policies is empty");
       for (const std::string& p : flags.policies) {
-        if (!uavcr::MakeBaselinePolicy(p)) UsageError("--policies: unknown policy \"" + p + "\"");
+        if (!MakeNamedPolicy(p, {})) UsageError("--policies: unknown policy \"" + p + "\"");
       }
     } else if (name == "--json") {
       flags.json_path = std::string(value);
@@ -151,8 +170,8 @@ int main(int argc, char** argv) {
     report.seed = flags.seed;
     report.non_cooperative = flags.non_cooperative;
     for (const std::string& name : flags.policies) {
-      const std::unique_ptr<uavcr::Policy> policy =
-          uavcr::MakeBaselinePolicy(name, sim_options.separation);
+      const std::shared_ptr<const uavcr::Policy> policy =
+          MakeNamedPolicy(name, sim_options.separation);
       std::vector<uavcr::EpisodeStats> stats;
       stats.reserve(scenarios.size());
       for (size_t e = 0; e < scenarios.size(); ++e) {

@@ -130,11 +130,13 @@ absl::Status RunEvalCommand(const cli::Flags& f) {
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<report::PolicyResult> results;
-  results.push_back(EvaluatePolicy(*model->policy, scenarios, sim));
-  for (const char* name : {"mvp", "mvp_continuous", "none"}) {
-    std::unique_ptr<Policy> p = MakeBaselinePolicy(name, sim.separation);
-    results.push_back(EvaluatePolicy(*p, scenarios, sim));
+  // Each resolver beside its shielded twin ("dgn", "dgn+shield", ...); none unshielded.
+  for (const std::shared_ptr<const Policy>& p :
+       {model->policy, std::shared_ptr<const Policy>(MakeBaselinePolicy("mvp", sim.separation)),
+        std::shared_ptr<const Policy>(MakeBaselinePolicy("mvp_continuous", sim.separation))}) {
+    for (report::PolicyResult& r : EvaluateWithShield(p, scenarios, sim)) results.push_back(r);
   }
+  results.push_back(EvaluatePolicy(*MakeBaselinePolicy("none", sim.separation), scenarios, sim));
   if (baseline_lookahead > 0) {
     SimOptions b = sim;
     b.separation.lookahead_s = baseline_lookahead;

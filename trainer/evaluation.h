@@ -5,6 +5,7 @@
 #define UAVCR_TRAINER_EVALUATION_H_
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,12 @@ struct EvalSetup {
 // Flies `policy` on every scenario with `options` (its separation builds the graph).
 report::PolicyResult EvaluatePolicy(const Policy& policy, const std::vector<Scenario>& scenarios,
                             const SimOptions& options);
+
+// `policy`'s result, then its shielded twin's (MakeShielded with options.separation, named
+// policy->Name() + "+shield") on the same scenarios.
+std::vector<report::PolicyResult> EvaluateWithShield(std::shared_ptr<const Policy> policy,
+                                                     const std::vector<Scenario>& scenarios,
+                                                     const SimOptions& options);
 
 }  // namespace uavcr::trainer
 

@@ -291,6 +291,49 @@ TEST(ShieldTest, UnresolvableConflictIsCounted) {
       Shielded("mvp")->Decide(BuildConflictGraph(two, Standard()), two).unresolvable_components, 1);
 }
 
+TEST(ShieldTest, VerifyOfTheInnerProposalIsDecide) {
+  // The two stages the service times apart give Decide's result bit for bit.
+  const Traffic t = Make({Uav("A", 0, 0, 90, 10), Uav("B", 500, 0, 270, 10),
+                          Uav("C", 250, -250, 0, 10), Uav("D", 3000, 0, 90, 10)});
+  const ConflictGraph g = BuildConflictGraph(t, Standard());
+  for (const char* inner : {"none", "mvp", "mvp_continuous"}) {
+    const std::shared_ptr<const ShieldPolicy> shield = MakeShielded(
+        std::shared_ptr<const Policy>(MakeBaselinePolicy(inner, Standard())), Standard());
+    const Decision whole = shield->Decide(g, t);
+    const Decision staged = shield->Verify(g, t, shield->inner().Decide(g, t));
+    ASSERT_EQ(whole.uavs.size(), staged.uavs.size()) << inner;
+    EXPECT_EQ(whole.unresolvable_components, staged.unresolvable_components) << inner;
+    for (size_t i = 0; i < whole.uavs.size(); ++i) {
+      EXPECT_EQ(whole.uavs[i].action, staged.uavs[i].action) << inner << " " << i;
+      EXPECT_EQ(Bits(whole.uavs[i].target_track_deg), Bits(staged.uavs[i].target_track_deg));
+      EXPECT_EQ(whole.uavs[i].shield_changed, staged.uavs[i].shield_changed);
+      EXPECT_EQ(whole.uavs[i].predicted_min_separation_m,
+                staged.uavs[i].predicted_min_separation_m);
+    }
+  }
+  EXPECT_THROW(MakeShielded(std::shared_ptr<const Policy>(MakeBaselinePolicy("mvp")), {})
+                   ->Verify(g, t, Decision{}),
+               std::logic_error);
+}
+
+TEST(ShieldTest, EpisodesCountOverridesAndUnresolvableComponents) {
+  // "none" proposes holding a head-on course: the shield overrides it; the simulator counts
+  // the changed advisories, and the unresolvable head-on pair at 15 m/s 300 m apart.
+  SimOptions sim;
+  sim.separation = Standard();
+  const Traffic resolvable = Make({Uav("A", 0, 0, 90, 10), Uav("B", 800, 0, 270, 10)});
+  const EpisodeStats a = RunEpisode(resolvable, *Shielded("none"), sim).stats;
+  EXPECT_GT(a.shield_overrides, 0);
+  EXPECT_EQ(a.unresolvable_components, 0);
+  EXPECT_EQ(RunEpisode(resolvable, *MakeBaselinePolicy("none"), sim).stats.shield_overrides, 0);
+  const Traffic hopeless = Make({Uav("A", 0, 0, 90, 15), Uav("B", 300, 0, 270, 15)});
+  const EpisodeStats b = RunEpisode(hopeless, *Shielded("mvp"), sim).stats;
+  EXPECT_GE(b.unresolvable_components, 1);
+  const Summary s = Summarize({a, b});
+  EXPECT_EQ(s.shield_overrides, a.shield_overrides + b.shield_overrides);
+  EXPECT_EQ(s.unresolvable_components, a.unresolvable_components + b.unresolvable_components);
+}
+
 TEST(ShieldTest, ContinuousProposalIsReplacedByADiscreteTurn) {
   // The proposal (a 3 deg nudge held) does not resolve the head-on pair: what goes out is one
   // of the three discrete actions, with the action's target track.

@@ -144,6 +144,8 @@ TEST_F(AdvisoryServiceTest, OmitGraphLeavesOutConflictsAndTheirIndices) {
 TEST_F(AdvisoryServiceTest, BaselinePoliciesCanBeAskedForByName) {
   GetAdvisoriesRequest req = FourUavRequest();
   req.mutable_options()->set_policy("none");
+  // The baselines' own advisories (the shield would turn "none"'s).
+  req.mutable_options()->set_shield(uavcr::v1::SHIELD_MODE_OFF);
   GetAdvisoriesResponse r;
   ASSERT_TRUE(Advise(req, &r).ok());
   EXPECT_EQ(r.source().policy(), "none");
@@ -157,6 +159,85 @@ TEST_F(AdvisoryServiceTest, BaselinePoliciesCanBeAskedForByName) {
   EXPECT_EQ(r.source().policy(), "mvp_continuous");
   ASSERT_EQ(r.advisories_size(), 4);
   for (const auto& a : r.advisories()) EXPECT_EQ(a.action(), uavcr::v1::ADVISORY_ACTION_TRACK);
+}
+
+TEST_F(AdvisoryServiceTest, TheShieldIsOnByDefaultAndSaysWhatItPredicts) {
+  GetAdvisoriesResponse r;
+  ASSERT_TRUE(Advise(FourUavRequest(), &r).ok());
+  EXPECT_EQ(r.source().policy(), "mvp");
+  EXPECT_TRUE(r.source().shield());
+  EXPECT_GT(r.timing().shield_s(), 0.0);
+  EXPECT_GE(r.timing().total_s(), r.timing().policy_s() + r.timing().shield_s());
+  ASSERT_EQ(r.advisories_size(), 4);
+  for (const auto& a : r.advisories()) {
+    ASSERT_TRUE(a.has_predicted_min_separation_m()) << a.uav_id();
+    EXPECT_GE(a.predicted_min_separation_m(), 0.0);
+  }
+  // Off on request: the proto defaults, as an older server would answer.
+  GetAdvisoriesRequest req = FourUavRequest();
+  req.mutable_options()->set_shield(uavcr::v1::SHIELD_MODE_OFF);
+  ASSERT_TRUE(Advise(req, &r).ok());
+  EXPECT_FALSE(r.source().shield());
+  EXPECT_EQ(r.timing().shield_s(), 0.0);
+  EXPECT_EQ(r.unresolvable_components(), 0);
+  for (const auto& a : r.advisories()) {
+    EXPECT_FALSE(a.has_predicted_min_separation_m());
+    EXPECT_FALSE(a.shield_changed());
+  }
+}
+
+TEST_F(AdvisoryServiceTest, TheShieldTurnsAHoldThatLosesSeparation) {
+  GetAdvisoriesRequest req = FourUavRequest();
+  req.mutable_options()->set_policy("none");
+  GetAdvisoriesResponse r;
+  ASSERT_TRUE(Advise(req, &r).ok());
+  EXPECT_EQ(r.source().policy(), "none");
+  EXPECT_TRUE(r.source().shield());
+  int changed = 0;
+  for (const auto& a : r.advisories()) {
+    if (!a.shield_changed()) {
+      EXPECT_EQ(a.action(), uavcr::v1::ADVISORY_ACTION_NONE);
+      continue;
+    }
+    ++changed;
+    // A changed advisory is a discrete turn or hold with its target track.
+    const double delta = a.action() == uavcr::v1::ADVISORY_ACTION_LEFT    ? -15.0
+                         : a.action() == uavcr::v1::ADVISORY_ACTION_RIGHT ? 15.0
+                                                                          : 0.0;
+    EXPECT_NEAR(a.delta_track_deg(), delta, 1e-6) << a.uav_id();
+  }
+  EXPECT_GT(changed, 0);
+  // A continuous policy's changed advisories are discrete too; the kept ones stay TRACK.
+  req.mutable_options()->set_policy("mvp_continuous");
+  ASSERT_TRUE(Advise(req, &r).ok());
+  for (const auto& a : r.advisories()) {
+    EXPECT_EQ(a.action() == uavcr::v1::ADVISORY_ACTION_TRACK, !a.shield_changed()) << a.uav_id();
+  }
+}
+
+TEST_F(AdvisoryServiceTest, AnUnknownShieldModeIsInvalid) {
+  GetAdvisoriesRequest req = FourUavRequest();
+  req.mutable_options()->set_shield(static_cast<uavcr::v1::ShieldMode>(7));
+  GetAdvisoriesResponse r;
+  const grpc::Status st = Advise(req, &r);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("options.shield=7"), std::string::npos) << st.error_message();
+}
+
+TEST(AdvisoryServiceShieldOff, AServerWithTheShieldOffShieldsOnlyOnRequest) {
+  server::ServerConfig config = test_support::TestServerConfig();
+  config.shield = false;
+  auto s = TestServer::Start(config);
+  ASSERT_TRUE(s.ok()) << s.status();
+  ASSERT_TRUE((*s)->WaitServing());
+  auto stub = (*s)->Advisory();
+  GetAdvisoriesRequest req = FourUavRequest();
+  GetAdvisoriesResponse r;
+  ASSERT_TRUE(stub->GetAdvisories(ContextWithDeadline().get(), req, &r).ok());
+  EXPECT_FALSE(r.source().shield());
+  req.mutable_options()->set_shield(uavcr::v1::SHIELD_MODE_ON);
+  ASSERT_TRUE(stub->GetAdvisories(ContextWithDeadline().get(), req, &r).ok());
+  EXPECT_TRUE(r.source().shield());
 }
 
 TEST_F(AdvisoryServiceTest, AskingForTheDgnWithoutAModelIsUnavailable) {

@@ -35,6 +35,16 @@ TEST(ServerConfig, DefaultsAreThoseDocumented) {
   EXPECT_FALSE(c->help);
 }
 
+TEST(ServerConfig, ShieldIsOnByDefaultAndTakesOnOrOff) {
+  EXPECT_TRUE(Parse({})->shield);
+  EXPECT_FALSE(Parse({"--shield=off"})->shield);
+  EXPECT_FALSE(Parse({}, {{"UAVCR_SHIELD", "off"}})->shield);
+  EXPECT_TRUE(Parse({"--shield", "on"}, {{"UAVCR_SHIELD", "off"}})->shield);
+  const auto bad = Parse({"--shield=maybe"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("shield"), std::string::npos) << bad.status();
+}
+
 TEST(ServerConfig, FlagsWinOverEnvironmentVariables) {
   const auto c =
       Parse({"--listen=127.0.0.1:7000", "--max-uavs", "50"}, {{"UAVCR_LISTEN", "127.0.0.1:6000"},

@@ -59,12 +59,14 @@ TEST_F(MetricsTest, EveryNamedSeriesExistsFromTheStart) {
     }
     EXPECT_EQ(m.at(SeriesKey("uavcr_request_duration_seconds_count", {{"method", method}})), 0);
   }
-  for (const char* stage : {"validate", "detect", "policy"}) {
+  for (const char* stage : {"validate", "detect", "policy", "shield"}) {
     EXPECT_EQ(m.at(SeriesKey("uavcr_stage_duration_seconds_count", {{"stage", stage}})), 0);
   }
   for (const char* name : {"uavcr_snapshot_uavs_count", "uavcr_snapshot_conflicts_count",
                            "uavcr_model_swaps_total", "uavcr_model_refused_loads_total",
-                           "uavcr_fallback_decisions_total", "uavcr_inflight_requests"}) {
+                           "uavcr_fallback_decisions_total", "uavcr_inflight_requests",
+                           "uavcr_shield_overrides_total",
+                           "uavcr_unresolvable_components_total"}) {
     EXPECT_EQ(m.at(name), 0.0) << name;
   }
   EXPECT_EQ(m.at("uavcr_serving"), 1.0);
@@ -115,6 +117,8 @@ TEST_F(MetricsTest, CountsFollowTheRequests) {
   EXPECT_EQ(m.at(SeriesKey("uavcr_stage_duration_seconds_count", {{"stage", "validate"}})), 6);
   EXPECT_EQ(m.at(SeriesKey("uavcr_stage_duration_seconds_count", {{"stage", "detect"}})), 6);
   EXPECT_EQ(m.at(SeriesKey("uavcr_stage_duration_seconds_count", {{"stage", "policy"}})), 5);
+  // The shield is on by default: it checked every decision.
+  EXPECT_EQ(m.at(SeriesKey("uavcr_stage_duration_seconds_count", {{"stage", "shield"}})), 5);
   EXPECT_EQ(m.at("uavcr_snapshot_uavs_count"), 6);
   EXPECT_EQ(m.at("uavcr_snapshot_uavs_sum"), 24);
   EXPECT_EQ(m.at("uavcr_snapshot_conflicts_sum"), 36);  // 6 conflicts each
@@ -122,6 +126,31 @@ TEST_F(MetricsTest, CountsFollowTheRequests) {
   EXPECT_EQ(m.at(SeriesKey("uavcr_snapshot_conflicts_bucket", {{"le", "8"}})), 6);
   EXPECT_EQ(m.at("uavcr_fallback_decisions_total"), 5);  // no model: mvp decided
   EXPECT_EQ(m.at("uavcr_inflight_requests"), 0);
+}
+
+TEST_F(MetricsTest, ShieldOverridesAndUnresolvableComponentsAreCounted) {
+  auto stub = server_->Advisory();
+  const auto before = test_support::ParsePrometheusText(Scrape());
+  // "none" holds the two head-on pairs: the shield turns them.
+  auto req = FourUavRequest();
+  req.mutable_options()->set_policy("none");
+  uavcr::v1::GetAdvisoriesResponse r;
+  ASSERT_TRUE(stub->GetAdvisories(ContextWithDeadline().get(), req, &r).ok());
+  int changed = 0;
+  for (const auto& a : r.advisories()) changed += a.shield_changed();
+  ASSERT_GT(changed, 0);
+  const int unresolvable = r.unresolvable_components();
+  // Unshielded on request: nothing counted, no shield stage.
+  req.mutable_options()->set_shield(uavcr::v1::SHIELD_MODE_OFF);
+  ASSERT_TRUE(stub->GetAdvisories(ContextWithDeadline().get(), req, &r).ok());
+  const auto after = test_support::ParsePrometheusText(Scrape());
+  const std::string stage = SeriesKey("uavcr_stage_duration_seconds_count", {{"stage", "shield"}});
+  EXPECT_EQ(after.at(stage) - before.at(stage), 1);
+  EXPECT_EQ(after.at("uavcr_shield_overrides_total") - before.at("uavcr_shield_overrides_total"),
+            changed);
+  EXPECT_EQ(after.at("uavcr_unresolvable_components_total") -
+                before.at("uavcr_unresolvable_components_total"),
+            unresolvable);
 }
 
 TEST_F(MetricsTest, NoLabelCarriesAUavOrRequestIdentity) {
@@ -152,7 +181,7 @@ TEST_F(MetricsTest, EveryFamilyIsAUavcrMetricAndOnlyMetricsIsServed) {
     ++families;
     EXPECT_TRUE(absl::StartsWith(line, "# TYPE uavcr_")) << line;
   }
-  EXPECT_EQ(families, 10);  // the 11 of server/metrics.h but uavcr_model_info: no model
+  EXPECT_EQ(families, 12);  // the 13 of server/metrics.h but uavcr_model_info: no model
   auto other = test_support::HttpGet("127.0.0.1", server_->server().metrics_port(), "/");
   ASSERT_TRUE(other.ok()) << other.status();
   EXPECT_EQ(other->status, 404);

@@ -1,7 +1,8 @@
 // End to end with the real binaries: `uavcr-sim fly` through a spawned `uavcr-server` gives
 // the figures of the in-process evaluations, `uavcr-train eval` for the model and
-// `uavcr-baselines` for mvp, on the same seeds (one pipeline, three front doors). A
-// comparison whose binary is not built is skipped.
+// `uavcr-baselines` for mvp, on the same seeds (one pipeline, three front doors), unshielded
+// and with the verifying shield ("dgn+shield", "mvp+shield"). A comparison whose binary is
+// not built is skipped.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -49,6 +50,10 @@ void ExpectSameFigures(const Json& fly, const Json& eval, const std::string& wha
   EXPECT_EQ(fly["nmac_episodes"].AsNumber(), eval["nmac_episodes"].AsNumber()) << what;
   EXPECT_EQ(fly["solved"].AsNumber(), eval["solved"].AsNumber()) << what;
   EXPECT_EQ(fly["total_actions"].AsNumber(), eval["total_actions"].AsNumber()) << what;
+  EXPECT_EQ(fly["shield_overrides"].AsNumber(), eval["shield_overrides"].AsNumber()) << what;
+  EXPECT_EQ(fly["unresolvable_components"].AsNumber(),
+            eval["unresolvable_components"].AsNumber())
+      << what;
 }
 
 class FlyEvalE2eTest : public ::testing::Test {
@@ -118,6 +123,28 @@ TEST_F(FlyEvalE2eTest, FlyThroughTheServiceEqualsTrainEvalForTheModel) {
   ExpectSameFigures(fly, eval["policies"]["dgn"], "dgn");
 }
 
+// The shield in the service and in the in-process evaluation is one implementation: fly with
+// "NAME+shield" equals eval's "NAME+shield" keys, and the plain names stay unshielded.
+TEST_F(FlyEvalE2eTest, ShieldedFlightsThroughTheServiceEqualTrainEval) {
+  if (!fs::exists(kBin / "uavcr-train")) GTEST_SKIP() << "uavcr-train not built";
+  const fs::path out = dir_.path() / "eval_shield.json";
+  ASSERT_TRUE(RunToExit({(kBin / "uavcr-train").string(), "eval", "--model",
+                         (dir_.path() / "models" / "dgn" / "1").string(), "--agents", "3",
+                         "--episodes", "30", "--seed", "5", "--json", out.string()}));
+  const Json eval = ReadJson(out);
+  double overrides = 0;
+  for (const char* policy : {"dgn+shield", "mvp+shield"}) {
+    const Json fly = Fly(policy, std::string("fly_") + policy);
+    EXPECT_EQ(fly["decided_by"][policy].AsNumber(), fly["requests"].AsNumber()) << policy;
+    ExpectSameFigures(fly, eval["policies"][policy], policy);
+    overrides += fly["shield_overrides"].AsNumber();
+  }
+  EXPECT_GT(overrides, 0);  // the shield acted: the comparison is not vacuous
+  const Json plain = Fly("mvp", "fly_mvp_plain");
+  EXPECT_EQ(plain["shield_overrides"].AsNumber(), 0);
+  ExpectSameFigures(plain, eval["policies"]["mvp"], "mvp unshielded");
+}
+
 // A scenario file written by `uavcr-sim scenarios` is one scenario set for both front doors:
 // 4 UAVs with one non-cooperative, a set neither the flags above nor eval's defaults make.
 TEST_F(FlyEvalE2eTest, FlyAndTrainEvalFlyTheSameScenarioFile) {
@@ -150,6 +177,11 @@ TEST_F(FlyEvalE2eTest, FlyThroughTheServiceEqualsTheBaselineEvaluationForMvp) {
   ASSERT_TRUE(RunToExit({(kBin / "uavcr-baselines").string(), "--agents", "3", "--episodes", "30",
                          "--seed", "5", "--policies", "mvp", "--json", out.string()}));
   ExpectSameFigures(fly, ReadJson(out)["policies"]["mvp"], "mvp");
+  const Json shielded = Fly("mvp+shield", "fly_mvp_shield");
+  const fs::path out2 = dir_.path() / "baselines_shield.json";
+  ASSERT_TRUE(RunToExit({(kBin / "uavcr-baselines").string(), "--agents", "3", "--episodes", "30",
+                         "--seed", "5", "--policies", "mvp+shield", "--json", out2.string()}));
+  ExpectSameFigures(shielded, ReadJson(out2)["policies"]["mvp+shield"], "mvp+shield");
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "model/model_store.h"
 #include "io/text_file.h"
 #include "core/mvp.h"
+#include "core/shield.h"
 #include "simclient/commands.h"
 #include "tests/support/json_lite.h"
 #include "tests/support/server_harness.h"
@@ -60,6 +61,8 @@ void ExpectSameEpisodes(const FlyRun& remote, const FlyRun& local) {
     EXPECT_EQ(a.deviation_samples, b.deviation_samples) << "episode " << i;
     EXPECT_DOUBLE_EQ(a.deviation_sum_deg, b.deviation_sum_deg) << "episode " << i;
     EXPECT_NEAR(a.min_separation_m, b.min_separation_m, 1e-6) << "episode " << i;
+    EXPECT_EQ(a.shield_overrides, b.shield_overrides) << "episode " << i;
+    EXPECT_EQ(a.unresolvable_components, b.unresolvable_components) << "episode " << i;
   }
   EXPECT_EQ(remote.summary.solved, local.summary.solved);
   EXPECT_EQ(remote.summary.los_per_episode, local.summary.los_per_episode);
@@ -134,6 +137,34 @@ TEST_F(FlyTest, DgnModelThroughTheServiceGivesTheInProcessFigures) {
   const FlyRun local = FlyLocal(initial, *loaded->policy, sim);
   ExpectSameEpisodes(through, local);
   EXPECT_GT(through.summary.total_actions, 0);
+}
+
+TEST_F(FlyTest, ShieldedPoliciesThroughTheServiceGiveTheInProcessFigures) {
+  auto loaded = model::LoadModel(root_->path() / "dgn" / "1");
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  const std::vector<Traffic> initial = Initial(EvalScenarios(4, 20, 8, 0));
+  int64_t overrides = 0;
+  for (const char* name : {"", "mvp", "mvp_continuous"}) {
+    RemoteDecider remote(server_->channel(),
+                         RemoteOptions{name, 30.0, false, v1::SHIELD_MODE_ON});
+    auto separation = remote.ProbeSeparation(initial.front());
+    ASSERT_TRUE(separation.ok()) << separation.status();
+    SimOptions sim;
+    sim.separation = *separation;
+    const FlyRun through = FlyRemote(&remote, initial, sim);
+    ASSERT_TRUE(remote.status().ok()) << remote.status();
+    const std::string inner = *name ? name : "dgn";
+    EXPECT_EQ(remote.policies().at(inner + "+shield"), remote.requests()) << inner;
+    const std::shared_ptr<const Policy> base =
+        *name ? std::shared_ptr<const Policy>(MakeBaselinePolicy(name, *separation))
+              : loaded->policy;
+    const FlyRun local = FlyLocal(initial, *MakeShielded(base, *separation), sim);
+    SCOPED_TRACE(inner + "+shield");
+    ExpectSameEpisodes(through, local);
+    overrides += through.summary.shield_overrides;
+  }
+  // Not vacuous: the shield changed advisories somewhere.
+  EXPECT_GT(overrides, 0);
 }
 
 TEST_F(FlyTest, CommandWritesFiguresJsonAndOnePicturePerEpisode) {

@@ -39,6 +39,27 @@ TEST_F(DecisionFromResponseTest, MapsActionsByIdAndLeavesOthersHolding) {
   EXPECT_EQ(d->uavs[1].target_track_deg, traffic_.uavs[1].track_deg);
 }
 
+TEST_F(DecisionFromResponseTest, CarriesTheShieldsVerdict) {
+  v1::GetAdvisoriesResponse r;
+  r.set_unresolvable_components(2);
+  v1::Advisory* changed = r.add_advisories();
+  changed->set_uav_id(traffic_.uavs[0].id);
+  changed->set_action(v1::ADVISORY_ACTION_RIGHT);
+  changed->set_delta_track_deg(15.0);
+  changed->set_shield_changed(true);
+  changed->set_predicted_min_separation_m(312.5);
+  v1::Advisory* plain = r.add_advisories();
+  plain->set_uav_id(traffic_.uavs[1].id);
+  plain->set_action(v1::ADVISORY_ACTION_NONE);
+  auto d = DecisionFromResponse(r, traffic_);
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->unresolvable_components, 2);
+  EXPECT_TRUE(d->uavs[0].shield_changed);
+  EXPECT_EQ(d->uavs[0].predicted_min_separation_m, 312.5);
+  EXPECT_FALSE(d->uavs[1].shield_changed);
+  EXPECT_FALSE(d->uavs[1].predicted_min_separation_m.has_value());
+}
+
 TEST_F(DecisionFromResponseTest, TrackAdvisoriesTurnToTheLocalGridAndTakeTheScoresAction) {
   const LocalFrame frame(traffic_.origin);
   const UavState& u = traffic_.uavs[1];
