@@ -841,14 +841,21 @@ ShieldPolicy::ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions op
   if (!(o.comfort_margin_m >= 0.0) || !std::isfinite(o.comfort_margin_m)) {
     fail("comfort_margin_m=" + std::to_string(o.comfort_margin_m) + " must be finite, >= 0");
   }
-  if (!(o.separation.radius_m > 0.0)) fail("separation.radius_m must be positive");
 }
 
-std::shared_ptr<const ShieldPolicy> MakeShielded(std::shared_ptr<const Policy> inner,
-                                                 const SeparationParams& separation) {
-  ShieldOptions options;
-  options.separation = separation;
-  return std::make_shared<const ShieldPolicy>(std::move(inner), options);
+std::shared_ptr<const ShieldPolicy> MakeShielded(std::shared_ptr<const Policy> inner) {
+  return std::make_shared<const ShieldPolicy>(std::move(inner));
+}
+
+void RegisterShielded(PolicyRegistry* registry) {
+  const auto base = std::make_shared<const PolicyRegistry>(*registry);
+  for (const std::string& name : base->Names()) {
+    registry->Register(name + std::string(kShieldSuffix),
+                       [base, name](const SeparationParams& separation) {
+                         return std::make_unique<ShieldPolicy>(
+                             std::shared_ptr<const Policy>(base->Make(name, separation)));
+                       });
+  }
 }
 
 std::string ShieldPolicy::Name() const { return inner_->Name() + "+shield"; }
@@ -867,7 +874,7 @@ Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic
   }
   const std::vector<std::vector<int>> components = graph.Components();
   if (components.empty()) return decision;
-  const SeparationParams& sep = graph.separation() ? *graph.separation() : options_.separation;
+  const SeparationParams& sep = graph.separation();
   // Taken after the inner policy ran, so a shield inside a shield does not share it.
   Scratch& scratch = ThreadScratch();
   Run run(options_, sep, traffic, decision, scratch);

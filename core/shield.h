@@ -64,8 +64,8 @@
 // got (the proposal held, or the chosen plan): exact when below radius + comfort_margin_m;
 // otherwise a value at least that large (+infinity when no UAV comes within reach).
 //
-// Separation standard: the graph's (ConflictGraph::separation()) when it carries one, else
-// ShieldOptions::separation.
+// Separation standard: the conflict graph's (ConflictGraph::separation()), the one detection
+// used.
 //
 // Limits. The plans assume the UAV keeps its advisories; a UAV that drops out of the conflict
 // graph before a multi-decision plan ends holds its track (SPEC §3), which can cut the plan
@@ -91,6 +91,7 @@
 #include "core/cpa.h"
 #include "core/params.h"
 #include "core/policy.h"
+#include "core/policy_registry.h"
 #include "core/traffic.h"
 
 namespace uavcr {
@@ -106,19 +107,19 @@ struct ShieldOptions {
   double comfort_margin_m = 30.0;
   double decision_interval_s = kDecisionIntervalS;
   double yaw_rate_deg_per_s = kMaxYawRateDegPerS;
-  // Used when the conflict graph carries no separation standard.
-  SeparationParams separation{};
 };
 
 class ShieldPolicy final : public Policy {
  public:
   // Throws std::invalid_argument for a null inner policy or unusable options (non-positive
-  // times, yaw rate, radius or budget, max_turns outside [1, 12], a horizon not beyond
+  // times, yaw rate or budget, max_turns outside [1, 12], a horizon not beyond
   // max_turns - 1 decisions, a negative margin).
   ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions options = {});
 
   // The inner policy's name + "+shield", e.g. "dgn+shield".
   std::string Name() const override;
+  // The inner policy's: a kept proposal is sent as the inner policy made it.
+  bool continuous() const override { return inner_->continuous(); }
   // The inner decision with the shield's verdict per component (see above). Every UAV gets
   // an entry; advised UAVs carry shield_changed and predicted_min_separation_m. Throws
   // std::logic_error when the inner policy returns a decision of the wrong size.
@@ -137,11 +138,15 @@ class ShieldPolicy final : public Policy {
   ShieldOptions options_;
 };
 
-// `inner` wrapped by the shield with default options, `separation` standing in for a graph
-// that carries no standard: the one way the service, `uavcr-train eval` and `uavcr-baselines`
-// build their "+shield" policies.
-std::shared_ptr<const ShieldPolicy> MakeShielded(std::shared_ptr<const Policy> inner,
-                                                 const SeparationParams& separation);
+inline constexpr std::string_view kShieldSuffix = "+shield";
+
+// `inner` wrapped by the shield with default options: the one way the service,
+// `uavcr-train eval` and `uavcr-baselines` build their "+shield" policies.
+std::shared_ptr<const ShieldPolicy> MakeShielded(std::shared_ptr<const Policy> inner);
+
+// Registers after the names of `registry`, for each of them in order, NAME + "+shield":
+// MakeShielded around NAME's policy ("dgn+shield", "mvp+shield", ...).
+void RegisterShielded(PolicyRegistry* registry);
 
 }  // namespace uavcr
 

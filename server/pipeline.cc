@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/conflict_graph.h"
+#include "core/dgn_eigen.h"
 #include "core/geodesy.h"
 #include "core/mvp.h"
 #include "server/convert.h"
@@ -58,11 +59,6 @@ void SetApplied(const SeparationParams& sep, Response* r) {
   r->set_lookahead_s(sep.lookahead_s);
 }
 
-bool SameSeparation(const SeparationParams& a, const SeparationParams& b) {
-  return a.radius_m == b.radius_m && a.half_height_m == b.half_height_m &&
-         a.lookahead_s == b.lookahead_s;
-}
-
 // Runs `body`, turning an exception into a status: the server never dies of one request.
 template <typename F>
 absl::Status Guarded(std::string_view method, F&& body) {
@@ -84,17 +80,16 @@ absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
                                           FallbackPolicy fallback,
                                           const BaselinePolicies& server_baselines) {
   PolicyChoice c;
-  if (requested.empty() || requested == "dgn") {
+  if (requested.empty() || requested == kDgnPolicyName) {
     if (model) {
       c.policy = model->policy.get();
-      c.name = "dgn";
+      c.name = c.policy->Name();
       c.defaults = model->separation;
-      c.shielded = model->shielded_policy ? model->shielded_policy
-                                          : MakeShielded(model->policy, model->separation);
+      c.shielded = model->shielded_policy ? model->shielded_policy : MakeShielded(model->policy);
       c.model = std::move(model);
       return c;
     }
-    if (requested == "dgn") {
+    if (!requested.empty()) {
       return absl::UnavailableError("no DGN model is active (policy \"dgn\" was asked for)");
     }
     switch (fallback) {
@@ -102,39 +97,32 @@ absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
         return absl::UnavailableError(
             "no model is active and the server's fallback policy is \"unavailable\"");
       case FallbackPolicy::kMvp:
-        c.policy = server_baselines.mvp.get();
-        c.name = "mvp";
+        c.policy = server_baselines.Get(kMvpPolicyName);
         break;
       case FallbackPolicy::kNone:
-        c.policy = server_baselines.none.get();
-        c.name = "none";
+        c.policy = server_baselines.Get(kNonePolicyName);
         break;
     }
+    c.name = c.policy->Name();
     c.shielded = server_baselines.GetShielded(c.name);
     c.fallback = true;
-    c.defaults = server_baselines.separation;
-    return c;
+    return c;  // core's default standard
   }
   // A baseline by name, with the active model's separation standard when there is one.
-  const BaselinePolicies& b = model ? model->baselines : server_baselines;
-  c.policy = b.Get(requested);
+  c.policy = server_baselines.Get(requested);
   if (c.policy == nullptr) {
     return absl::InvalidArgumentError(
         absl::StrCat("unknown policy \"", std::string(requested), "\""));
   }
-  c.name = std::string(requested);
-  c.shielded = b.GetShielded(requested);
-  c.continuous = requested == "mvp_continuous";
-  c.defaults = b.separation;
+  c.name = c.policy->Name();
+  c.shielded = server_baselines.GetShielded(c.name);
+  if (model) c.defaults = model->separation;
   c.model = std::move(model);
   return c;
 }
 
 AdvisoryPipeline::AdvisoryPipeline(Options options, const ModelRegistry* registry, Metrics* metrics)
-    : options_(std::move(options)),
-      registry_(registry),
-      metrics_(metrics),
-      server_baselines_(BaselinePolicies::Make(SeparationParams{})) {}
+    : options_(std::move(options)), registry_(registry), metrics_(metrics) {}
 
 absl::Time AdvisoryPipeline::Now() const { return options_.clock ? options_.clock() : absl::Now(); }
 
@@ -175,23 +163,10 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   const double detect_s = Since(t1);
   if (cancelled()) return CancelledBefore("policy");
 
-  // A baseline resolver with an overridden standard resolves for that standard.
   const bool shield_on = ShieldOn(options.shield(), options_.shield);
-  std::shared_ptr<const Policy> own;
-  std::shared_ptr<const ShieldPolicy> own_shielded;
+  // The graph carries `sep`: a baseline resolves for an overridden standard as it is.
   const Policy* policy = choice->policy;
   const ShieldPolicy* shield = shield_on ? choice->shielded.get() : nullptr;
-  if ((choice->name == "mvp" || choice->name == "mvp_continuous") &&
-      !SameSeparation(sep, choice->defaults)) {
-    own = MakeBaselinePolicy(choice->name, sep);
-    if (own != nullptr) {
-      policy = own.get();
-      if (shield_on) {
-        own_shielded = MakeShielded(own, sep);
-        shield = own_shielded.get();
-      }
-    }
-  }
   absl::StatusOr<StagedDecision> staged =
       DecideInStages(*policy, shield, choice->name, graph, traffic);
   if (!staged.ok()) return staged.status();
@@ -200,8 +175,8 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   const bool graph_out = !options.omit_graph();
   response->set_request_id(request.request_id());
   ToProtoTime(prepared->snapshot_time, response->mutable_time());
-  DecisionToProto(request.snapshot(), traffic, prepared->frame, graph, decision, choice->continuous,
-                  graph_out, response->mutable_advisories());
+  DecisionToProto(request.snapshot(), traffic, prepared->frame, graph, decision,
+                  policy->continuous(), graph_out, response->mutable_advisories());
   if (graph_out) {
     ConflictsToProto(traffic, graph, response->mutable_conflicts());
     CompoundConflictsToProto(traffic, compounds, response->mutable_compound_conflicts());
@@ -247,7 +222,7 @@ absl::Status AdvisoryPipeline::DetectImpl(const uavcr::v1::DetectConflictsReques
   const std::shared_ptr<const ServableModel> model =
       registry_ != nullptr ? registry_->Active() : nullptr;
   const SeparationParams sep =
-      ResolveSeparation(model ? model->separation : server_baselines_.separation, options);
+      ResolveSeparation(model ? model->separation : SeparationParams{}, options);
   if (absl::Status s = ValidatePairBudget(prepared->traffic, sep, options_.limits); !s.ok()) {
     return s;
   }

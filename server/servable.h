@@ -1,7 +1,7 @@
-// What a request runs on: a loaded model version and the baseline policies built for its
-// separation standard, or the server's baselines when no model is active. Built once (at
-// load, or at start), immutable, shared by every request that holds it: a request keeps the
-// servable it started with even when another one is activated meanwhile.
+// What a request runs on: a loaded model version (built once at load, immutable, shared by
+// every request that holds it: a request keeps the servable it started with even when another
+// one is activated meanwhile), and the baseline policies, which serve every model and request
+// alike (they resolve for the standard of each request's conflict graph).
 #ifndef UAVCR_SERVER_SERVABLE_H_
 #define UAVCR_SERVER_SERVABLE_H_
 
@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/cpa.h"
 #include "core/policy.h"
@@ -38,21 +39,24 @@ struct ModelVersionPath {
   std::filesystem::path dir;
 };
 
-// none, mvp and mvp_continuous for one separation standard, each also wrapped by the shield.
-struct BaselinePolicies {
-  SeparationParams separation;
-  std::shared_ptr<const Policy> none;
-  std::shared_ptr<const Policy> mvp;
-  std::shared_ptr<const Policy> mvp_continuous;
-  std::shared_ptr<const ShieldPolicy> none_shielded;
-  std::shared_ptr<const ShieldPolicy> mvp_shielded;
-  std::shared_ptr<const ShieldPolicy> mvp_continuous_shielded;
-
-  static BaselinePolicies Make(const SeparationParams& separation);
+// One of each of core's baselines (PolicyRegistry::Baselines()), built once, each also wrapped
+// by the verifying shield. Immutable.
+class BaselinePolicies {
+ public:
+  BaselinePolicies();
   // "none", "mvp", "mvp_continuous"; nullptr for any other name.
   const Policy* Get(std::string_view name) const;
-  // The shielded twin of Get(name); null for any other name.
+  // The shielded twin of Get(name) (name + "+shield"); null for any other name.
   std::shared_ptr<const ShieldPolicy> GetShielded(std::string_view name) const;
+  // In the registry's order; then the same shielded.
+  const std::vector<std::shared_ptr<const Policy>>& all() const { return policies_; }
+  const std::vector<std::shared_ptr<const ShieldPolicy>>& all_shielded() const {
+    return shielded_;
+  }
+
+ private:
+  std::vector<std::shared_ptr<const Policy>> policies_;
+  std::vector<std::shared_ptr<const ShieldPolicy>> shielded_;  // shielded_[i] wraps policies_[i]
 };
 
 struct ServableModel {
@@ -65,7 +69,6 @@ struct ServableModel {
   // only in servables built by hand, which then get a request-local one).
   std::shared_ptr<const Policy> policy;
   std::shared_ptr<const ShieldPolicy> shielded_policy;
-  BaselinePolicies baselines;
 };
 
 }  // namespace uavcr::server

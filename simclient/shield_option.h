@@ -10,11 +10,10 @@
 #include <string>
 #include <string_view>
 
+#include "core/shield.h"
 #include "uavcr/v1/advisory_service.pb.h"
 
 namespace uavcr::sim {
-
-inline constexpr std::string_view kShieldSuffix = "+shield";
 
 // "" -> UNSPECIFIED, "on" -> ON, "off" -> OFF; nullopt for anything else.
 std::optional<v1::ShieldMode> ParseShieldMode(std::string_view text);

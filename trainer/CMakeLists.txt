@@ -5,7 +5,7 @@ find_package(absl CONFIG REQUIRED)
 # uavcr-baselines: none / mvp / mvp_continuous on generated scenarios (the main job for now).
 add_executable(uavcr-baselines baselines_main.cc)
 target_link_libraries(uavcr-baselines
-  PRIVATE uavcr::report uavcr::io uavcr::core uavcr_warnings)
+  PRIVATE uavcr::report uavcr::io uavcr::core uavcr::cli uavcr_warnings)
 
 if(NOT UAVCR_WITH_TORCH)
   return()
@@ -24,7 +24,8 @@ add_library(uavcr_trainer_train STATIC
   learner.cc
   plots.cc
   replay_buffer.cc
-  train.cc)
+  train.cc
+  train_command.cc)
 add_library(uavcr::trainer_train ALIAS uavcr_trainer_train)
 target_compile_features(uavcr_trainer_train PUBLIC cxx_std_20)
 target_include_directories(uavcr_trainer_train PUBLIC ${PROJECT_SOURCE_DIR})

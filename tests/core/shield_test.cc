@@ -19,6 +19,7 @@
 #include "core/episode.h"
 #include "core/flight_path.h"
 #include "core/mvp.h"
+#include "core/policy_registry.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
 
@@ -56,7 +57,8 @@ SeparationParams Standard() {
 }
 
 std::shared_ptr<const Policy> Shielded(std::string_view inner, ShieldOptions options = {}) {
-  return std::make_shared<ShieldPolicy>(MakeBaselinePolicy(inner, Standard()), options);
+  return std::make_shared<ShieldPolicy>(PolicyRegistry::Baselines().Make(inner, Standard()),
+                                        options);
 }
 
 // An inner policy that proposes fixed target tracks for the UAVs in conflict.
@@ -64,6 +66,7 @@ class FixedPolicy final : public Policy {
  public:
   explicit FixedPolicy(std::map<std::string, double> target_deg) : target_(std::move(target_deg)) {}
   std::string Name() const override { return "fixed"; }
+  bool continuous() const override { return true; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override {
     Decision d = HoldAll(traffic);
     const std::vector<bool> advised = AdvisedMask(graph, traffic);
@@ -297,8 +300,8 @@ TEST(ShieldTest, VerifyOfTheInnerProposalIsDecide) {
                           Uav("C", 250, -250, 0, 10), Uav("D", 3000, 0, 90, 10)});
   const ConflictGraph g = BuildConflictGraph(t, Standard());
   for (const char* inner : {"none", "mvp", "mvp_continuous"}) {
-    const std::shared_ptr<const ShieldPolicy> shield = MakeShielded(
-        std::shared_ptr<const Policy>(MakeBaselinePolicy(inner, Standard())), Standard());
+    const std::shared_ptr<const ShieldPolicy> shield =
+        MakeShielded(PolicyRegistry::Baselines().Make(inner, Standard()));
     const Decision whole = shield->Decide(g, t);
     const Decision staged = shield->Verify(g, t, shield->inner().Decide(g, t));
     ASSERT_EQ(whole.uavs.size(), staged.uavs.size()) << inner;
@@ -311,7 +314,7 @@ TEST(ShieldTest, VerifyOfTheInnerProposalIsDecide) {
                 staged.uavs[i].predicted_min_separation_m);
     }
   }
-  EXPECT_THROW(MakeShielded(std::shared_ptr<const Policy>(MakeBaselinePolicy("mvp")), {})
+  EXPECT_THROW(MakeShielded(PolicyRegistry::Baselines().Make("mvp", Standard()))
                    ->Verify(g, t, Decision{}),
                std::logic_error);
 }
@@ -325,13 +328,30 @@ TEST(ShieldTest, EpisodesCountOverridesAndUnresolvableComponents) {
   const EpisodeStats a = RunEpisode(resolvable, *Shielded("none"), sim).stats;
   EXPECT_GT(a.shield_overrides, 0);
   EXPECT_EQ(a.unresolvable_components, 0);
-  EXPECT_EQ(RunEpisode(resolvable, *MakeBaselinePolicy("none"), sim).stats.shield_overrides, 0);
+  EXPECT_EQ(RunEpisode(resolvable, *PolicyRegistry::Baselines().Make("none", Standard()), sim)
+                .stats.shield_overrides,
+            0);
   const Traffic hopeless = Make({Uav("A", 0, 0, 90, 15), Uav("B", 300, 0, 270, 15)});
   const EpisodeStats b = RunEpisode(hopeless, *Shielded("mvp"), sim).stats;
   EXPECT_GE(b.unresolvable_components, 1);
   const Summary s = Summarize({a, b});
   EXPECT_EQ(s.shield_overrides, a.shield_overrides + b.shield_overrides);
   EXPECT_EQ(s.unresolvable_components, a.unresolvable_components + b.unresolvable_components);
+}
+
+TEST(ShieldTest, RegisteredTwinsAreTheInnerPoliciesShielded) {
+  PolicyRegistry registry = PolicyRegistry::Baselines();
+  RegisterShielded(&registry);
+  EXPECT_EQ(registry.Names(),
+            (std::vector<std::string>{"none", "mvp", "mvp_continuous", "none+shield", "mvp+shield",
+                                      "mvp_continuous+shield"}));
+  const std::unique_ptr<Policy> p = registry.Make("mvp_continuous+shield", Standard());
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->Name(), "mvp_continuous+shield");
+  EXPECT_TRUE(p->continuous());
+  const auto* shield = dynamic_cast<const ShieldPolicy*>(p.get());
+  ASSERT_NE(shield, nullptr);
+  EXPECT_EQ(shield->inner().Name(), "mvp_continuous");
 }
 
 TEST(ShieldTest, ContinuousProposalIsReplacedByADiscreteTurn) {
@@ -369,7 +389,7 @@ TEST(ShieldTest, SeparationStandardComesWithTheGraph) {
   // No standard on the graph: the options' 240 m apply and the shield turns someone.
   const Decision from_options = shield->Decide(ConflictGraph(2, edges), t);
   EXPECT_TRUE(from_options.uavs[0].shield_changed || from_options.uavs[1].shield_changed);
-  EXPECT_EQ(BuildConflictGraph(t, narrow).separation()->radius_m, 150.0);
+  EXPECT_EQ(BuildConflictGraph(t, narrow).separation().radius_m, 150.0);
 }
 
 // A generated compound conflict: the same input gives the same output, and so does the same

@@ -106,9 +106,7 @@ TEST_F(FlyTest, MvpThroughTheServiceGivesTheInProcessFigures) {
     EXPECT_EQ(remote.graph_mismatches(), 0);
     EXPECT_EQ(remote.policies().at("mvp"), remote.requests());
 
-    MvpOptions mvp_options;
-    mvp_options.separation = *separation;
-    const FlyRun local = FlyLocal(initial, MvpPolicy(mvp_options), sim);
+    const FlyRun local = FlyLocal(initial, MvpPolicy(), sim);
     ExpectSameEpisodes(through, local);
 
     // Not vacuous: advisories were given, and they changed the outcome.
@@ -156,9 +154,9 @@ TEST_F(FlyTest, ShieldedPoliciesThroughTheServiceGiveTheInProcessFigures) {
     const std::string inner = *name ? name : "dgn";
     EXPECT_EQ(remote.policies().at(inner + "+shield"), remote.requests()) << inner;
     const std::shared_ptr<const Policy> base =
-        *name ? std::shared_ptr<const Policy>(MakeBaselinePolicy(name, *separation))
+        *name ? std::shared_ptr<const Policy>(PolicyRegistry::Baselines().Make(name, *separation))
               : loaded->policy;
-    const FlyRun local = FlyLocal(initial, *MakeShielded(base, *separation), sim);
+    const FlyRun local = FlyLocal(initial, *MakeShielded(base), sim);
     SCOPED_TRACE(inner + "+shield");
     ExpectSameEpisodes(through, local);
     overrides += through.summary.shield_overrides;

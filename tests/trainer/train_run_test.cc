@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/eval_set.h"
 #include "io/message_json.h"
 #include "model/model_store.h"
 #include "io/scenario_file.h"
@@ -71,7 +72,7 @@ TEST(TrainRun, ShortTrainingBeatsNoResolutionOnHeldOutScenarios) {
   EXPECT_EQ(model->info.training().episodes(), 200);
   EXPECT_EQ(model->info.lookahead_s(), 20.0);
   EXPECT_EQ(model->info.feature_set(), "relative");
-  EvalSetup setup;
+  io::EvalSetSpec setup;
   setup.agents = 3;
   setup.episodes = 200;
   setup.seed = 12;
@@ -234,7 +235,7 @@ TEST(TrainRun, EvalFliesTheScenariosOfAFile) {
   auto read = io::ReadScenarioFile(file);
   ASSERT_TRUE(read.ok()) << read.status();
   read->resize(2);
-  const report::PolicyResult mvp = EvaluatePolicy(*MakeBaselinePolicy("mvp", sim.separation), *read, sim);
+  const report::PolicyResult mvp = EvaluatePolicy(MvpPolicy(), *read, sim);
   const auto& m = f.at("policies").struct_value().fields().at("mvp").struct_value().fields();
   EXPECT_EQ(m.at("los_steps_per_episode").number_value(), mvp.summary.los_steps_per_episode);
   EXPECT_EQ(m.at("solved").number_value(), mvp.summary.solved);
