@@ -217,11 +217,22 @@ struct Key {
   double deviation_deg = 0.0;
 };
 
+// Separations and deviations are ranked on a grid (1 cm, 0.001 degrees): the service's traffic
+// is the client's projected to WGS84 and back, some 1e-8 m off, and an exact comparison would
+// let that noise pick between two plans that are equal for any practical purpose (a mirror
+// pair of turns, say), so that the service and an in-process evaluation would fly different
+// episodes. Monotone, so a bound that cannot beat the best still cannot.
+constexpr double kSepGridM = 0.01;
+constexpr double kDeviationGridDeg = 0.001;
+
+double OnGrid(double x, double grid) { return std::isfinite(x) ? std::floor(x / grid) : x; }
+
 bool Better(const Key& x, const Key& y) {
   if (x.violations != y.violations) return x.violations < y.violations;
-  if (x.sep_m != y.sep_m) return x.sep_m > y.sep_m;
+  const double xs = OnGrid(x.sep_m, kSepGridM), ys = OnGrid(y.sep_m, kSepGridM);
+  if (xs != ys) return xs > ys;
   if (x.changes != y.changes) return x.changes < y.changes;
-  return x.deviation_deg < y.deviation_deg;
+  return OnGrid(x.deviation_deg, kDeviationGridDeg) < OnGrid(y.deviation_deg, kDeviationGridDeg);
 }
 
 Key WorstKey() {
@@ -843,10 +854,30 @@ ShieldPolicy::ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions op
   }
 }
 
+std::shared_ptr<const ShieldPolicy> MakeShielded(std::shared_ptr<const Policy> inner) {
+  return std::make_shared<const ShieldPolicy>(std::move(inner));
+}
+
+void RegisterShielded(PolicyRegistry* registry) {
+  const auto base = std::make_shared<const PolicyRegistry>(*registry);
+  for (const std::string& name : base->Names()) {
+    registry->Register(name + std::string(kShieldSuffix),
+                       [base, name](const SeparationParams& separation) {
+                         return std::make_unique<ShieldPolicy>(
+                             std::shared_ptr<const Policy>(base->Make(name, separation)));
+                       });
+  }
+}
+
 std::string ShieldPolicy::Name() const { return inner_->Name() + "+shield"; }
 
 Decision ShieldPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) const {
-  Decision decision = inner_->Decide(graph, traffic);
+  return Verify(graph, traffic, inner_->Decide(graph, traffic));
+}
+
+Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic,
+                              Decision proposal) const {
+  Decision decision = std::move(proposal);
   if (decision.uavs.size() != traffic.uavs.size()) {
     throw std::logic_error("ShieldPolicy: " + inner_->Name() + " returned " +
                            std::to_string(decision.uavs.size()) + " decisions for " +

@@ -1,12 +1,14 @@
 // The per-request pipeline behind the three RPCs, free of gRPC types:
 //
 //   validate (options, snapshot, extent) -> local frame + projection -> pair budget
-//     -> BuildConflictGraph -> FindCompoundConflicts -> Policy::Decide -> response
+//     -> BuildConflictGraph -> FindCompoundConflicts -> Policy::Decide
+//     -> the verifying shield (unless the request or the server turns it off) -> response
 //
 // The model is read once at the start of a request (one atomic load) and held to its end.
 // No policy is built per request: the DGN comes with the servable, the baselines are the
-// server's, and a request that overrides the separation standard gets it through the conflict
-// graph, which carries the standard it was detected with.
+// server's, each also wrapped by the verifying shield, and a request that overrides the
+// separation standard gets it through the conflict graph, which carries the standard it was
+// detected with.
 //
 // Thread safety: const methods; any number of requests run concurrently.
 #ifndef UAVCR_SERVER_PIPELINE_H_
@@ -39,6 +41,8 @@ struct PolicyChoice {
   bool fallback = false;
   SeparationParams defaults;                   // the request's standard unless it overrides it
   std::shared_ptr<const ServableModel> model;  // holds the model for the request
+  // `policy` wrapped by the verifying shield (applied when the request is shielded).
+  std::shared_ptr<const ShieldPolicy> shielded;
 };
 
 // requested: "" (the model, or the fallback), "dgn" (the model only) or a baseline name.
@@ -53,6 +57,8 @@ class AdvisoryPipeline {
   struct Options {
     ValidationLimits limits;
     FallbackPolicy fallback = FallbackPolicy::kMvp;
+    // Whether requests that do not say (RequestOptions.shield unset) are shielded.
+    bool shield = true;
     // Server clock (injected for tests); null = absl::Now.
     std::function<absl::Time()> clock;
   };

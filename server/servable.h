@@ -14,6 +14,7 @@
 
 #include "core/cpa.h"
 #include "core/policy.h"
+#include "core/shield.h"
 #include "uavcr/v1/model.pb.h"
 
 namespace uavcr::server {
@@ -38,17 +39,24 @@ struct ModelVersionPath {
   std::filesystem::path dir;
 };
 
-// One of each of core's baselines (PolicyRegistry::Baselines()), built once. Immutable.
+// One of each of core's baselines (PolicyRegistry::Baselines()), built once, each also wrapped
+// by the verifying shield. Immutable.
 class BaselinePolicies {
  public:
   BaselinePolicies();
   // "none", "mvp", "mvp_continuous"; nullptr for any other name.
   const Policy* Get(std::string_view name) const;
-  // In the registry's order.
-  const std::vector<std::unique_ptr<const Policy>>& all() const { return policies_; }
+  // The shielded twin of Get(name) (name + "+shield"); null for any other name.
+  std::shared_ptr<const ShieldPolicy> GetShielded(std::string_view name) const;
+  // In the registry's order; then the same shielded.
+  const std::vector<std::shared_ptr<const Policy>>& all() const { return policies_; }
+  const std::vector<std::shared_ptr<const ShieldPolicy>>& all_shielded() const {
+    return shielded_;
+  }
 
  private:
-  std::vector<std::unique_ptr<const Policy>> policies_;
+  std::vector<std::shared_ptr<const Policy>> policies_;
+  std::vector<std::shared_ptr<const ShieldPolicy>> shielded_;  // shielded_[i] wraps policies_[i]
 };
 
 struct ServableModel {
@@ -57,8 +65,10 @@ struct ServableModel {
   uavcr::v1::ModelInfo info;
   // The standard the model was trained for: the defaults of requests it serves.
   SeparationParams separation;
-  // The DGN (thread-safe, const).
+  // The DGN (thread-safe, const), and the same wrapped by the shield (core MakeShielded; null
+  // only in servables built by hand, which then get a request-local one).
   std::shared_ptr<const Policy> policy;
+  std::shared_ptr<const ShieldPolicy> shielded_policy;
 };
 
 }  // namespace uavcr::server

@@ -148,6 +148,12 @@ absl::Status ValidateOptions(const uavcr::v1::RequestOptions& options,
                                                    absl::CHexEscape(options.policy().substr(0, 64)),
                                                    "\" is not one of ", known));
   }
+  if (!uavcr::v1::ShieldMode_IsValid(options.shield())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("options.shield=", static_cast<int>(options.shield()),
+                     " is not SHIELD_MODE_UNSPECIFIED (0), SHIELD_MODE_ON (1) or "
+                     "SHIELD_MODE_OFF (2)"));
+  }
   if (options.has_separation()) {
     const auto& sep = options.separation();
     const std::string where = "options.separation.";

@@ -21,6 +21,7 @@
 #include "simclient/bluesky_scn.h"
 #include "simclient/fly.h"
 #include "simclient/load_generator.h"
+#include "simclient/shield_option.h"
 #include "simclient/swap_drill.h"
 
 namespace uavcr::sim {
@@ -33,6 +34,12 @@ using cli::kExitUsage;
 int Fail(std::ostream& err, const absl::Status& status) {
   err << "uavcr-sim: " << status.message() << "\n";
   return kExitFailed;
+}
+
+// p99 of the successful requests of `a` over those of `b` (0 without samples).
+double P99Ratio(const LoadReport& a, const LoadReport& b) {
+  const double pb = b.latency_ok.QuantileMs(0.99);
+  return pb > 0 ? a.latency_ok.QuantileMs(0.99) / pb : 0.0;
 }
 
 std::string MachineLine() {
@@ -52,6 +59,10 @@ auto Pool(M PoolOptions::*m) {
 }
 
 absl::Status CheckLoad(const cli::ParseContext&, LoadO& o) {
+  if (o.compare_shield && o.method != LoadMethod::kAdvisories &&
+      o.method != LoadMethod::kStream) {
+    return absl::InvalidArgumentError("--compare-shield needs --method advisories or stream");
+  }
   if (o.swap_every > absl::ZeroDuration() && o.admin.empty()) {
     return absl::InvalidArgumentError("--swap-every needs --admin HOST:PORT");
   }
@@ -82,6 +93,20 @@ cli::FlagTable<LoadO> MakeLoadFlags() {
       .DefaultMeans("(the active model)")
       .Switch("omit-graph", "ask for advisories only (RequestOptions.omit_graph)",
               Pool(&PoolOptions::omit_graph))
+      .Custom(
+          "shield", "on|off", "RequestOptions.shield of every request",
+          [](absl::string_view v, LoadO& o) -> absl::Status {
+            const std::optional<v1::ShieldMode> mode = ParseShieldMode({v.data(), v.size()});
+            if (!mode) return absl::InvalidArgumentError(absl::StrCat("\"", v, "\" is not on or off"));
+            o.pool.shield = *mode;
+            return absl::OkStatus();
+          },
+          [](const LoadO& o) -> std::string {
+            return o.pool.shield == v1::SHIELD_MODE_ON    ? "on"
+                   : o.pool.shield == v1::SHIELD_MODE_OFF ? "off"
+                                                          : "";
+          })
+      .DefaultMeans("(the server's default)")
       .Int("invalid-every", "N", "every n-th pool request is invalid on purpose (negative speed)",
            Pool(&PoolOptions::invalid_every))
       .Int("concurrency", "C", "requests in flight (closed loop); cap in open loop",
@@ -98,9 +123,14 @@ cli::FlagTable<LoadO> MakeLoadFlags() {
       .String("json", "FILE", "write the report as JSON to this file", &LoadO::json_path)
       .Switch("compare-health", "also measure --method health (the ceiling) and report the ratio",
               &LoadO::compare_health)
+      .Switch("compare-shield",
+              "alternate rounds with the shield off and on (RequestOptions.shield) and report "
+              "the ratios",
+              &LoadO::compare_shield)
       .Int("compare-rounds", "N",
-           "with --compare-health: alternate this many rounds of health and the method, "
-           "duration/N each, so that the machine's noise hits both alike",
+           "with --compare-health or --compare-shield: alternate this many rounds of the "
+           "reference and the method, duration/N each, so that the machine's noise hits both "
+           "alike",
            &LoadO::compare_rounds, {.lo = 1})
       .Duration("swap-every", "hot-swap drill: activate the next model version this often",
                 &LoadO::swap_every)
@@ -119,10 +149,13 @@ cli::FlagTable<LoadO> MakeLoadFlags() {
   return t;
 }
 
-// What a load run measured: the method's totals and, with --compare-health, the health
-// ceiling's, added up over the alternating rounds.
+// What a load run measured: the method's totals and, with --compare-health or
+// --compare-shield, the reference's (health, the ceiling; or the same requests unshielded),
+// added up over the alternating rounds.
 struct LoadRun {
   bool compare = false;
+  bool compare_shield = false;
+  std::string reference = "health";
   int rounds = 1;
   LoadReport health;
   LoadReport total;
@@ -171,15 +204,18 @@ absl::Status RunRounds(const std::vector<std::shared_ptr<grpc::Channel>>& channe
     if (r > 0) o.warmup_s = std::min(load.warmup_s, 0.5);
     double health_rps = 0.0;
     if (health_pool != nullptr) {
-      err << absl::StrFormat("== round %d/%d: health (the ceiling: a round trip with no work)\n",
-                             r + 1, run->rounds);
+      err << absl::StrFormat("== round %d/%d: %s\n", r + 1, run->rounds,
+                             run->compare_shield
+                                 ? "shield off"
+                                 : "health (the ceiling: a round trip with no work)");
       LoadOptions h = o;
-      h.parse_responses = false;
+      h.parse_responses = h.parse_responses && run->compare_shield;
       auto hr = RunLoad(channels, *health_pool, h);
       if (!hr.ok()) return hr.status();
       health_rps = hr->rps;
       MergeLoadReport(*hr, &run->health);
-      err << absl::StrFormat("== round %d/%d: %s\n", r + 1, run->rounds, MethodName(pool.method));
+      err << absl::StrFormat("== round %d/%d: %s%s\n", r + 1, run->rounds, MethodName(pool.method),
+                             run->compare_shield ? ", shield on" : "");
     }
     auto mr = RunLoad(channels, pool, o);
     if (!mr.ok()) return mr.status();
@@ -197,18 +233,26 @@ double RatioToHealth(const LoadRun& run) {
 
 void PrintLoadRun(const LoadRun& run, int concurrency, std::ostream& out) {
   const LoadReport& report = run.total;
-  if (run.compare) out << "== health\n" << FormatLoadReport(run.health) << "\n";
-  out << "== " << report.method << "\n" << FormatLoadReport(report);
+  if (run.compare) out << "== " << run.reference << "\n" << FormatLoadReport(run.health) << "\n";
+  out << "== " << report.method << (run.compare_shield ? " (shielded)" : "") << "\n"
+      << FormatLoadReport(report);
   if (run.compare) {
-    out << absl::StrFormat("\n%s / health throughput at concurrency %d: %.1f / %.1f = %.3f",
-                           report.method, concurrency, report.rps, run.health.rps,
-                           RatioToHealth(run));
+    out << absl::StrFormat("\n%s%s / %s throughput at concurrency %d: %.1f / %.1f = %.3f",
+                           report.method, run.compare_shield ? " shielded" : "", run.reference,
+                           concurrency, report.rps, run.health.rps, RatioToHealth(run));
     if (run.rounds > 1) {
       const auto [lo, hi] = std::minmax_element(run.round_ratios.begin(), run.round_ratios.end());
       out << absl::StrFormat(" (%d alternating rounds; per round %.3f to %.3f)", run.rounds, *lo,
                              *hi);
     }
     out << "\n";
+    if (run.compare_shield) {
+      out << absl::StrFormat(
+          "shielded / unshielded latency: p50 %.3f / %.3f ms, p99 %.3f / %.3f ms = %.3f\n",
+          report.latency_ok.QuantileMs(0.5), run.health.latency_ok.QuantileMs(0.5),
+          report.latency_ok.QuantileMs(0.99), run.health.latency_ok.QuantileMs(0.99),
+          P99Ratio(report, run.health));
+    }
   }
   if (run.drill) {
     out << absl::StrFormat(
@@ -225,9 +269,10 @@ std::string LoadRunJson(const LoadRun& run, const std::string& target) {
   j.Field("target", target);
   j.Field("machine", MachineLine());
   if (run.compare) {
-    j.Key("health");
+    j.Key(run.reference);
     WriteLoadReportJson(run.health, &j);
-    j.Field("ratio_to_health", RatioToHealth(run));
+    j.Field("ratio_to_" + run.reference, RatioToHealth(run));
+    if (run.compare_shield) j.Field("p99_ratio_to_unshielded", P99Ratio(report, run.health));
     j.Field("compare_rounds", run.rounds);
     j.Key("ratio_per_round").BeginArray();
     for (double x : run.round_ratios) j.Double(x);
@@ -260,15 +305,25 @@ int RunLoadCommand(const LoadCommandOptions& o, std::ostream& out, std::ostream&
   }
 
   LoadRun run;
-  run.compare = o.compare_health && o.method != LoadMethod::kHealth;
+  run.compare_shield = o.compare_shield;
+  run.compare = o.compare_shield || (o.compare_health && o.method != LoadMethod::kHealth);
+  run.reference = o.compare_shield ? "unshielded" : "health";
   run.rounds = run.compare ? o.compare_rounds : 1;
+  PoolOptions pool_options = o.pool;
   std::optional<RequestPool> health_pool;
   if (run.compare) {
-    auto hp = BuildRequestPool(LoadMethod::kHealth, o.pool);
+    // The reference: health (the ceiling), or the same requests with the shield off while
+    // the method's have it on.
+    PoolOptions reference = pool_options;
+    if (o.compare_shield) {
+      reference.shield = v1::SHIELD_MODE_OFF;
+      pool_options.shield = v1::SHIELD_MODE_ON;
+    }
+    auto hp = BuildRequestPool(o.compare_shield ? o.method : LoadMethod::kHealth, reference);
     if (!hp.ok()) return Fail(err, hp.status());
     health_pool = *std::move(hp);
   }
-  auto pool = BuildRequestPool(o.method, o.pool);
+  auto pool = BuildRequestPool(o.method, pool_options);
   if (!pool.ok()) return Fail(err, pool.status());
   err << absl::StrFormat("== %s: %d requests pre-generated (%s, %d UAVs, %.1f kB)\n",
                          MethodName(o.method), pool->requests.size(), pool->source,
@@ -338,7 +393,10 @@ cli::FlagTable<FlyO> MakeFlyFlags() {
            &FlyO::seed)
       .Int("non-cooperative", "K", "of the agents, this many are non-cooperative",
            &FlyO::non_cooperative)
-      .String("policy", "NAME", "RequestOptions.policy (mvp, none, ...)", &FlyO::policy)
+      .String("policy", "NAME",
+              "RequestOptions.policy with the shield off (mvp, none, ...); NAME+shield with it "
+              "on (dgn+shield, mvp+shield, +shield for the active model)",
+              &FlyO::policy)
       .DefaultMeans("(the active model)")
       .String("scenarios", "FILE", "fly the scenarios of this file instead of generated ones",
               &FlyO::scenarios_path)
@@ -518,7 +576,9 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
     return Fail(err, s);
   }
   RemoteOptions remote_options;
-  remote_options.policy = o.policy;
+  const ShieldedPolicy asked = SplitShieldSuffix(o.policy);
+  remote_options.policy = asked.policy;
+  remote_options.shield = asked.shield;
   remote_options.deadline_s = absl::ToDoubleSeconds(o.deadline);
   RemoteDecider remote(*channel, remote_options);
   auto separation = remote.ProbeSeparation(set->initial.front());
@@ -529,7 +589,7 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
   if (o.city) loop.sim.episode_length_s = absl::ToDoubleSeconds(o.city_duration);
   loop.keep_traces = !o.svg_dir.empty();
   loop.progress = progress;
-  loop.label = absl::StrCat("service:", o.policy.empty() ? "active" : o.policy);
+  loop.label = absl::StrCat("service:", asked.policy.empty() ? "active" : "", o.policy);
   if (progress) {
     *progress << absl::StrFormat(
         "flying %d %s episodes of %d UAVs through %s (R %.0f m, half-height %.0f m, look-ahead "

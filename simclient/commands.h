@@ -38,6 +38,7 @@ struct LoadCommandOptions {
   absl::Duration deadline = absl::Seconds(5);  // per request; 0 = none
   std::string json_path;
   bool compare_health = false;
+  bool compare_shield = false;  // alternate shield off / on rounds
   int compare_rounds = 5;
   absl::Duration swap_every = absl::ZeroDuration();  // > 0: the hot-swap drill
   std::string admin;

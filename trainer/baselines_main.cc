@@ -1,4 +1,5 @@
-// uavcr-baselines: evaluates the baseline policies (none, mvp, mvp_continuous) on the same
+// uavcr-baselines: evaluates the baseline policies (none, mvp, mvp_continuous, and the last two
+// wrapped by the verifying shield) on the same
 // generated scenarios (paper Algorithm 1, evaluation seed domain) and prints the paper's
 // figures (SPEC §9). Core only: no LibTorch.
 #include <chrono>
@@ -13,6 +14,7 @@
 #include "cli/flag_table.h"
 #include "core/episode.h"
 #include "core/policy_registry.h"
+#include "core/shield.h"
 #include "io/eval_set.h"
 #include "io/text_file.h"
 #include "report/summary.h"
@@ -31,9 +33,20 @@ struct BaselinesOptions {
   int episodes = 1000;
   uint64_t seed = 1;
   int non_cooperative = 0;
-  std::vector<std::string> policies = PolicyRegistry::Baselines().Names();
+  std::vector<std::string> policies = {"none", "mvp", "mvp+shield", "mvp_continuous",
+                                       "mvp_continuous+shield"};
   std::string json_path;
 };
+
+// The baselines and each of them wrapped by the verifying shield ("mvp+shield", ...).
+const PolicyRegistry& Policies() {
+  static const PolicyRegistry* const policies = [] {
+    auto* registry = new PolicyRegistry(PolicyRegistry::Baselines());
+    RegisterShielded(registry);
+    return registry;
+  }();
+  return *policies;
+}
 
 absl::Status SetAgents(absl::string_view text, BaselinesOptions& o) {
   o.agents.clear();
@@ -51,7 +64,7 @@ absl::Status SetPolicies(absl::string_view text, BaselinesOptions& o) {
   if (o.policies.empty()) return absl::InvalidArgumentError("is empty");
   for (const std::string& p : o.policies) {
     std::string unknown;
-    if (!PolicyRegistry::Baselines().Make(p, {}, &unknown)) {
+    if (!Policies().Make(p, {}, &unknown)) {
       return absl::InvalidArgumentError(unknown);
     }
   }
@@ -67,7 +80,8 @@ const cli::FlagTable<BaselinesOptions>& BaselinesFlags() {
         .Int("seed", "S", "base seed of the evaluation scenarios", &BaselinesOptions::seed)
         .Int("non-cooperative", "C", "the last C UAVs of each scenario hold their track",
              &BaselinesOptions::non_cooperative, {.lo = 0})
-        .Custom("policies", "LIST", "comma-separated subset of none,mvp,mvp_continuous",
+        .Custom("policies", "LIST", "comma-separated subset of none, mvp, mvp_continuous, each also as NAME+shield (the "
+                "verifying shield around it)",
                 SetPolicies,
                 [](const BaselinesOptions& o) { return absl::StrJoin(o.policies, ","); })
         .String("json", "FILE",
@@ -93,7 +107,7 @@ report::EvalReport EvaluateBaselines(const BaselinesOptions& o, const io::EvalSe
   report.scenarios = set.source;
   for (const std::string& name : o.policies) {
     const std::unique_ptr<Policy> policy =
-        PolicyRegistry::Baselines().Make(name, sim_options.separation);
+        Policies().Make(name, sim_options.separation);
     std::vector<EpisodeStats> stats;
     stats.reserve(scenarios.size());
     for (size_t e = 0; e < scenarios.size(); ++e) {

@@ -9,6 +9,7 @@
 #include "core/dgn_eigen.h"
 #include "core/mvp.h"
 #include "core/policy_registry.h"
+#include "core/shield.h"
 #include "io/eval_set.h"
 #include "io/text_file.h"
 #include "model/model_store.h"
@@ -83,8 +84,9 @@ std::vector<report::PolicyResult> EvaluateAll(const PolicyRegistry& policies,
                                               const std::vector<Scenario>& scenarios,
                                               const SimOptions& sim, double baseline_lookahead_s) {
   std::vector<report::PolicyResult> results;
-  for (const char* name :
-       {kDgnPolicyName, kMvpPolicyName, kMvpContinuousPolicyName, kNonePolicyName}) {
+  // Each resolver beside its shielded twin; none only unshielded.
+  for (const char* name : {"dgn", "dgn+shield", "mvp", "mvp+shield", "mvp_continuous",
+                           "mvp_continuous+shield", "none"}) {
     results.push_back(EvaluatePolicy(*policies.Make(name, model_separation), scenarios, sim));
   }
   if (baseline_lookahead_s > 0) {
@@ -111,6 +113,7 @@ absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
                                         const SeparationParams& separation) {
     return std::make_unique<DgnPolicy>(net, features, separation);
   });
+  RegisterShielded(&policies);
 
   const std::vector<Scenario>& scenarios = set.scenarios;
   const auto t0 = std::chrono::steady_clock::now();

@@ -53,6 +53,9 @@ std::string Name(const Command& c) {
   return absl::StrJoin(all, " ");
 }
 
+// gtest names a parameter in the test list by this, not by its bytes.
+void PrintTo(const Command& c, std::ostream* os) { *os << Name(c); }
+
 class CommandLineTest : public ::testing::TestWithParam<Command> {
  protected:
   void SetUp() override {
