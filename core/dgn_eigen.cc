@@ -7,7 +7,6 @@
 #include <stdexcept>
 #include <utility>
 
-#include "core/angles.h"
 #include "core/random.h"
 
 namespace uavcr {
@@ -505,7 +504,7 @@ Decision DgnPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) c
       UavDecision& uav = decision.uavs[node];
       uav.advised = true;
       uav.action = action;
-      uav.target_track_deg = WrapDeg360(traffic.uavs[node].track_deg + ActionDeltaDeg(action));
+      uav.target_track_deg = ActionTrackDeg(traffic.uavs[node].track_deg, action);
       std::copy(row, row + kNumActions, uav.scores.begin());
     }
   }

@@ -105,7 +105,7 @@ inline constexpr char kDgnPolicyName[] = "dgn";
 // Features are normalised by the standard the policy was built with (the model's: what it was
 // trained for), whatever standard the graph was detected with.
 // Scores are the component's Q values; ties go to the lowest action index; the target track
-// is WrapDeg360(track + ActionDeltaDeg(action)).
+// is ActionTrackDeg(track, action).
 class DgnPolicy final : public Policy {
  public:
   // Precondition (throws std::invalid_argument otherwise): net is non-null and

@@ -104,7 +104,7 @@ Decision MvpPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) c
                                        kMaxContinuousChangeDeg);
       d.target_track_deg = WrapDeg360(track + change);
     } else {
-      d.target_track_deg = WrapDeg360(track + ActionDeltaDeg(best));
+      d.target_track_deg = ActionTrackDeg(track, best);
     }
   }
   return decision;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/angles.h"
 #include "core/params.h"
 
 namespace uavcr {
@@ -16,6 +17,10 @@ double ActionDeltaDeg(Action action) {
       break;
   }
   return 0.0;
+}
+
+double ActionTrackDeg(double track_deg, Action action) {
+  return WrapDeg360(track_deg + ActionDeltaDeg(action));
 }
 
 std::string_view ActionName(Action action) {

@@ -22,13 +22,15 @@ inline constexpr int kNumActions = 3;
 
 // -15, 0, +15 (left = counter-clockwise = decreasing track).
 double ActionDeltaDeg(Action action);
+// The track a discrete action flies from `track_deg`: WrapDeg360(track + ActionDeltaDeg).
+double ActionTrackDeg(double track_deg, Action action);
 std::string_view ActionName(Action action);  // "LEFT", "NONE", "RIGHT"
 
 struct UavDecision {
   // True for a cooperative UAV with at least one conflict: it gets an advisory.
   bool advised = false;
   Action action = Action::kNone;
-  // Track to fly (local grid); track + ActionDeltaDeg(action) for discrete policies, any
+  // Track to fly (local grid); ActionTrackDeg(track, action) for discrete policies, any
   // value for continuous ones. Equals the current track when not advised.
   double target_track_deg = 0.0;
   // Scores behind the choice, indexed by Action (Q values for the DGN, minus the distance

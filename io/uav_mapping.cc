@@ -1,19 +1,9 @@
 #include "io/uav_mapping.h"
 
-#include <cmath>
 
 #include "core/angles.h"
 
 namespace uavcr::io {
-namespace {
-
-double WrapLon180(double lon_deg) {
-  double w = std::fmod(lon_deg + 180.0, 360.0);
-  if (w < 0.0) w += 360.0;
-  return w - 180.0;
-}
-
-}  // namespace
 
 v1::GeoPoint GeoToProto(const GeoPoint& p) {
   v1::GeoPoint out;
@@ -31,7 +21,7 @@ void UavToProto(const UavState& uav, const LocalFrame& frame, v1::UavState* out)
   const GeoPoint geo = frame.ToGeo(LocalPoint{uav.east_m, uav.north_m, uav.alt_m});
   out->set_id(uav.id);
   out->set_latitude_deg(geo.lat_deg);
-  out->set_longitude_deg(WrapLon180(geo.lon_deg));
+  out->set_longitude_deg(WrapDeg180(geo.lon_deg));
   out->set_altitude_m(geo.alt_m);
   out->set_track_deg(WrapDeg360(frame.TrackToTrue(geo, uav.track_deg)));
   out->set_ground_speed_mps(uav.speed_mps);

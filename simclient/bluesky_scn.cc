@@ -69,12 +69,6 @@ std::vector<std::string> Tokens(absl::string_view text) {
   return out;
 }
 
-double WrapLon180(double lon_deg) {
-  double w = std::fmod(lon_deg + 180.0, 360.0);
-  if (w < 0.0) w += 360.0;
-  return w - 180.0;
-}
-
 struct PendingUav {
   std::string id;
   GeoPoint geo;
@@ -142,7 +136,7 @@ std::string ScenarioToScn(const Scenario& scenario, const ScnExportOptions& opti
     absl::StrAppend(
         &out, t0,
         absl::StrFormat(">CRE %s,%s,%.8f,%.8f,%.6f,%.4f,%.6f\n", uav.id, options.aircraft_type,
-                        geo.lat_deg, WrapLon180(geo.lon_deg), hdg, geo.alt_m / kFootM,
+                        geo.lat_deg, WrapDeg180(geo.lon_deg), hdg, geo.alt_m / kFootM,
                         TasToCas(uav.speed_mps, geo.alt_m) / kKnotMps));
     if (uav.vertical_speed_mps != 0.0) {
       const double target_m = geo.alt_m + uav.vertical_speed_mps * options.episode_length_s;
@@ -343,10 +337,10 @@ absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_
     double lat = 0.0, dlon = 0.0;
     for (const PendingUav& u : uavs) {
       lat += u.geo.lat_deg;
-      dlon += WrapLon180(u.geo.lon_deg - uavs[0].geo.lon_deg);
+      dlon += WrapDeg180(u.geo.lon_deg - uavs[0].geo.lon_deg);
     }
     const double n = static_cast<double>(uavs.size());
-    origin = GeoPoint{lat / n, WrapLon180(uavs[0].geo.lon_deg + dlon / n), 0.0};
+    origin = GeoPoint{lat / n, WrapDeg180(uavs[0].geo.lon_deg + dlon / n), 0.0};
   }
 
   Scenario& s = result.scenario;

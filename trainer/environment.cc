@@ -3,7 +3,6 @@
 #include <numeric>
 #include <utility>
 
-#include "core/angles.h"
 #include "core/dgn_eigen.h"
 #include "core/policy.h"
 
@@ -43,7 +42,7 @@ const std::vector<double>& TrainEnv::Step(const std::vector<int>& actions) {
     UavDecision& d = decision.uavs[i];
     d.advised = true;
     d.action = static_cast<Action>(actions[i]);
-    d.target_track_deg = WrapDeg360(traffic.uavs[i].track_deg + ActionDeltaDeg(d.action));
+    d.target_track_deg = ActionTrackDeg(traffic.uavs[i].track_deg, d.action);
   }
   sim_->Apply(decision);
   sim_->StepToNextDecision();

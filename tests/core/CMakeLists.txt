@@ -11,6 +11,7 @@ foreach(stem
     flight_path_test
     geodesy_test
     mvp_test
+    policy_test
     policy_registry_test
     random_test
     reward_test

@@ -30,6 +30,24 @@ TEST(AnglesTest, WrapDeg180) {
   EXPECT_EQ(WrapDeg180(0.0), 0.0);
 }
 
+// The edges of [-180, 180): +180 wraps to -180, and a longitude a hair below -180 must not
+// come out as +180 (io's former copy of the wrap did: -180 - 3e-14 + 180 + 360 rounds to 360).
+TEST(AnglesTest, WrapDeg180AtTheEdges) {
+  EXPECT_EQ(WrapDeg180(180.0), -180.0);
+  EXPECT_EQ(WrapDeg180(-180.0), -180.0);
+  EXPECT_EQ(WrapDeg180(540.0), -180.0);
+  EXPECT_EQ(WrapDeg180(-540.0), -180.0);
+  EXPECT_EQ(WrapDeg180(std::nextafter(-180.0, -181.0)), -180.0);
+  for (double edge : {180.0, -180.0}) {
+    for (double toward : {-1000.0, 1000.0}) {
+      const double x = std::nextafter(edge, toward);
+      const double w = WrapDeg180(x);
+      EXPECT_GE(w, -180.0) << x;
+      EXPECT_LT(w, 180.0) << x;
+    }
+  }
+}
+
 TEST(AnglesTest, WrapsStayInRangeAndPreserveTheAngle) {
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> any(-1e4, 1e4);

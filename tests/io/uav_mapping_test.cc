@@ -23,8 +23,10 @@ Traffic TrafficAt(const GeoPoint& origin) {
 }
 
 TEST(UavMappingTest, SnapshotRoundTripKeepsStatesAnywhereOnEarth) {
-  for (const GeoPoint& origin : {GeoPoint{41.4, 2.15, 0.0}, GeoPoint{69.0, 18.9, 0.0},
-                                 GeoPoint{-16.5, 179.99, 0.0}, GeoPoint{0.0, 0.0, 0.0}}) {
+  // Frames on the antimeridian itself put UAVs on both sides of +-180.
+  for (const GeoPoint& origin :
+       {GeoPoint{41.4, 2.15, 0.0}, GeoPoint{69.0, 18.9, 0.0}, GeoPoint{-16.5, 179.99, 0.0},
+        GeoPoint{0.0, 0.0, 0.0}, GeoPoint{0.0, 180.0, 0.0}, GeoPoint{-30.0, -180.0, 0.0}}) {
     const Traffic in = TrafficAt(origin);
     v1::TrafficSnapshot snapshot;
     TrafficToSnapshot(in, &snapshot);
