@@ -48,7 +48,6 @@ Summary Summarize(const std::vector<EpisodeStats>& episodes) {
   double deviation_sum = 0.0;
   long deviation_samples = 0;
   std::array<long, kNumActions> actions{};
-  s.min_separation_m = episodes.front().min_separation_m;
   for (const EpisodeStats& e : episodes) {
     if (e.solved()) ++s.solved;
     if (e.nmac_events > 0) ++s.nmac_episodes;

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -50,13 +51,16 @@ struct Summary {
   int nmac_episodes = 0;
   int nmac_events = 0;
   double mean_abs_deviation_deg = 0.0;
-  double min_separation_m = 0.0;                       // smallest over the episodes
+  // Smallest over the episodes; +infinity when no pair ever overlapped vertically (or no
+  // episode), written as null in JSON.
+  double min_separation_m = std::numeric_limits<double>::infinity();
   std::array<double, kNumActions> action_frequency{};  // shares of advised actions
   long total_actions = 0;
 };
 
 // Means per episode; mean_abs_deviation_deg pools every (UAV, step) sample; action
-// frequencies pool every advised action. All zeros for no episodes.
+// frequencies pool every advised action. All zeros for no episodes (and no minimum
+// separation).
 Summary Summarize(const std::vector<EpisodeStats>& episodes);
 
 }  // namespace uavcr

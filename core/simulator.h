@@ -9,6 +9,7 @@
 #define UAVCR_CORE_SIMULATOR_H_
 
 #include <array>
+#include <limits>
 #include <vector>
 
 #include "core/cpa.h"
@@ -23,7 +24,7 @@ namespace uavcr {
 // pairs, whatever their distance. Above it (city-scale traffic) only pairs within a step's
 // reach of R are looked at (a broad phase on core/detection.h's grid with R grown by
 // 2 x max speed x dt): min_separation_m is then exact whenever it is below R, and otherwise
-// the smallest separation among those pairs (1e300 when there are none). LoS and NMAC
+// the smallest separation among those pairs (+infinity when there are none). LoS and NMAC
 // figures are exact at every size.
 inline constexpr int kExactMinSeparationMaxUavs = 256;
 
@@ -47,8 +48,8 @@ struct EpisodeStats {
   int los_steps = 0;
   int nmac_events = 0;  // entries into the NMAC volume, counted like los_events
   // Smallest horizontal distance of a vertically overlapping pair at any instant (see
-  // kExactMinSeparationMaxUavs); 1e300 when no pair ever overlaps vertically.
-  double min_separation_m = 1e300;
+  // kExactMinSeparationMaxUavs); +infinity when no pair ever overlaps vertically (JSON: null).
+  double min_separation_m = std::numeric_limits<double>::infinity();
   std::array<int, kNumActions> action_counts{};  // advised actions, by Action
   int decisions = 0;                             // decision steps taken
   // Mean and max over cooperative UAVs and steps of |track - intended track|, degrees.

@@ -333,8 +333,8 @@ std::string RenderEpisodeSvg(const EpisodeResult& result, const EpisodeSvgOption
   line(Fmt("UAVs: %d   decisions: %d", n, s.decisions));
   line(Fmt("LoS events: %d   LoS steps: %d", s.los_events, s.los_steps));
   line(Fmt("NMAC events: %d", s.nmac_events));
-  line(s.min_separation_m < 1e299 ? Fmt("min separation: %.1f m", s.min_separation_m)
-                                  : std::string("min separation: -"));
+  line(std::isfinite(s.min_separation_m) ? Fmt("min separation: %.1f m", s.min_separation_m)
+                                         : std::string("min separation: -"));
   line(Fmt("|deviation| mean %.2f deg, max %.1f deg", s.mean_abs_deviation_deg,
            s.max_abs_deviation_deg));
   line(Fmt("advised L/none/R: %d / %d / %d", s.action_counts[0], s.action_counts[1],

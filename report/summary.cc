@@ -18,9 +18,6 @@ std::string JsonNumber(double v) {
   return buf;
 }
 
-// Separation is 1e300 when no vertically overlapping pair was ever seen: show it as such.
-double ShownSeparation(double m) { return m >= 1e299 ? INFINITY : m; }
-
 }  // namespace
 
 std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
@@ -39,7 +36,7 @@ std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
                     "%-6d %-15s %9s %7.3f %8.3f %11.3f %6d %8.2f %9.1f %6.3f %6.3f %6.3f\n",
                     r.agents, p.policy.c_str(), solved, s.solved_rate, s.los_per_episode,
                     s.los_steps_per_episode, s.nmac_episodes, s.mean_abs_deviation_deg,
-                    ShownSeparation(s.min_separation_m), s.action_frequency[0],
+                    s.min_separation_m, s.action_frequency[0],
                     s.action_frequency[1], s.action_frequency[2]);
       out << line;
     }
@@ -61,7 +58,7 @@ std::string EvalReportJson(const EvalReport& report) {
         << ", \"nmac_episodes\": " << s.nmac_episodes
         << ", \"mean_abs_deviation_deg\": " << JsonNumber(s.mean_abs_deviation_deg)
         << ", \"solved\": " << s.solved << ", \"nmac_events\": " << s.nmac_events
-        << ", \"min_separation_m\": " << JsonNumber(ShownSeparation(s.min_separation_m))
+        << ", \"min_separation_m\": " << JsonNumber(s.min_separation_m)
         << ", \"total_actions\": " << s.total_actions << ", \"action_frequency\": {";
     for (int a = 0; a < kNumActions; ++a) {
       out << (a == 0 ? "" : ", ") << JsonQuote(std::string(ActionName(static_cast<Action>(a))))

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/angles.h"
 #include "core/detection.h"
@@ -106,6 +107,8 @@ TEST(EpisodeTest, SummarizeAggregatesThePapersFigures) {
   EXPECT_DOUBLE_EQ(s.action_frequency[1], 0.4);
   EXPECT_DOUBLE_EQ(s.action_frequency[2], 0.2);
   EXPECT_EQ(Summarize({}).episodes, 0);
+  EXPECT_EQ(Summarize({}).min_separation_m, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(Summarize({EpisodeStats{}}).min_separation_m, std::numeric_limits<double>::infinity());
 }
 
 TEST(EpisodeTest, MvpSolvesClearlyMoreEpisodesThanNone) {

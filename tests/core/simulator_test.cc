@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -140,7 +141,7 @@ TEST(SimulatorTest, VerticallySeparatedPairNeverLosesSeparation) {
   while (!sim.Done()) sim.Step();
   EXPECT_EQ(sim.stats().los_events, 0);
   EXPECT_EQ(sim.stats().nmac_events, 0);
-  EXPECT_EQ(sim.stats().min_separation_m, 1e300);
+  EXPECT_EQ(sim.stats().min_separation_m, std::numeric_limits<double>::infinity());
 }
 
 TEST(SimulatorTest, PairsOfTwoNonCooperativeUavsNeverCount) {
@@ -331,7 +332,7 @@ TEST(SimulatorTest, LosDuringATurnArcIsCounted) {
 struct StraightTruth {
   int los_events = 0;
   int nmac_events = 0;
-  double min_separation_m = 1e300;
+  double min_separation_m = std::numeric_limits<double>::infinity();
 };
 
 StraightTruth StraightFlightTruth(const Traffic& traffic, const SeparationParams& sep, double t_s) {
