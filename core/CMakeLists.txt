@@ -10,7 +10,6 @@ add_library(uavcr_core STATIC
   features.cc
   flight_path.cc
   geodesy.cc
-  json_text.cc
   mvp.cc
   policy.cc
   policy_registry.cc

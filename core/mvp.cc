@@ -22,6 +22,14 @@ constexpr Action kActions[kNumActions] = {Action::kLeft, Action::kNone, Action::
 
 }  // namespace
 
+Action MvpActionOfScores(const std::array<float, kNumActions>& scores) {
+  Action best = Action::kNone;
+  for (Action a : {Action::kLeft, Action::kRight}) {
+    if (scores[static_cast<int>(a)] > scores[static_cast<int>(best)]) best = a;
+  }
+  return best;
+}
+
 Decision NonePolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) const {
   Decision decision = HoldAll(traffic);
   const std::vector<bool> advised = AdvisedMask(graph, traffic);
@@ -88,15 +96,11 @@ Decision MvpPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) c
     UavDecision& d = decision.uavs[i];
     const double track = traffic.uavs[i].track_deg;
     const double mvp_track = ResolutionTrackDeg(graph, traffic, i);
-    // Ties go to NONE first, then LEFT.
-    Action best = Action::kNone;
     for (Action a : kActions) {
       const double score = -std::abs(AngleDiffDeg(mvp_track, track + ActionDeltaDeg(a)));
       d.scores[static_cast<int>(a)] = static_cast<float>(score);
     }
-    for (Action a : {Action::kLeft, Action::kRight}) {
-      if (d.scores[static_cast<int>(a)] > d.scores[static_cast<int>(best)]) best = a;
-    }
+    const Action best = MvpActionOfScores(d.scores);
     d.advised = true;
     d.action = best;
     if (options_.continuous) {

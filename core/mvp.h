@@ -17,6 +17,7 @@
 #ifndef UAVCR_CORE_MVP_H_
 #define UAVCR_CORE_MVP_H_
 
+#include <array>
 #include <string>
 
 #include "core/policy.h"
@@ -38,6 +39,10 @@ struct MvpOptions {
   bool continuous = false;
   double zone_factor = 1.05;  // protected zone enlarged as in BlueSky
 };
+
+// The discrete action of mvp's scores: the highest, ties going to NONE first, then LEFT. (A
+// client reads the action of an mvp_continuous advisory back from its scores with it.)
+Action MvpActionOfScores(const std::array<float, kNumActions>& scores);
 
 class MvpPolicy final : public Policy {
  public:

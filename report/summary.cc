@@ -1,24 +1,9 @@
 #include "report/summary.h"
 
-#include <cmath>
 #include <cstdio>
 #include <sstream>
 
-#include "core/json_text.h"
-
 namespace uavcr::report {
-namespace {
-
-// Numbers in JSON: shortest round-trippable form is not needed, 10 significant digits are
-// plenty for rates and means; non-finite values (no sample) become null.
-std::string JsonNumber(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.10g", v);
-  return buf;
-}
-
-}  // namespace
 
 std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
   std::ostringstream out;
@@ -36,47 +21,54 @@ std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
                     "%-6d %-15s %9s %7.3f %8.3f %11.3f %6d %8.2f %9.1f %6.3f %6.3f %6.3f\n",
                     r.agents, p.policy.c_str(), solved, s.solved_rate, s.los_per_episode,
                     s.los_steps_per_episode, s.nmac_episodes, s.mean_abs_deviation_deg,
-                    s.min_separation_m, s.action_frequency[0],
-                    s.action_frequency[1], s.action_frequency[2]);
+                    s.min_separation_m, s.action_frequency[0], s.action_frequency[1],
+                    s.action_frequency[2]);
       out << line;
     }
   }
   return out.str();
 }
 
-std::string EvalReportJson(const EvalReport& report) {
-  std::ostringstream out;
-  out << "{\n  \"agents\": " << report.agents << ",\n  \"episodes\": " << report.episodes
-      << ",\n  \"seed\": " << report.seed << ",\n  \"non_cooperative\": " << report.non_cooperative
-      << ",\n  \"scenarios\": " << JsonQuote(report.scenarios) << ",\n  \"policies\": {";
-  for (size_t i = 0; i < report.policies.size(); ++i) {
-    const Summary& s = report.policies[i].summary;
-    out << (i == 0 ? "\n" : ",\n") << "    " << JsonQuote(report.policies[i].policy) << ": {"
-        << "\"solved_rate\": " << JsonNumber(s.solved_rate)
-        << ", \"los_per_episode\": " << JsonNumber(s.los_per_episode)
-        << ", \"los_steps_per_episode\": " << JsonNumber(s.los_steps_per_episode)
-        << ", \"nmac_episodes\": " << s.nmac_episodes
-        << ", \"mean_abs_deviation_deg\": " << JsonNumber(s.mean_abs_deviation_deg)
-        << ", \"solved\": " << s.solved << ", \"nmac_events\": " << s.nmac_events
-        << ", \"min_separation_m\": " << JsonNumber(s.min_separation_m)
-        << ", \"total_actions\": " << s.total_actions << ", \"action_frequency\": {";
-    for (int a = 0; a < kNumActions; ++a) {
-      out << (a == 0 ? "" : ", ") << JsonQuote(std::string(ActionName(static_cast<Action>(a))))
-          << ": " << JsonNumber(s.action_frequency[a]);
-    }
-    out << "}}";
+void WriteSummaryFields(const Summary& s, JsonWriter* json) {
+  JsonWriter& j = *json;
+  j.Field("episodes", s.episodes);
+  j.Field("solved", s.solved);
+  j.Field("solved_rate", s.solved_rate);
+  j.Field("los_per_episode", s.los_per_episode);
+  j.Field("los_steps_per_episode", s.los_steps_per_episode);
+  j.Field("nmac_episodes", s.nmac_episodes);
+  j.Field("nmac_events", s.nmac_events);
+  j.Field("mean_abs_deviation_deg", s.mean_abs_deviation_deg);
+  j.Field("min_separation_m", s.min_separation_m);  // +infinity: null
+  j.Key("action_frequency").BeginObject();
+  for (int a = 0; a < kNumActions; ++a) {
+    j.Field(ActionName(static_cast<Action>(a)), s.action_frequency[a]);
   }
-  out << (report.policies.empty() ? "}\n}" : "\n  }\n}");
-  return out.str();
+  j.EndObject();
+  j.Field("total_actions", static_cast<int64_t>(s.total_actions));
 }
 
 std::string EvalReportsJson(const std::vector<EvalReport>& reports) {
-  if (reports.size() == 1) return EvalReportJson(reports.front()) + "\n";
-  std::string out = "[";
-  for (size_t i = 0; i < reports.size(); ++i) {
-    out += (i == 0 ? "\n" : ",\n") + EvalReportJson(reports[i]);
+  JsonWriter j;
+  if (reports.size() != 1) j.BeginArray();
+  for (const EvalReport& r : reports) {
+    j.BeginObject();
+    j.Field("agents", r.agents);
+    j.Field("episodes", r.episodes);
+    j.Field("seed", r.seed);
+    j.Field("non_cooperative", r.non_cooperative);
+    j.Field("scenarios", r.scenarios);
+    j.Key("policies").BeginObject();
+    for (const PolicyResult& p : r.policies) {
+      j.Key(p.policy).BeginObject();
+      WriteSummaryFields(p.summary, &j);
+      j.EndObject();
+    }
+    j.EndObject();
+    j.EndObject();
   }
-  return out + "\n]\n";
+  if (reports.size() != 1) j.EndArray();
+  return j.str();
 }
 
 }  // namespace uavcr::report

@@ -1,14 +1,17 @@
-// Evaluation reports shared by the baseline evaluation (uavcr-baselines) and
-// `uavcr-train eval`: a fixed-width table for people and JSON for scripts and the README.
+// Evaluation summaries as a table for people and as JSON for scripts and the README: the one
+// form of the figures that `uavcr-train eval`, `uavcr-baselines` and `uavcr-sim fly` print.
 //
-// JSON shape of one report (SPEC §9, issue 3; more keys than the required ones):
+// JSON of a Summary (WriteSummaryFields, the fields of an enclosing object; SPEC §9, more keys
+// than the required ones):
+//   "episodes", "solved", "solved_rate", "los_per_episode", "los_steps_per_episode",
+//   "nmac_episodes", "nmac_events", "mean_abs_deviation_deg",
+//   "min_separation_m" (null when no pair ever overlapped vertically),
+//   "action_frequency": {"LEFT", "NONE", "RIGHT"}, "total_actions".
+// JSON of one report:
 //   {"agents": K, "episodes": E, "seed": S, "non_cooperative": C, "scenarios": "generated",
-//    "policies": {"none": {"solved_rate": .., "los_per_episode": ..,
-//                          "los_steps_per_episode": .., "nmac_episodes": ..,
-//                          "mean_abs_deviation_deg": .., "solved": .., "nmac_events": ..,
-//                          "min_separation_m": .., "total_actions": ..,
-//                          "action_frequency": {"LEFT": .., "NONE": .., "RIGHT": ..}}, ...}}
-// Policies appear in the order given. No LibTorch, no gRPC: only core types.
+//    "policies": {"none": {<summary fields>}, "mvp": {...}, ...}}
+// Policies appear in the order given. Numbers as report/json_writer.h writes them. No
+// LibTorch, no gRPC: only core types.
 #ifndef UAVCR_REPORT_SUMMARY_H_
 #define UAVCR_REPORT_SUMMARY_H_
 
@@ -17,6 +20,7 @@
 #include <vector>
 
 #include "core/episode.h"
+#include "report/json_writer.h"
 
 namespace uavcr::report {
 
@@ -36,12 +40,12 @@ struct EvalReport {
 };
 
 // One row per (report, policy): agents, policy, solved, solved rate, LoS/episode, LoS
-// steps/episode, NMAC episodes, mean |deviation|, minimum separation, action shares.
-// Ends with a newline.
+// steps/episode, NMAC episodes, mean |deviation|, minimum separation ("inf" when none),
+// action shares. Ends with a newline.
 std::string FormatEvalTable(const std::vector<EvalReport>& reports);
 
-// The JSON object of one report (pretty-printed, no trailing newline).
-std::string EvalReportJson(const EvalReport& report);
+// The figures of `summary` as fields of the writer's current object (see above).
+void WriteSummaryFields(const Summary& summary, JsonWriter* json);
 // One report: its object. Several: a JSON array of their objects. Ends with a newline.
 std::string EvalReportsJson(const std::vector<EvalReport>& reports);
 

@@ -10,7 +10,6 @@ add_library(uavcr_simclient STATIC
   fly.cc
   health_command.cc
   isa.cc
-  json_writer.cc
   latency_histogram.cc
   load_test.cc
   request_pool.cc

@@ -247,7 +247,7 @@ int LoadCommand(int argc, const char* const* argv, std::ostream& out, std::ostre
   }
 
   if (!flags.Str("json").empty()) {
-    JsonWriter j;
+    uavcr::report::JsonWriter j;  // qualified: `report` is a local here
     j.BeginObject();
     WriteLoadReportFields(*report, &j);
     j.Field("target", target);
@@ -437,7 +437,7 @@ int FlyCommand(int argc, const char* const* argv, std::ostream& out, std::ostrea
   }
 
   if (!flags.Str("json").empty()) {
-    JsonWriter j;
+    report::JsonWriter j;
     j.BeginObject();
     j.Field("agents", agents);
     j.Field("seed", static_cast<int64_t>(seed));

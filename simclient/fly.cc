@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "io/uav_mapping.h"
+#include "report/summary.h"
 #include "simclient/traffic_mapping.h"
 
 namespace uavcr::sim {
@@ -155,24 +156,10 @@ std::string FormatFlyTable(const std::vector<const FlyRun*>& runs, int agents, b
   return out;
 }
 
-void WriteFiguresJson(const FlyRun& run, JsonWriter* json) {
-  JsonWriter& j = *json;
+void WriteFiguresJson(const FlyRun& run, report::JsonWriter* json) {
+  report::JsonWriter& j = *json;
   const Summary& s = run.summary;
-  j.Field("episodes", s.episodes);
-  j.Field("solved", s.solved);
-  j.Field("solved_rate", s.solved_rate);
-  j.Field("los_per_episode", s.los_per_episode);
-  j.Field("los_steps_per_episode", s.los_steps_per_episode);
-  j.Field("nmac_episodes", s.nmac_episodes);
-  j.Field("nmac_events", s.nmac_events);
-  j.Field("mean_abs_deviation_deg", s.mean_abs_deviation_deg);
-  j.Field("min_separation_m", s.min_separation_m);
-  j.Key("action_frequency").BeginObject();
-  for (int a = 0; a < kNumActions; ++a) {
-    j.Field(std::string(ActionName(static_cast<Action>(a))), s.action_frequency[a]);
-  }
-  j.EndObject();
-  j.Field("total_actions", static_cast<int64_t>(s.total_actions));
+  report::WriteSummaryFields(s, &j);
   j.Field("decisions", run.decisions);
   j.Field("sim_minutes", run.sim_minutes);
   j.Field("new_conflicts", run.new_conflicts);

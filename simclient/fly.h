@@ -29,7 +29,7 @@
 #include "core/episode.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
-#include "simclient/json_writer.h"
+#include "report/json_writer.h"
 #include "simclient/latency_histogram.h"
 #include "uavcr/v1/advisory_service.grpc.pb.h"
 
@@ -123,9 +123,10 @@ absl::StatusOr<FlyRun> FlyEpisodes(const std::vector<Traffic>& initial, const De
 
 // "label  agents  episodes  solved_rate ..." rows.
 std::string FormatFlyTable(const std::vector<const FlyRun*>& runs, int agents, bool city);
-// The figures of one run as JSON fields of the current object (solved_rate, los_per_episode,
-// los_steps_per_episode, nmac_episodes, mean_abs_deviation_deg, and more).
-void WriteFiguresJson(const FlyRun& run, JsonWriter* json);
+// The figures of one run as JSON fields of the current object: the summary's
+// (report::WriteSummaryFields: solved_rate, los_per_episode, ..., min_separation_m), then the
+// run's (decisions, sim_minutes, new_conflicts, conflicts_per_minute, ...).
+void WriteFiguresJson(const FlyRun& run, report::JsonWriter* json);
 
 }  // namespace uavcr::sim
 

@@ -478,14 +478,14 @@ std::string FormatLoadReport(const LoadReport& r) {
   return out;
 }
 
-void WriteLoadReportJson(const LoadReport& r, JsonWriter* json) {
+void WriteLoadReportJson(const LoadReport& r, report::JsonWriter* json) {
   json->BeginObject();
   WriteLoadReportFields(r, json);
   json->EndObject();
 }
 
-void WriteLoadReportFields(const LoadReport& r, JsonWriter* json) {
-  JsonWriter& j = *json;
+void WriteLoadReportFields(const LoadReport& r, report::JsonWriter* json) {
+  report::JsonWriter& j = *json;
   j.Field("method", r.method);
   j.Field("source", r.source);
   j.Field("uavs", r.uavs);

@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "simclient/json_writer.h"
+#include "report/json_writer.h"
 #include "simclient/latency_histogram.h"
 #include "simclient/request_pool.h"
 
@@ -89,8 +89,8 @@ std::string FormatLoadReport(const LoadReport& report);
 // The report's fields (at least method, requests, ok, errors, rps,
 // latency_ms{p50, p90, p99, p99_9, max, mean, min}, errors_by_code) into the current JSON
 // object; WriteLoadReportJson wraps them in an object of their own.
-void WriteLoadReportFields(const LoadReport& report, JsonWriter* json);
-void WriteLoadReportJson(const LoadReport& report, JsonWriter* json);
+void WriteLoadReportFields(const LoadReport& r, report::JsonWriter* json);
+void WriteLoadReportJson(const LoadReport& r, report::JsonWriter* json);
 
 }  // namespace uavcr::sim
 

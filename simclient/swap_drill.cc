@@ -170,23 +170,23 @@ SwapDrillReport SwapDrill::report() const {
   return report_;
 }
 
-void WriteSwapReportJson(const SwapDrillReport& report, JsonWriter* json) {
-  JsonWriter& j = *json;
+void WriteSwapReportJson(const SwapDrillReport& r, report::JsonWriter* json) {
+  report::JsonWriter& j = *json;
   j.BeginObject();
-  j.Field("swaps", report.swaps);
-  j.Field("swap_failures", report.failures);
+  j.Field("swaps", r.swaps);
+  j.Field("swap_failures", r.failures);
   j.Key("versions_available").BeginArray();
-  for (int64_t v : report.versions_available) j.Int(v);
+  for (int64_t v : r.versions_available) j.Int(v);
   j.EndArray();
   j.Key("records").BeginArray();
-  for (const SwapRecord& r : report.records) {
+  for (const SwapRecord& rec : r.records) {
     j.BeginObject();
-    j.Field("t_s", r.t_s);
-    j.Field("name", r.name);
-    j.Field("version", r.version);
-    j.Field("reload", r.reload);
-    j.Field("ok", r.ok);
-    if (!r.ok) j.Field("error", r.error);
+    j.Field("t_s", rec.t_s);
+    j.Field("name", rec.name);
+    j.Field("version", rec.version);
+    j.Field("reload", rec.reload);
+    j.Field("ok", rec.ok);
+    if (!rec.ok) j.Field("error", rec.error);
     j.EndObject();
   }
   j.EndArray();

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
-#include "simclient/json_writer.h"
+#include "report/json_writer.h"
 #include "uavcr/v1/admin_service.grpc.pb.h"
 
 namespace uavcr::sim {
@@ -82,7 +82,7 @@ class SwapDrill {
   SwapDrillReport report_;
 };
 
-void WriteSwapReportJson(const SwapDrillReport& report, JsonWriter* json);
+void WriteSwapReportJson(const SwapDrillReport& r, report::JsonWriter* json);
 
 }  // namespace uavcr::sim
 

@@ -1,11 +1,13 @@
 #include "simclient/traffic_mapping.h"
 
+#include <array>
 #include <cmath>
 #include <string>
 #include <unordered_map>
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/mvp.h"
 
 namespace uavcr::sim {
 namespace {
@@ -60,13 +62,10 @@ absl::StatusOr<Decision> DecisionFromResponse(const v1::GetAdvisoriesResponse& r
         const GeoPoint at = frame.ToGeo(LocalPoint{uav.east_m, uav.north_m, uav.alt_m});
         d.target_track_deg = WrapDeg360(frame.TrackToLocal(at, adv.target_track_deg()));
         if (adv.scores_size() == kNumActions) {
-          // The discrete action the scores pick, with the core's tie order (NONE, LEFT).
-          d.action = Action::kNone;
-          for (Action a : {Action::kLeft, Action::kRight}) {
-            if (adv.scores(static_cast<int>(a)) > adv.scores(static_cast<int>(d.action))) {
-              d.action = a;
-            }
-          }
+          // The discrete action the scores pick, as mvp picks it.
+          std::array<float, kNumActions> scores{};
+          for (int a = 0; a < kNumActions; ++a) scores[a] = adv.scores(a);
+          d.action = MvpActionOfScores(scores);
         } else {
           const double turn = AngleDiffDeg(d.target_track_deg, uav.track_deg);
           d.action = turn < 0.0 ? Action::kLeft : (turn > 0.0 ? Action::kRight : Action::kNone);

@@ -176,6 +176,13 @@ TEST(MvpTest, ResolvesForTheStandardOfTheConflictGraph) {
   EXPECT_GT(turn500, turn240);
 }
 
+TEST(MvpTest, ActionOfScoresBreaksTiesToNoneThenLeft) {
+  EXPECT_EQ(MvpActionOfScores({-5.0f, -5.0f, -5.0f}), Action::kNone);
+  EXPECT_EQ(MvpActionOfScores({-1.0f, -5.0f, -1.0f}), Action::kLeft);
+  EXPECT_EQ(MvpActionOfScores({-9.0f, -5.0f, -1.0f}), Action::kRight);
+  EXPECT_EQ(MvpActionOfScores({-9.0f, -5.0f, -5.0f}), Action::kNone);
+}
+
 TEST(MvpTest, ContinuousIsSaidByThePolicy) {
   EXPECT_FALSE(NonePolicy().continuous());
   EXPECT_FALSE(MvpPolicy().continuous());

@@ -5,7 +5,7 @@ if(NOT TARGET uavcr::simclient)
   return()
 endif()
 
-foreach(name bluesky_scn json_writer latency_histogram traffic_mapping)
+foreach(name bluesky_scn latency_histogram traffic_mapping)
   uavcr_add_test(simclient_${name}_test SOURCES ${name}_test.cc
                  LIBS uavcr::simclient uavcr::test_process)
 endforeach()

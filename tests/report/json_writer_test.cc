@@ -1,4 +1,4 @@
-#include "simclient/json_writer.h"
+#include "report/json_writer.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <limits>
 
-namespace uavcr::sim {
+namespace uavcr::report {
 namespace {
 
 TEST(JsonNumberTest, DoublesReadBackExactlyAndLookLikeDoubles) {
@@ -28,6 +28,7 @@ TEST(JsonWriterTest, NestedObjectsAndArraysAreSeparatedAndIndented) {
   j.BeginObject();
   j.Field("method", "health");
   j.Field("requests", int64_t{3});
+  j.Field("seed", uint64_t{18446744073709551615ULL});
   j.Key("latency_ms").BeginObject().Field("p50", 0.25).EndObject();
   j.Key("list").BeginArray().Int(1).Int(2).EndArray();
   j.Key("empty").BeginObject().EndObject();
@@ -36,6 +37,7 @@ TEST(JsonWriterTest, NestedObjectsAndArraysAreSeparatedAndIndented) {
             "{\n"
             "  \"method\": \"health\",\n"
             "  \"requests\": 3,\n"
+            "  \"seed\": 18446744073709551615,\n"
             "  \"latency_ms\": {\n"
             "    \"p50\": 0.25\n"
             "  },\n"
@@ -48,4 +50,4 @@ TEST(JsonWriterTest, NestedObjectsAndArraysAreSeparatedAndIndented) {
 }
 
 }  // namespace
-}  // namespace uavcr::sim
+}  // namespace uavcr::report

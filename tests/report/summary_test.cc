@@ -1,0 +1,108 @@
+#include "report/summary.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "tests/support/json_lite.h"
+
+namespace uavcr::report {
+namespace {
+
+using test_support::Json;
+
+Summary SomeSummary() {
+  Summary s;
+  s.episodes = 3;
+  s.solved = 1;
+  s.solved_rate = 1.0 / 3.0;
+  s.los_per_episode = 2.0 / 3.0;
+  s.los_steps_per_episode = 11.666666666666666;
+  s.nmac_episodes = 1;
+  s.nmac_events = 2;
+  s.mean_abs_deviation_deg = 51.49999999999999;
+  s.min_separation_m = 176.6;
+  s.action_frequency = {0.1, 0.6, 0.3};
+  s.total_actions = 29;
+  return s;
+}
+
+// Every key of a summary, with its value read back exactly.
+void ExpectSummary(const Json& j, const Summary& s) {
+  EXPECT_EQ(j["episodes"].AsNumber(), s.episodes);
+  EXPECT_EQ(j["solved"].AsNumber(), s.solved);
+  EXPECT_EQ(j["solved_rate"].AsNumber(), s.solved_rate);
+  EXPECT_EQ(j["los_per_episode"].AsNumber(), s.los_per_episode);
+  EXPECT_EQ(j["los_steps_per_episode"].AsNumber(), s.los_steps_per_episode);
+  EXPECT_EQ(j["nmac_episodes"].AsNumber(), s.nmac_episodes);
+  EXPECT_EQ(j["nmac_events"].AsNumber(), s.nmac_events);
+  EXPECT_EQ(j["mean_abs_deviation_deg"].AsNumber(), s.mean_abs_deviation_deg);
+  if (std::isfinite(s.min_separation_m)) {
+    EXPECT_EQ(j["min_separation_m"].AsNumber(), s.min_separation_m);
+  } else {
+    EXPECT_TRUE(j["min_separation_m"].is_null());
+  }
+  EXPECT_EQ(j["action_frequency"]["LEFT"].AsNumber(), s.action_frequency[0]);
+  EXPECT_EQ(j["action_frequency"]["NONE"].AsNumber(), s.action_frequency[1]);
+  EXPECT_EQ(j["action_frequency"]["RIGHT"].AsNumber(), s.action_frequency[2]);
+  EXPECT_EQ(j["total_actions"].AsNumber(), s.total_actions);
+  EXPECT_EQ(j.AsObject().size(), 11u);
+}
+
+TEST(SummaryJsonTest, SummaryFieldsRoundTripExactly) {
+  const Summary s = SomeSummary();
+  JsonWriter w;
+  w.BeginObject();
+  WriteSummaryFields(s, &w);
+  w.EndObject();
+  ExpectSummary(Json::Parse(w.str()), s);
+}
+
+TEST(SummaryJsonTest, NoMinimumSeparationIsNull) {
+  Summary s = SomeSummary();
+  s.min_separation_m = std::numeric_limits<double>::infinity();
+  JsonWriter w;
+  w.BeginObject();
+  WriteSummaryFields(s, &w);
+  w.EndObject();
+  EXPECT_NE(w.str().find("\"min_separation_m\": null"), std::string::npos) << w.str();
+  EXPECT_TRUE(Json::Parse(w.str())["min_separation_m"].is_null());
+  // An empty summary has none either.
+  EXPECT_NE(EvalReportsJson({EvalReport{.policies = {{"none", Summarize({})}}}})
+                .find("\"min_separation_m\": null"),
+            std::string::npos);
+}
+
+TEST(SummaryJsonTest, OneReportIsAnObjectAndSeveralAnArray) {
+  EvalReport a;
+  a.agents = 4;
+  a.episodes = 3;
+  a.seed = 18446744073709551615ULL;  // the whole uint64 range
+  a.non_cooperative = 1;
+  a.scenarios = "set \"x\".json";
+  a.policies = {{"dgn", SomeSummary()}, {"none", Summary{}}};
+  const Json one = Json::Parse(EvalReportsJson({a}));
+  EXPECT_EQ(one["agents"].AsNumber(), 4);
+  EXPECT_EQ(one["episodes"].AsNumber(), 3);
+  EXPECT_EQ(one["seed"].AsNumber(), 18446744073709551615.0);
+  EXPECT_EQ(one["non_cooperative"].AsNumber(), 1);
+  EXPECT_EQ(one["scenarios"].AsString(), "set \"x\".json");
+  ASSERT_EQ(one["policies"].AsObject().size(), 2u);
+  EXPECT_EQ(one["policies"].AsObject()[0].first, "dgn");  // in the order given
+  ExpectSummary(one["policies"]["dgn"], SomeSummary());
+  ExpectSummary(one["policies"]["none"], Summary{});
+  EXPECT_NE(EvalReportsJson({a}).find("\"seed\": 18446744073709551615,"), std::string::npos);
+
+  EvalReport b = a;
+  b.agents = 5;
+  const Json two = Json::Parse(EvalReportsJson({a, b}));
+  ASSERT_EQ(two.AsArray().size(), 2u);
+  EXPECT_EQ(two.AsArray()[1]["agents"].AsNumber(), 5);
+  EXPECT_EQ(EvalReportsJson({a, b}).back(), '\n');
+}
+
+}  // namespace
+}  // namespace uavcr::report
