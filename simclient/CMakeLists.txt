@@ -10,7 +10,6 @@ add_library(uavcr_simclient STATIC
   commands.cc
   fly.cc
   health_command.cc
-  json_writer.cc
   latency_histogram.cc
   load_generator.cc
   request_pool.cc

@@ -263,7 +263,7 @@ void PrintLoadRun(const LoadRun& run, int concurrency, std::ostream& out) {
 
 std::string LoadRunJson(const LoadRun& run, const std::string& target) {
   const LoadReport& report = run.total;
-  JsonWriter j;
+  uavcr::report::JsonWriter j;
   j.BeginObject();
   WriteLoadReportFields(report, &j);
   j.Field("target", target);
@@ -506,7 +506,7 @@ absl::Status WriteFlySvgs(const FlyO& o, const FlySet& set, const FlyRun& run,
 
 std::string FlyJson(const FlyO& o, const FlySet& set, const FlyRun& run, const FlyRun* baseline,
                     const RemoteDecider& remote, const SeparationParams& separation) {
-  JsonWriter j;
+  uavcr::report::JsonWriter j;
   j.BeginObject();
   j.Field("agents", set.agents);
   j.Field("seed", static_cast<int64_t>(o.seed));

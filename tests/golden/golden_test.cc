@@ -79,7 +79,7 @@ Figures Fly(const Policy& policy, const std::vector<Scenario>& scenarios,
 }
 
 std::string Number(double x) {
-  if (!std::isfinite(x) || x >= 1e299) return "null";  // no vertically overlapping pair
+  if (!std::isfinite(x)) return "null";  // no vertically overlapping pair
   std::ostringstream out;
   out.precision(17);
   out << x;
