@@ -55,7 +55,11 @@ uavcr::v1::ModelState ToProtoState(ModelRegistry::State state) {
 }
 
 AdminService::AdminService(Options options, ModelRegistry* registry, ModelSource* source)
-    : options_(std::move(options)), registry_(registry), source_(source) {}
+    : options_(std::move(options)),
+      started_(options_.started == absl::InfinitePast() ? NowFrom(options_.clock)
+                                                        : options_.started),
+      registry_(registry),
+      source_(source) {}
 
 absl::Status AdminService::Authorize(const grpc::ServerContext* context) const {
   if (options_.token.empty()) return absl::OkStatus();
@@ -162,7 +166,7 @@ grpc::Status AdminService::GetStatus(grpc::ServerContext* context,
                                      uavcr::v1::GetStatusResponse* response) {
   if (absl::Status s = Authorize(context); !s.ok()) return Logged("GetStatus", s);
   const ModelRegistry::Summary summary = registry_->GetSummary();
-  const absl::Time now = absl::Now();
+  const absl::Time now = NowFrom(options_.clock);
   if (summary.active) {
     ToProto(*summary.active, response->mutable_active());
     response->set_active_for_s(absl::ToDoubleSeconds(now - summary.active_since));
@@ -171,7 +175,7 @@ grpc::Status AdminService::GetStatus(grpc::ServerContext* context,
   response->set_serving(options_.serving ? options_.serving() : false);
   response->set_swaps_total(summary.swaps);
   response->set_refused_loads_total(summary.refused_loads);
-  response->set_uptime_s(absl::ToDoubleSeconds(now - options_.started));
+  response->set_uptime_s(absl::ToDoubleSeconds(now - started_));
   response->set_server_version(options_.server_version);
   response->set_following_latest(summary.following_latest);
   response->set_model_root(options_.model_root.string());

@@ -13,6 +13,7 @@
 
 #include "absl/status/status.h"
 #include "absl/time/time.h"
+#include "server/clock.h"
 #include "server/config.h"
 #include "server/model_registry.h"
 #include "server/model_source.h"
@@ -27,8 +28,10 @@ class AdminService final : public uavcr::v1::ModelAdmin::Service {
     std::filesystem::path model_root;
     FallbackPolicy fallback = FallbackPolicy::kMvp;
     std::string server_version;
-    absl::Time started = absl::Now();
+    // When the server started (uptime); InfinitePast = when the service is constructed.
+    absl::Time started = absl::InfinitePast();
     std::function<bool()> serving;  // health of the public port
+    ClockFn clock;                  // uptime and active_for_s; null = absl::Now
   };
 
   // `registry` and `source` must outlive the service.
@@ -51,6 +54,7 @@ class AdminService final : public uavcr::v1::ModelAdmin::Service {
   void ToProto(const ModelRegistry::VersionStatus& s, uavcr::v1::ModelVersionStatus* out) const;
 
   const Options options_;
+  const absl::Time started_;
   ModelRegistry* const registry_;
   ModelSource* const source_;
 };

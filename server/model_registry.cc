@@ -7,7 +7,6 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "absl/time/clock.h"
 #include "server/log.h"
 
 namespace uavcr::server {
@@ -150,7 +149,7 @@ absl::Status ModelRegistry::LoadLocked(const ModelVersionId& id, bool retry_refu
       .Kv("name", id.name)
       .Kv("version", id.version)
       .Kv("dir", path.dir.string());
-  const absl::Time start = absl::Now();
+  const absl::Time start = NowFrom(options_.clock);
   absl::StatusOr<std::shared_ptr<const ServableModel>> loaded;
   try {
     loaded = loader_->Load(path);
@@ -160,7 +159,8 @@ absl::Status ModelRegistry::LoadLocked(const ModelVersionId& id, bool retry_refu
   if (loaded.ok() && *loaded == nullptr) {
     loaded = absl::InternalError(absl::StrCat("loading ", path.dir.string(), ": no model"));
   }
-  const double seconds = absl::ToDoubleSeconds(absl::Now() - start);
+  const absl::Time end = NowFrom(options_.clock);
+  const double seconds = absl::ToDoubleSeconds(end - start);
   {
     absl::MutexLock lock(&mu_);
     Entry& e = entries_.at(id);  // op_mu_ is held: nothing erased it meanwhile
@@ -170,7 +170,7 @@ absl::Status ModelRegistry::LoadLocked(const ModelVersionId& id, bool retry_refu
       e.info = e.servable->info;
       e.error.clear();
       e.load_seq = next_load_seq_++;
-      e.loaded_at = absl::Now();
+      e.loaded_at = end;
     } else {
       e.state = State::kRefused;
       e.error = loaded.status().ToString();
@@ -230,7 +230,7 @@ absl::StatusOr<ModelRegistry::Activation> ModelRegistry::ActivateLocked(const Mo
     } else if (!history_.empty()) {
       history_.pop_back();
     }
-    active_since_ = absl::Now();
+    active_since_ = NowFrom(options_.clock);
     ++swaps_;
     active_.store(next, std::memory_order_release);
     result.active = StatusOf(e);

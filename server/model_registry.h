@@ -47,6 +47,7 @@
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "server/clock.h"
 #include "server/model_loader.h"
 #include "server/servable.h"
 #include "uavcr/v1/model.pb.h"
@@ -65,6 +66,9 @@ class ModelRegistry {
     int max_loaded = 3;
     // Activations remembered for Rollback.
     int max_history = 16;
+    // Times loads (VersionStatus::loaded_at, load_s in the log) and activations
+    // (Summary::active_since). Null = absl::Now.
+    ClockFn clock;
   };
 
   // Notified after the change, from the thread that made it, with no registry lock held.

@@ -113,6 +113,7 @@ absl::StatusOr<std::unique_ptr<Server>> Server::Start(Options options) {
 
 absl::Status Server::Init() {
   const ServerConfig& config = options_.config;
+  started_ = NowFrom(options_.clock);
   GlobalGrpcSetup();
   const TlsFiles tls{config.tls_cert, config.tls_key, config.tls_client_ca};
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> creds = MakeServerCredentials(tls);
@@ -157,6 +158,7 @@ void Server::CreateModelLifecycle() {
   ModelRegistry::Options registry_options;
   registry_options.model_name = config.model_name;
   registry_options.max_loaded = config.max_loaded_models;
+  registry_options.clock = options_.clock;
   std::shared_ptr<const ModelLoader> loader =
       options_.loader ? options_.loader : std::make_shared<DgnModelLoader>();
   registry_ = std::make_unique<ModelRegistry>(registry_options, loader, observer_.get());
@@ -218,7 +220,8 @@ absl::Status Server::StartAdminPort(const std::shared_ptr<grpc::ServerCredential
   admin_options.model_root = config.model_dir;
   admin_options.fallback = config.fallback;
   admin_options.server_version = ServerVersion();
-  admin_options.started = absl::Now();
+  admin_options.started = started_;
+  admin_options.clock = options_.clock;
   ServingState* serving = serving_.get();
   admin_options.serving = [serving] { return serving->serving(); };
   admin_service_ = std::make_unique<AdminService>(admin_options, registry_.get(), source_.get());
@@ -292,6 +295,7 @@ void Server::Shutdown(absl::Duration drain_deadline) {
   if (serving_ != nullptr) serving_->SetDraining();
   if (advisory_service_ != nullptr) advisory_service_->SetDraining();
   if (source_ != nullptr) source_->Stop();
+  // Real time, not options_.clock: these are gRPC deadlines and the log's drain durations.
   const absl::Time start = absl::Now();
   if (public_server_ != nullptr) {
     public_server_->Shutdown(absl::ToChronoTime(start + drain_deadline));

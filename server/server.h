@@ -12,6 +12,7 @@
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "server/clock.h"
 #include "server/config.h"
 #include "server/metrics.h"
 #include "server/model_loader.h"
@@ -39,10 +40,11 @@ class Server {
  public:
   struct Options {
     ServerConfig config;
-    // Test seams: null = the DGN loader, the model store's scan, absl::Now.
+    // Test seams: null = the DGN loader, the model store's scan, absl::Now. The clock times
+    // what the server reports (start, loads, activations, snapshot ages; server/clock.h).
     std::shared_ptr<const ModelLoader> loader;
     ModelSource::ScanFn scan;
-    std::function<absl::Time()> clock;
+    ClockFn clock;
   };
 
   // Binds every port and starts serving; the first model poll runs in the background
@@ -86,6 +88,7 @@ class Server {
   absl::Status WritePortFile() const;
 
   Options options_;
+  absl::Time started_ = absl::InfinitePast();  // by options_.clock, when Init began
   std::unique_ptr<Metrics> metrics_;
   std::unique_ptr<MetricsHttpServer> exposer_;
   std::unique_ptr<ServingState> serving_;

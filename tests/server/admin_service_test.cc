@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "tests/support/fake_clock.h"
 #include "tests/support/server_harness.h"
 #include "tests/support/temp_dir.h"
 #include "tests/support/test_models.h"
@@ -178,6 +179,26 @@ TEST_F(AdminServiceTest, AVersionDroppedInIsActivatableAtOnce) {
   const grpc::Status st = admin_->ActivateModel(Ctx().get(), req, &r);
   ASSERT_TRUE(st.ok()) << st.error_message();
   EXPECT_EQ(server_->server().registry().Active()->id.version, 5);
+}
+
+TEST(AdminServiceClockTest, UptimeAndActiveForComeFromTheServerClock) {
+  test_support::FakeClock clock;  // outlives the server
+  test_support::ScopedTempDir dir;
+  const fs::path root = dir.path() / "models";
+  ASSERT_TRUE(test_support::WriteRandomModel(root, "dgn", 1, 11).ok());
+  server::Server::Options options;
+  options.config = TestServerConfig(root.string());
+  options.clock = clock.AsFunction();
+  auto s = TestServer::Start(std::move(options));
+  ASSERT_TRUE(s.ok()) << s.status();
+  std::unique_ptr<TestServer> server = *std::move(s);
+  ASSERT_TRUE(server->WaitActive("dgn", 1));
+  clock.Advance(absl::Seconds(90));
+  uavcr::v1::GetStatusResponse status;
+  auto ctx = test_support::ContextWithDeadline();
+  ASSERT_TRUE(server->Admin()->GetStatus(ctx.get(), uavcr::v1::GetStatusRequest(), &status).ok());
+  EXPECT_EQ(status.uptime_s(), 90.0);
+  EXPECT_EQ(status.active_for_s(), 90.0);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "tests/support/fake_clock.h"
 
 namespace uavcr::server {
 namespace {
@@ -288,6 +289,33 @@ TEST_F(ModelRegistryTest, WithoutModelNameTheLastNameInOrderIsServed) {
   registry_->Sync({Path(7, "alpha"), Path(2, "beta")});
   ASSERT_NE(registry_->Active(), nullptr);
   EXPECT_EQ(registry_->Active()->id, Id(2, "beta"));
+}
+
+TEST_F(ModelRegistryTest, LoadAndActivationTimesComeFromTheInjectedClock) {
+  test_support::FakeClock clock;
+  ModelRegistry::Options options;
+  options.clock = clock.AsFunction();
+  Make(options);
+  const absl::Time t0 = clock.Now();
+  registry_->Sync({Path(1)});
+  clock.Advance(absl::Minutes(5));
+  registry_->Sync({Path(1), Path(2)});
+  ModelRegistry::Summary s = registry_->GetSummary();
+  ASSERT_TRUE(s.active.has_value());
+  EXPECT_EQ(s.active->id, Id(2));
+  EXPECT_EQ(s.active->loaded_at, t0 + absl::Minutes(5));
+  EXPECT_EQ(s.active_since, t0 + absl::Minutes(5));
+  for (const auto& v : registry_->List()) {
+    if (v.id == Id(1)) {
+      EXPECT_EQ(v.loaded_at, t0);
+    }
+  }
+  clock.Advance(absl::Seconds(7));
+  ASSERT_TRUE(registry_->Rollback().ok());
+  s = registry_->GetSummary();
+  EXPECT_EQ(s.active->id, Id(1));
+  EXPECT_EQ(s.active->loaded_at, t0);  // still loaded: activated, not reloaded
+  EXPECT_EQ(s.active_since, t0 + absl::Minutes(5) + absl::Seconds(7));
 }
 
 TEST_F(ModelRegistryTest, LoadDirRegistersByMetadataAndRefusesAConflictingDirectory) {

@@ -1,6 +1,6 @@
-# Shared test helpers (tests/support/). Header-only helpers (http_get.h, json_lite.h) need no
-# target: include them from the repository root. Each library here is one concern, linked
-# only by the suites that use it.
+# Shared test helpers (tests/support/). Header-only helpers (http_get.h, json_lite.h,
+# fake_clock.h) need no target: include them from the repository root. Each library here is
+# one concern, linked only by the suites that use it.
 find_package(absl CONFIG REQUIRED)
 
 # ScopedTempDir, ChildProcess (spawn a binary, read its stderr), openssl-made certificates.
