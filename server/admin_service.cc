@@ -54,6 +54,24 @@ uavcr::v1::ModelState ToProtoState(ModelRegistry::State state) {
   return uavcr::v1::MODEL_STATE_UNSPECIFIED;
 }
 
+uavcr::v1::ModelRootState ToProtoRootState(ModelSource::RootState state) {
+  switch (state) {
+    case ModelSource::RootState::kNotPolled:
+      return uavcr::v1::MODEL_ROOT_STATE_UNSPECIFIED;
+    case ModelSource::RootState::kNotConfigured:
+      return uavcr::v1::MODEL_ROOT_STATE_NOT_CONFIGURED;
+    case ModelSource::RootState::kMissing:
+      return uavcr::v1::MODEL_ROOT_STATE_MISSING;
+    case ModelSource::RootState::kUnreadable:
+      return uavcr::v1::MODEL_ROOT_STATE_UNREADABLE;
+    case ModelSource::RootState::kNoCompleteVersion:
+      return uavcr::v1::MODEL_ROOT_STATE_NO_COMPLETE_VERSION;
+    case ModelSource::RootState::kOk:
+      return uavcr::v1::MODEL_ROOT_STATE_OK;
+  }
+  return uavcr::v1::MODEL_ROOT_STATE_UNSPECIFIED;
+}
+
 AdminService::AdminService(Options options, ModelRegistry* registry, ModelSource* source)
     : options_(std::move(options)),
       started_(options_.started == absl::InfinitePast() ? NowFrom(options_.clock)
@@ -179,6 +197,9 @@ grpc::Status AdminService::GetStatus(grpc::ServerContext* context,
   response->set_server_version(options_.server_version);
   response->set_following_latest(summary.following_latest);
   response->set_model_root(options_.model_root.string());
+  const ModelSource::RootStatus root = source_->root_status();
+  response->set_model_root_state(ToProtoRootState(root.state));
+  response->set_model_root_reason(root.reason);
   return grpc::Status::OK;
 }
 

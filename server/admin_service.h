@@ -61,6 +61,8 @@ class AdminService final : public uavcr::v1::ModelAdmin::Service {
 
 // uavcr.v1.ModelState of a registry state.
 uavcr::v1::ModelState ToProtoState(ModelRegistry::State state);
+// uavcr.v1.ModelRootState of a source's root state (kNotPolled: UNSPECIFIED).
+uavcr::v1::ModelRootState ToProtoRootState(ModelSource::RootState state);
 
 // True when `a` equals `b`, in time independent of where they differ.
 bool ConstantTimeEquals(std::string_view a, std::string_view b);

@@ -1,19 +1,71 @@
 #include "server/model_source.h"
 
 #include <exception>
+#include <system_error>
 #include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "model/model_store.h"
 #include "server/log.h"
 
 namespace uavcr::server {
 
-std::vector<ModelVersionPath> ModelSource::ScanModelStore(const std::filesystem::path& root) {
-  std::vector<ModelVersionPath> out;
-  for (const model::ModelVersionRef& ref : model::ScanModelRoot(root)) {
-    out.push_back(ModelVersionPath{ModelVersionId{ref.name, ref.version}, ref.dir});
+namespace fs = std::filesystem;
+
+std::string_view ModelSource::RootStateName(RootState state) {
+  switch (state) {
+    case RootState::kNotPolled:
+      return "NOT_POLLED";
+    case RootState::kNotConfigured:
+      return "NOT_CONFIGURED";
+    case RootState::kMissing:
+      return "MISSING";
+    case RootState::kUnreadable:
+      return "UNREADABLE";
+    case RootState::kNoCompleteVersion:
+      return "NO_COMPLETE_VERSION";
+    case RootState::kOk:
+      return "OK";
   }
-  return out;
+  return "UNKNOWN";
+}
+
+ModelSource::Scan ModelSource::ScanModelStore(const fs::path& root) {
+  Scan scan;
+  const std::string where = root.string();
+  std::error_code ec;
+  const fs::file_status status = fs::status(root, ec);
+  if (status.type() == fs::file_type::not_found) {
+    scan.state = RootState::kMissing;
+    scan.reason = absl::StrCat(where, " does not exist");
+    return scan;
+  }
+  if (ec) {
+    scan.state = RootState::kUnreadable;
+    scan.reason = absl::StrCat(where, ": ", ec.message());
+    return scan;
+  }
+  if (!fs::is_directory(status)) {
+    scan.state = RootState::kUnreadable;
+    scan.reason = absl::StrCat(where, " is not a directory");
+    return scan;
+  }
+  fs::directory_iterator listing(root, ec);
+  if (ec) {
+    scan.state = RootState::kUnreadable;
+    scan.reason = absl::StrCat(where, " cannot be listed: ", ec.message());
+    return scan;
+  }
+  for (const model::ModelVersionRef& ref : model::ScanModelRoot(root)) {
+    scan.versions.push_back(ModelVersionPath{ModelVersionId{ref.name, ref.version}, ref.dir});
+  }
+  if (scan.versions.empty()) {
+    scan.state = RootState::kNoCompleteVersion;
+    scan.reason = absl::StrCat(where,
+                               " holds no complete version (<name>/<version> with model.json and "
+                               "its weights file)");
+  }
+  return scan;
 }
 
 ModelSource::ModelSource(Options options, ModelRegistry* registry, ScanFn scan)
@@ -41,22 +93,80 @@ void ModelSource::Stop() {
 }
 
 void ModelSource::PollNow() {
-  if (options_.model_root.empty()) return;
-  std::vector<ModelVersionPath> found;
-  try {
-    found = scan_(options_.model_root);
-  } catch (const std::exception& e) {
-    LogWarn("model_scan_failed").Kv("root", options_.model_root.string()).Kv("error", e.what());
-    return;
+  absl::MutexLock poll(&poll_mu_);
+  Scan scan;
+  if (options_.model_root.empty()) {
+    scan.state = RootState::kNotConfigured;
+    scan.reason = "no model root is configured (--model-dir)";
+  } else {
+    bool scanned = false;
+    try {
+      scan = scan_(options_.model_root);
+      scanned = true;
+    } catch (const std::exception& e) {
+      scan = Scan();
+      scan.state = RootState::kUnreadable;
+      scan.reason = absl::StrCat(options_.model_root.string(), ": the scan failed: ", e.what());
+    }
+    // A failed scan says nothing of what is on disk: the registry keeps what it knows.
+    if (scanned) registry_->Sync(scan.versions);
   }
-  registry_->Sync(found);
+  Report(scan);
+}
+
+void ModelSource::Report(const Scan& scan) {
+  const absl::Time now = NowFrom(options_.clock);
+  const std::string reason = scan.state == RootState::kOk ? "" : scan.reason;
+  RootStatus before;
+  {
+    absl::MutexLock lock(&mu_);
+    before = root_status_;
+    if (before.state != scan.state || before.reason != reason) {
+      root_status_ = RootStatus{scan.state, reason, now};
+    }
+  }
+  const bool changed = before.state != scan.state || before.reason != reason;
+  switch (scan.state) {
+    case RootState::kNotPolled:
+    case RootState::kNotConfigured:  // the operator's choice; "serving" names the fallback
+      return;
+    case RootState::kOk:
+      if (before.state != RootState::kNotPolled && before.state != RootState::kOk) {
+        LogInfo("model_root_usable")
+            .Kv("root", options_.model_root.string())
+            .Kv("versions", static_cast<int64_t>(scan.versions.size()))
+            .Kv("was", RootStateName(before.state));
+      }
+      last_warned_ = absl::InfinitePast();
+      return;
+    case RootState::kMissing:
+    case RootState::kUnreadable:
+    case RootState::kNoCompleteVersion:
+      break;
+  }
+  if (!changed && now - last_warned_ < options_.warn_every) return;
+  last_warned_ = now;
+  const std::shared_ptr<const ServableModel> active = registry_->Active();
+  LogWarn("model_root_unusable")
+      .Kv("root", options_.model_root.string())
+      .Kv("state", RootStateName(scan.state))
+      .Kv("reason", reason)
+      .Kv("active", active ? active->id.ToString() : "none")
+      .Kv("msg", active ? "no new version can be loaded; the active one keeps serving"
+                        : "no model can be loaded; requests get the fallback policy "
+                          "(--fallback-policy)");
+}
+
+ModelSource::RootStatus ModelSource::root_status() const {
+  absl::MutexLock lock(&mu_);
+  return root_status_;
 }
 
 void ModelSource::Run() {
   PollNow();
   if (options_.on_first_poll) options_.on_first_poll();
   mu_.Lock();
-  // Real time between polls (not a test clock); true once Stop was called.
+  // Real time between polls (not Options::clock); true once Stop was called.
   while (!mu_.AwaitWithTimeout(absl::Condition(&stop_), options_.poll_interval)) {
     mu_.Unlock();
     PollNow();

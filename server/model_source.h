@@ -4,19 +4,30 @@
 // <root>/<name>/<version>), so a half-written version is never seen. Admin calls also come
 // through here (PollNow) so that a version just dropped in is known before it is loaded.
 //
-// Thread safety: Start/Stop from one thread; PollNow from any thread (serialized with the
-// poll thread by the registry).
+// The source also says what it found at the root (RootState), so that the server never falls
+// back to its fallback policy unannounced: while the root gives no complete version (missing,
+// unreadable, or holding none) it logs `level=warn event=model_root_unusable` at the first
+// poll, again when the state or its reason changes, and at most once every
+// Options::warn_every while it stays the same; when versions appear after that, one
+// `level=info event=model_root_usable`. ModelAdmin.GetStatus reports root_status().
+//
+// Thread safety: Start/Stop from one thread; PollNow and root_status() from any thread.
+// Polls are serialized (poll_mu_, held across the registry's Sync and so across loads);
+// root_status() never waits for one (mu_).
 #ifndef UAVCR_SERVER_MODEL_SOURCE_H_
 #define UAVCR_SERVER_MODEL_SOURCE_H_
 
 #include <filesystem>
 #include <functional>
+#include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "server/clock.h"
 #include "server/model_registry.h"
 #include "server/servable.h"
 
@@ -24,7 +35,32 @@ namespace uavcr::server {
 
 class ModelSource {
  public:
-  using ScanFn = std::function<std::vector<ModelVersionPath>(const std::filesystem::path& root)>;
+  // What the last poll found at the model root. kNotPolled until the first poll; after it,
+  // any state may follow any other, as the directory changes.
+  enum class RootState {
+    kNotPolled,
+    kNotConfigured,      // no model root (Options::model_root is ""): the fallback only
+    kMissing,            // the root does not exist
+    kUnreadable,         // not a directory, cannot be listed, or the scan failed
+    kNoCompleteVersion,  // readable, but no complete <name>/<version> under it
+    kOk,                 // at least one complete version
+  };
+  static std::string_view RootStateName(RootState state);  // "MISSING", ...
+
+  // One scan of the root: its state, why (in words, for every state but kOk, e.g.
+  // "/models does not exist"), and the complete versions found.
+  struct Scan {
+    RootState state = RootState::kOk;
+    std::string reason;
+    std::vector<ModelVersionPath> versions;
+  };
+  using ScanFn = std::function<Scan(const std::filesystem::path& root)>;
+
+  struct RootStatus {
+    RootState state = RootState::kNotPolled;
+    std::string reason;                       // "" for kOk and kNotPolled
+    absl::Time since = absl::InfinitePast();  // first poll that found this state and reason
+  };
 
   struct Options {
     std::filesystem::path model_root;  // "" = no models: the source never finds any
@@ -32,9 +68,13 @@ class ModelSource {
     // Called once, on the poll thread, after the first poll has been handed over (the
     // initial model, if any, is active or refused by then).
     std::function<void()> on_first_poll;
+    // Repeat of an unchanged model_root_unusable warning, at most this often.
+    absl::Duration warn_every = absl::Minutes(1);
+    // Times RootStatus::since and the warnings (not the poll interval). Null = absl::Now.
+    ClockFn clock;
   };
 
-  // `registry` must outlive the source. `scan` defaults to the model store's ScanModelRoot.
+  // `registry` must outlive the source. `scan` defaults to ScanModelStore.
   ModelSource(Options options, ModelRegistry* registry, ScanFn scan = nullptr);
   ~ModelSource();
   ModelSource(const ModelSource&) = delete;
@@ -44,23 +84,31 @@ class ModelSource {
   void Start() ABSL_LOCKS_EXCLUDED(mu_);
   // Stops and joins the poll thread (a load in progress finishes first). Idempotent.
   void Stop() ABSL_LOCKS_EXCLUDED(mu_);
-  // One scan handed to the registry, on the calling thread.
-  void PollNow();
+  // One scan handed to the registry, on the calling thread, and its state reported.
+  void PollNow() ABSL_LOCKS_EXCLUDED(poll_mu_, mu_);
 
   const std::filesystem::path& model_root() const { return options_.model_root; }
+  RootStatus root_status() const ABSL_LOCKS_EXCLUDED(mu_);
 
-  // The default scan: complete versions under `root` (empty without the model store).
-  static std::vector<ModelVersionPath> ScanModelStore(const std::filesystem::path& root);
+  // The default scan, with the model store: complete versions under `root`, and whether the
+  // root is missing, unreadable or holds none. Never throws.
+  static Scan ScanModelStore(const std::filesystem::path& root);
 
  private:
   void Run() ABSL_LOCKS_EXCLUDED(mu_);
+  // Records the scan's state and logs what the operator should know (see the top).
+  void Report(const Scan& scan) ABSL_EXCLUSIVE_LOCKS_REQUIRED(poll_mu_) ABSL_LOCKS_EXCLUDED(mu_);
 
   const Options options_;
   ModelRegistry* const registry_;
   const ScanFn scan_;
-  absl::Mutex mu_;
+  // Lock order: poll_mu_, then mu_.
+  absl::Mutex poll_mu_ ABSL_ACQUIRED_BEFORE(mu_);
+  absl::Time last_warned_ ABSL_GUARDED_BY(poll_mu_) = absl::InfinitePast();
+  mutable absl::Mutex mu_;
   bool stop_ ABSL_GUARDED_BY(mu_) = false;  // the poll thread waits on it
-  std::thread thread_;                      // Start and Stop only (one thread)
+  RootStatus root_status_ ABSL_GUARDED_BY(mu_);
+  std::thread thread_;  // Start and Stop only (one thread)
 };
 
 }  // namespace uavcr::server

@@ -165,6 +165,7 @@ void Server::CreateModelLifecycle() {
   ModelSource::Options source_options;
   source_options.model_root = config.model_dir;
   source_options.poll_interval = config.poll_interval;
+  source_options.clock = options_.clock;
   ServingState* serving = serving_.get();
   source_options.on_first_poll = [serving] { serving->SetInitialPollDone(); };
   source_ = std::make_unique<ModelSource>(source_options, registry_.get(), options_.scan);
@@ -241,6 +242,7 @@ absl::Status Server::StartAdminPort(const std::shared_ptr<grpc::ServerCredential
 // The first poll runs in the background; without a model root there is nothing to wait for.
 void Server::StartModelPolling() {
   if (options_.config.model_dir.empty()) {
+    source_->PollNow();  // records NOT_CONFIGURED for the admin status
     serving_->SetInitialPollDone();
   } else {
     source_->Start();

@@ -50,6 +50,32 @@ std::string VersionLine(const v1::ModelVersionStatus& v) {
   return line;
 }
 
+std::string RootStateName(v1::ModelRootState state) {
+  std::string name = v1::ModelRootState_Name(state);
+  constexpr std::string_view kPrefix = "MODEL_ROOT_STATE_";
+  if (name.rfind(kPrefix, 0) == 0) name = name.substr(kPrefix.size());
+  return name;
+}
+
+// The model root's state, and what it means for what is served; "" from a server that does
+// not say (UNSPECIFIED) or when it is OK.
+std::string RootProblem(const v1::GetStatusResponse& s) {
+  switch (s.model_root_state()) {
+    case v1::MODEL_ROOT_STATE_UNSPECIFIED:
+    case v1::MODEL_ROOT_STATE_OK:
+      return "";
+    case v1::MODEL_ROOT_STATE_NOT_CONFIGURED:
+      return absl::StrCat("NOT_CONFIGURED: ", s.model_root_reason(), "; the fallback policy (",
+                          s.fallback_policy(), ") answers");
+    default:
+      return absl::StrCat(RootStateName(s.model_root_state()), ": ", s.model_root_reason(), "; ",
+                          s.has_active()
+                              ? "no new version can be loaded, the active one keeps serving"
+                              : absl::StrCat("no model can be loaded, the fallback policy (",
+                                             s.fallback_policy(), ") answers"));
+  }
+}
+
 void PrintStatus(const v1::GetStatusResponse& s, std::ostream& out) {
   out << "active:           "
       << (s.has_active() ? VersionLine(s.active()) : std::string("none (fallback serves)")) << "\n";
@@ -59,8 +85,11 @@ void PrintStatus(const v1::GetStatusResponse& s, std::ostream& out) {
       << "fallback policy:  " << s.fallback_policy() << "\n"
       << "swaps:            " << s.swaps_total() << "\n"
       << "refused loads:    " << s.refused_loads_total() << "\n"
-      << "model root:       " << s.model_root() << "\n"
-      << "server:           " << s.server_version()
+      << "model root:       " << s.model_root() << "\n";
+  if (const std::string problem = RootProblem(s); !problem.empty()) {
+    out << "WARNING:          model root " << problem << "\n";
+  }
+  out << "server:           " << s.server_version()
       << absl::StrFormat(", up %.1f s\n", s.uptime_s());
 }
 

@@ -215,6 +215,31 @@ TEST(ServerCommandLine, HelpExplainsEveryFlagAndExitsZero) {
   }
 }
 
+// As a new user would try it: a model directory that is not there is served around, but never
+// silently. The warning names the root, its state and why, and what answers instead.
+TEST(ServerCommandLine, AMissingModelDirIsAWarningAtStart) {
+  test_support::ScopedTempDir dir;
+  const std::string absent = (dir.path() / "nonexistent").string();
+  auto child = ChildProcess::Spawn({Binary(), "--model-dir", absent, "--listen=127.0.0.1:0",
+                                    "--admin-listen=", "--metrics-listen="});
+  ASSERT_TRUE(child.ok()) << child.status();
+  std::string line;
+  ASSERT_TRUE((*child)->WaitForLine(
+      [](const std::string& l) { return absl::StrContains(l, "event=model_root_unusable"); }, kWait,
+      &line))
+      << (*child)->Stderr();
+  EXPECT_EQ(Field(line, "level"), "warn") << line;
+  EXPECT_EQ(Field(line, "root"), absent) << line;
+  EXPECT_EQ(Field(line, "state"), "MISSING") << line;
+  EXPECT_EQ(Field(line, "active"), "none") << line;
+  EXPECT_TRUE(absl::StrContains(line, "does not exist")) << line;
+  EXPECT_TRUE(absl::StrContains(line, "fallback")) << line;
+  (*child)->Signal(SIGTERM);
+  const std::optional<int> status = (*child)->Wait(kWait);
+  ASSERT_TRUE(status.has_value());
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << *status;
+}
+
 TEST(ServerCommandLine, ABadFlagIsAUsageErrorNamingIt) {
   auto child = ChildProcess::Spawn({Binary(), "--max-uavs=lots"});
   ASSERT_TRUE(child.ok());

@@ -14,6 +14,7 @@ set(UAVCR_SERVER_TEST_SOURCES
   metrics_test.cc
   model_paths_test.cc
   model_registry_test.cc
+  model_source_test.cc
   tls_test.cc
   validate_test.cc)
 set(UAVCR_SERVER_TEST_LIBS uavcr::server uavcr::test_server uavcr::test_process

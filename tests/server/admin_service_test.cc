@@ -163,6 +163,8 @@ TEST_F(AdminServiceTest, ActivateAndGetStatus) {
   EXPECT_FALSE(s.server_version().empty());
   EXPECT_EQ(s.model_root(), root_.string());
   EXPECT_GE(s.uptime_s(), s.active_for_s());
+  EXPECT_EQ(s.model_root_state(), uavcr::v1::MODEL_ROOT_STATE_OK);
+  EXPECT_EQ(s.model_root_reason(), "");
   req.set_version(42);
   EXPECT_EQ(admin_->ActivateModel(Ctx().get(), req, &r).error_code(), grpc::StatusCode::NOT_FOUND);
 }
@@ -179,6 +181,44 @@ TEST_F(AdminServiceTest, AVersionDroppedInIsActivatableAtOnce) {
   const grpc::Status st = admin_->ActivateModel(Ctx().get(), req, &r);
   ASSERT_TRUE(st.ok()) << st.error_message();
   EXPECT_EQ(server_->server().registry().Active()->id.version, 5);
+}
+
+// Status of a server whose model root gives no model: the state, and why in words.
+uavcr::v1::GetStatusResponse StatusWithRoot(const std::string& model_dir) {
+  auto s = TestServer::Start(TestServerConfig(model_dir));
+  EXPECT_TRUE(s.ok()) << s.status();
+  if (!s.ok()) return {};
+  std::unique_ptr<TestServer> server = *std::move(s);
+  EXPECT_TRUE(server->WaitServing());  // after the first poll
+  uavcr::v1::GetStatusResponse status;
+  auto ctx = test_support::ContextWithDeadline();
+  EXPECT_TRUE(server->Admin()->GetStatus(ctx.get(), uavcr::v1::GetStatusRequest(), &status).ok());
+  return status;
+}
+
+TEST(AdminServiceRootTest, StatusSaysWhyTheModelRootGivesNoModel) {
+  test_support::ScopedTempDir dir;
+  const fs::path absent = dir.path() / "absent";
+  uavcr::v1::GetStatusResponse s = StatusWithRoot(absent.string());
+  EXPECT_FALSE(s.has_active());
+  EXPECT_EQ(s.model_root_state(), uavcr::v1::MODEL_ROOT_STATE_MISSING);
+  EXPECT_EQ(s.model_root_reason(), absent.string() + " does not exist");
+
+  const fs::path file = dir.path() / "a-file";
+  std::ofstream(file) << "x\n";
+  s = StatusWithRoot(file.string());
+  EXPECT_EQ(s.model_root_state(), uavcr::v1::MODEL_ROOT_STATE_UNREADABLE);
+  EXPECT_NE(s.model_root_reason().find("not a directory"), std::string::npos)
+      << s.model_root_reason();
+
+  fs::create_directories(dir.path() / "empty");
+  s = StatusWithRoot((dir.path() / "empty").string());
+  EXPECT_EQ(s.model_root_state(), uavcr::v1::MODEL_ROOT_STATE_NO_COMPLETE_VERSION);
+  EXPECT_NE(s.model_root_reason().find("no complete version"), std::string::npos)
+      << s.model_root_reason();
+
+  s = StatusWithRoot("");
+  EXPECT_EQ(s.model_root_state(), uavcr::v1::MODEL_ROOT_STATE_NOT_CONFIGURED);
 }
 
 TEST(AdminServiceClockTest, UptimeAndActiveForComeFromTheServerClock) {

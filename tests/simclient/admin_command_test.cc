@@ -78,6 +78,7 @@ TEST_F(AdminCommandTest, StatusAndListDescribeTheServer) {
   const AdminRun table = Admin({"status", "--admin", admin_});
   ASSERT_EQ(table.code, 0) << table.err;
   EXPECT_NE(table.out.find("active:           dgn/2 ACTIVE"), std::string::npos) << table.out;
+  EXPECT_EQ(table.out.find("WARNING"), std::string::npos) << table.out;
   EXPECT_NE(table.out.find("following latest: yes"), std::string::npos) << table.out;
   const AdminRun rows = Admin({"list", "--admin", admin_});
   ASSERT_EQ(rows.code, 0) << rows.err;
@@ -130,6 +131,28 @@ TEST_F(AdminCommandTest, TheTokenIsSentAndItsAbsenceIsReported) {
   EXPECT_NE(without.err.find("UNAUTHENTICATED"), std::string::npos) << without.err;
   const AdminRun with = Admin({"status", "--admin", admin_, "--admin-token-file", token_file});
   EXPECT_EQ(with.code, 0) << with.err;
+}
+
+TEST(AdminCommandRootTest, StatusWarnsWhenTheModelRootGivesNoModel) {
+  test_support::ScopedTempDir dir("uavcr-simclient-admin-root");
+  const std::string absent = (dir.path() / "absent").string();
+  auto server = TestServer::Start(test_support::TestServerConfig(absent));
+  ASSERT_TRUE(server.ok()) << server.status();
+  ASSERT_TRUE((*server)->WaitServing());
+  const std::string admin = (*server)->server().admin_address();
+
+  const AdminRun table = Admin({"status", "--admin", admin});
+  ASSERT_EQ(table.code, 0) << table.err;
+  EXPECT_NE(table.out.find("WARNING:          model root MISSING: " + absent +
+                           " does not exist; no model can be loaded, the fallback policy (mvp) "
+                           "answers"),
+            std::string::npos)
+      << table.out;
+  const AdminRun json = Admin({"status", "--admin", admin, "--json"});
+  ASSERT_EQ(json.code, 0) << json.err;
+  const Json status = Json::Parse(json.out);
+  EXPECT_EQ(status["model_root_state"].AsString(), "MODEL_ROOT_STATE_MISSING");
+  EXPECT_EQ(status["model_root_reason"].AsString(), absent + " does not exist");
 }
 
 TEST(AdminCommandUsageTest, BadActionsAndFlagsAreUsageErrors) {
