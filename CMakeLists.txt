@@ -23,6 +23,11 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # Warnings for our own targets only; system headers come in as SYSTEM includes.
 add_library(uavcr_warnings INTERFACE)
 target_compile_options(uavcr_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# The locking contracts (ABSL_GUARDED_BY over core/mutex.h) are checked wherever clang builds,
+# the sanitizer builds of deploy/hardening.sh among them.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  target_compile_options(uavcr_warnings INTERFACE -Wthread-safety -Werror=thread-safety)
+endif()
 
 if(UAVCR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job: set up (deploy/setup.sh), start uavcr-server on the bundled default model on
 # loopback, and exercise it with the simulated-traffic client: closed-loop flights (3 and 4 UAVs
-# through the service, a scenario file through the service and in process, and a dense city),
-# a load test against the health-check ceiling, a hot-swap drill and the admin status.
+# through the service with and without the verifying shield, a scenario file through the
+# service and in process, and a dense city as served), a load test against the health-check
+# ceiling, the shield's cost, a hot-swap drill and the admin status.
 # Prints what happened; results land in $UAVCR_OUT (default <repo>/out).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -48,6 +49,8 @@ for k in 3 4; do
   "$bin/uavcr-sim" fly --target "$listen" --agents "$k" --episodes "$episodes" --seed 2026 \
     --json "$out/fly_${k}.json" --svg "$out/svg/agents_${k}"
   "$bin/uavcr-sim" fly --target "$listen" --agents "$k" --episodes "$episodes" --seed 2026 \
+    --policy +shield --quiet --json "$out/fly_${k}_shield.json"
+  "$bin/uavcr-sim" fly --target "$listen" --agents "$k" --episodes "$episodes" --seed 2026 \
     --policy mvp --json "$out/fly_${k}_mvp.json"
 done
 
@@ -65,13 +68,17 @@ else
   echo "(no in-process comparison: uavcr-train is not built (UAVCR_WITH_TORCH=OFF) or no dgn version)"
 fi
 
-section "a dense city through the service (500 UAVs, 2 minutes), against the same traffic unmitigated"
+section "a dense city through the service as served (shielded; 500 UAVs, 2 minutes), against the same traffic unmitigated"
 "$bin/uavcr-sim" fly --target "$listen" --city --uavs 500 --duration 120 --seed 7 \
-  --json "$out/city.json"
+  --policy +shield --json "$out/city.json"
 
 section "load test: GetAdvisories with 4-UAV snapshots against the health-check ceiling (${load_s} s each)"
 "$bin/uavcr-sim" load --target "$listen" --method advisories --uavs 4 --concurrency 8 \
   --duration "$load_s" --warmup 2 --compare-health --json "$out/load.json"
+
+section "the verifying shield's cost: GetAdvisories with 4-UAV snapshots, shield off and on (${load_s} s each)"
+"$bin/uavcr-sim" load --target "$listen" --method advisories --uavs 4 --concurrency 8 \
+  --duration "$load_s" --warmup 2 --compare-shield --json "$out/load_shield.json"
 
 section "hot-swap drill: activate the model versions in turn every 2 s under load"
 "$bin/uavcr-sim" load --target "$listen" --method advisories --uavs 4 --concurrency 8 \

@@ -36,7 +36,8 @@ target_include_directories(uavcr_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavcr_server
   PUBLIC uavcr::core uavcr::proto_grpc uavcr::io uavcr::model uavcr::cli gRPC::grpc++ gRPC::grpc++_reflection
          prometheus-cpp::core
-         absl::status absl::statusor absl::time absl::strings
+         absl::status absl::statusor absl::time absl::strings absl::core_headers
+         absl::synchronization
   PRIVATE uavcr_warnings)
 target_compile_definitions(uavcr_server PRIVATE
   UAVCR_VERSION="${PROJECT_VERSION}" UAVCR_GIT_REVISION="${UAVCR_GIT_REVISION}")

@@ -72,7 +72,10 @@ cli::FlagTable<Config> MakeTable() {
             &Config::fallback,
             {FallbackPolicy::kMvp, FallbackPolicy::kNone, FallbackPolicy::kUnavailable},
             FallbackPolicyName)
-      .Enum("shield", "The verifying shield checks every policy's decision before it is sent; a request's RequestOptions.shield overrides this.", &Config::shield, {true, false}, [](bool on) { return on ? "on" : "off"; })
+      .Enum("shield",
+            "The verifying shield checks every policy's decision before it is sent; a "
+            "request's RequestOptions.shield overrides this.",
+            &Config::shield, {true, false}, [](bool on) { return on ? "on" : "off"; })
       .Int("threads", "N",
            "Worker threads for large snapshots (more than --inline-max-uavs UAVs). Smaller "
            "ones are answered on gRPC's own threads with no thread hop, as health checks are; "

@@ -6,10 +6,12 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
-#include <mutex>
 
+#include "absl/base/attributes.h"
+#include "absl/base/thread_annotations.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "core/mutex.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 
@@ -18,11 +20,9 @@ namespace {
 
 std::atomic<int> g_level{static_cast<int>(LogLevel::kInfo)};
 
-std::mutex& SinkMutex() {
-  static std::mutex mu;
-  return mu;
-}
-std::function<void(std::string_view)>& Sink() {
+// Constructed before main (nothing logs from a static initializer).
+Mutex g_sink_mu;
+std::function<void(std::string_view)>& Sink() ABSL_EXCLUSIVE_LOCKS_REQUIRED(g_sink_mu) {
   static std::function<void(std::string_view)> sink;
   return sink;
 }
@@ -41,7 +41,7 @@ void WriteAll(int fd, const char* data, size_t size) {
 
 void Emit(std::string& line) {
   {
-    std::lock_guard<std::mutex> lock(SinkMutex());
+    MutexLock lock(&g_sink_mu);
     if (Sink()) {
       Sink()(line);
       return;
@@ -100,7 +100,7 @@ LogLevel GetLogLevel() { return static_cast<LogLevel>(g_level.load()); }
 bool LogEnabled(LogLevel level) { return static_cast<int>(level) >= g_level.load(); }
 
 void SetLogSink(std::function<void(std::string_view line)> sink) {
-  std::lock_guard<std::mutex> lock(SinkMutex());
+  MutexLock lock(&g_sink_mu);
   Sink() = std::move(sink);
 }
 

@@ -168,7 +168,7 @@ void Metrics::RecordShield(double seconds, int overrides, int unresolvable_compo
 }
 
 void Metrics::SetActiveModel(std::string_view name, int64_t version) {
-  std::lock_guard<std::mutex> lock(model_info_mu_);
+  MutexLock lock(&model_info_mu_);
   if (model_info_ != nullptr) model_info_family_->Remove(model_info_);
   model_info_ =
       &model_info_family_->Add({{"name", std::string(name)}, {"version", std::to_string(version)}});
@@ -176,7 +176,7 @@ void Metrics::SetActiveModel(std::string_view name, int64_t version) {
 }
 
 void Metrics::ClearActiveModel() {
-  std::lock_guard<std::mutex> lock(model_info_mu_);
+  MutexLock lock(&model_info_mu_);
   if (model_info_ != nullptr) model_info_family_->Remove(model_info_);
   model_info_ = nullptr;
 }

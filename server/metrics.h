@@ -43,10 +43,11 @@
 #include <array>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <string_view>
 
+#include "absl/base/thread_annotations.h"
+#include "core/mutex.h"
 #include "server/status_util.h"
 
 namespace uavcr::server {
@@ -128,8 +129,8 @@ class Metrics {
   prometheus::Histogram* snapshot_uavs_ = nullptr;
   prometheus::Histogram* snapshot_conflicts_ = nullptr;
   prometheus::Family<prometheus::Gauge>* model_info_family_ = nullptr;
-  std::mutex model_info_mu_;
-  prometheus::Gauge* model_info_ = nullptr;  // guarded by model_info_mu_
+  Mutex model_info_mu_;
+  prometheus::Gauge* model_info_ ABSL_GUARDED_BY(model_info_mu_) = nullptr;
   prometheus::Counter* model_swaps_ = nullptr;
   prometheus::Counter* refused_loads_ = nullptr;
   prometheus::Counter* fallback_decisions_ = nullptr;

@@ -40,11 +40,12 @@ std::string_view ModelRegistry::StateName(State state) {
 
 ModelRegistry::ModelRegistry(Options options, std::shared_ptr<const ModelLoader> loader,
                              Observer* observer)
-    : options_(std::move(options)), loader_(std::move(loader)), observer_(observer) {
-  followed_name_ = options_.model_name;
-}
+    : options_(std::move(options)),
+      loader_(std::move(loader)),
+      observer_(observer),
+      followed_name_(options_.model_name) {}
 
-ModelRegistry::VersionStatus ModelRegistry::StatusOf(const Entry& e) const {
+ModelRegistry::VersionStatus ModelRegistry::StatusOf(const Entry& e) {
   VersionStatus s;
   s.id = e.path.id;
   s.dir = e.path.dir;
@@ -62,10 +63,10 @@ std::string ModelRegistry::ServedNameLocked() const {
 }
 
 void ModelRegistry::Sync(const std::vector<ModelVersionPath>& on_disk) {
-  std::lock_guard<std::mutex> op(op_mu_);
+  MutexLock op(&op_mu_);
   std::vector<ModelVersionPath> fresh;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     for (const ModelVersionPath& p : on_disk) {
       if (entries_.find(p.id) == entries_.end()) fresh.push_back(p);
     }
@@ -77,7 +78,7 @@ void ModelRegistry::Sync(const std::vector<ModelVersionPath>& on_disk) {
     if (info.ok()) infos[i] = *std::move(info);
   }
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     std::set<ModelVersionId> present;
     for (const ModelVersionPath& p : on_disk) present.insert(p.id);
     for (size_t i = 0; i < fresh.size(); ++i) {
@@ -108,7 +109,7 @@ void ModelRegistry::Sync(const std::vector<ModelVersionPath>& on_disk) {
 void ModelRegistry::FollowLatestLocked() {
   std::vector<ModelVersionId> candidates;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     if (!following_latest_) return;
     const std::string name = ServedNameLocked();
     if (name.empty()) return;
@@ -129,7 +130,7 @@ void ModelRegistry::FollowLatestLocked() {
 absl::Status ModelRegistry::LoadLocked(const ModelVersionId& id, bool retry_refused) {
   ModelVersionPath path;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     auto it = entries_.find(id);
     if (it == entries_.end()) {
       return absl::NotFoundError(
@@ -161,7 +162,7 @@ absl::Status ModelRegistry::LoadLocked(const ModelVersionId& id, bool retry_refu
   const absl::Time end = NowFrom(options_.clock);
   const double seconds = absl::ToDoubleSeconds(end - start);
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     Entry& e = entries_.at(id);  // op_mu_ is held: nothing erased it meanwhile
     if (loaded.ok()) {
       e.state = State::kReady;
@@ -202,7 +203,7 @@ absl::StatusOr<ModelRegistry::Activation> ModelRegistry::ActivateLocked(const Mo
   std::shared_ptr<const ServableModel> next;
   std::shared_ptr<const ServableModel> previous;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     Entry& e = entries_.at(id);
     if (e.state == State::kActive) {
       if (history == History::kPopCurrent && !history_.empty()) history_.pop_back();
@@ -246,7 +247,7 @@ absl::StatusOr<ModelRegistry::Activation> ModelRegistry::ActivateLocked(const Mo
 void ModelRegistry::RetireLocked() {
   std::vector<ModelVersionId> retired;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     std::set<ModelVersionId> keep;
     if (const auto active = active_.load()) keep.insert(active->id);
     if (history_.size() >= 2) keep.insert(history_[history_.size() - 2]);
@@ -274,16 +275,16 @@ void ModelRegistry::RetireLocked() {
 }
 
 absl::StatusOr<ModelRegistry::VersionStatus> ModelRegistry::Load(const ModelVersionId& id) {
-  std::lock_guard<std::mutex> op(op_mu_);
+  MutexLock op(&op_mu_);
   if (absl::Status s = LoadLocked(id, /*retry_refused=*/true); !s.ok()) return s;
   RetireLocked();
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   return StatusOf(entries_.at(id));
 }
 
 absl::StatusOr<ModelRegistry::VersionStatus> ModelRegistry::LoadDir(
     const std::filesystem::path& dir) {
-  std::lock_guard<std::mutex> op(op_mu_);
+  MutexLock op(&op_mu_);
   ModelVersionPath probe;  // identity unknown until model.json is read
   probe.dir = dir;
   absl::StatusOr<uavcr::v1::ModelInfo> info = loader_->ReadInfo(probe);
@@ -295,7 +296,7 @@ absl::StatusOr<ModelRegistry::VersionStatus> ModelRegistry::LoadDir(
                      id.name, "\" and ", id.version, ")"));
   }
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     auto it = entries_.find(id);
     if (it != entries_.end()) {
       if (Canonical(it->second.path.dir) != Canonical(dir)) {
@@ -311,16 +312,16 @@ absl::StatusOr<ModelRegistry::VersionStatus> ModelRegistry::LoadDir(
   }
   if (absl::Status s = LoadLocked(id, /*retry_refused=*/true); !s.ok()) return s;
   RetireLocked();
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   return StatusOf(entries_.at(id));
 }
 
 absl::StatusOr<ModelRegistry::Activation> ModelRegistry::Activate(std::string_view name,
                                                                   int64_t version) {
-  std::lock_guard<std::mutex> op(op_mu_);
+  MutexLock op(&op_mu_);
   ModelVersionId id;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     std::string n(name);
     if (n.empty()) {
       const auto active = active_.load();
@@ -351,17 +352,17 @@ absl::StatusOr<ModelRegistry::Activation> ModelRegistry::Activate(std::string_vi
   }
   absl::StatusOr<Activation> result = ActivateLocked(id, History::kPush);
   if (!result.ok()) return result.status();
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   following_latest_ = version == 0;
   if (version == 0) followed_name_ = id.name;
   return result;
 }
 
 absl::StatusOr<ModelRegistry::Activation> ModelRegistry::Rollback() {
-  std::lock_guard<std::mutex> op(op_mu_);
+  MutexLock op(&op_mu_);
   ModelVersionId target;
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     if (history_.size() < 2) {
       return absl::FailedPreconditionError(
           history_.empty() ? "no model has been active: nothing to roll back to"
@@ -372,13 +373,13 @@ absl::StatusOr<ModelRegistry::Activation> ModelRegistry::Rollback() {
   }
   absl::StatusOr<Activation> result = ActivateLocked(target, History::kPopCurrent);
   if (!result.ok()) return result.status();
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   following_latest_ = false;
   return result;
 }
 
 std::vector<ModelRegistry::VersionStatus> ModelRegistry::List() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   std::vector<VersionStatus> out;
   out.reserve(entries_.size());
   for (const auto& [id, e] : entries_) out.push_back(StatusOf(e));
@@ -386,7 +387,7 @@ std::vector<ModelRegistry::VersionStatus> ModelRegistry::List() const {
 }
 
 ModelRegistry::Summary ModelRegistry::GetSummary() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   Summary s;
   if (const auto active = active_.load()) {
     auto it = entries_.find(active->id);

@@ -37,14 +37,15 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/mutex.h"
 #include "absl/time/time.h"
 #include "server/clock.h"
 #include "server/model_loader.h"
@@ -108,14 +109,15 @@ class ModelRegistry {
 
   // The versions complete on disk now (from the source). Registers new ones (reading their
   // metadata), forgets vanished ones and, while following the latest, loads and activates.
-  void Sync(const std::vector<ModelVersionPath>& on_disk);
+  void Sync(const std::vector<ModelVersionPath>& on_disk) ABSL_LOCKS_EXCLUDED(op_mu_, mu_);
 
   // Loads a known version (retrying a refused one). FailedPrecondition naming the version
   // and the loader's error when it is refused; NotFound for an unknown version.
-  absl::StatusOr<VersionStatus> Load(const ModelVersionId& id);
+  absl::StatusOr<VersionStatus> Load(const ModelVersionId& id) ABSL_LOCKS_EXCLUDED(op_mu_, mu_);
   // Registers a version at `dir` (its identity from its metadata) and loads it.
   // AlreadyExists when that identity is known at another directory.
-  absl::StatusOr<VersionStatus> LoadDir(const std::filesystem::path& dir);
+  absl::StatusOr<VersionStatus> LoadDir(const std::filesystem::path& dir)
+      ABSL_LOCKS_EXCLUDED(op_mu_, mu_);
 
   struct Activation {
     VersionStatus active;
@@ -123,13 +125,14 @@ class ModelRegistry {
   };
   // `name` "" = the active model's name (or Options::model_name, or the last name);
   // `version` 0 = the highest version of it, and follow the latest from now on.
-  absl::StatusOr<Activation> Activate(std::string_view name, int64_t version);
+  absl::StatusOr<Activation> Activate(std::string_view name, int64_t version)
+      ABSL_LOCKS_EXCLUDED(op_mu_, mu_);
   // Re-activates the version active before the current one. FailedPrecondition when there
   // is none.
-  absl::StatusOr<Activation> Rollback();
+  absl::StatusOr<Activation> Rollback() ABSL_LOCKS_EXCLUDED(op_mu_, mu_);
 
-  std::vector<VersionStatus> List() const;
-  Summary GetSummary() const;
+  std::vector<VersionStatus> List() const ABSL_LOCKS_EXCLUDED(mu_);
+  Summary GetSummary() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
   struct Entry {
@@ -144,28 +147,35 @@ class ModelRegistry {
   };
   enum class History { kPush, kPopCurrent };
 
-  // All *Locked methods run with op_mu_ held (and take mu_ themselves as needed).
-  absl::Status LoadLocked(const ModelVersionId& id, bool retry_refused);
-  absl::StatusOr<Activation> ActivateLocked(const ModelVersionId& id, History history);
-  void FollowLatestLocked();
-  void RetireLocked();
-  std::string ServedNameLocked() const;  // needs mu_
-  VersionStatus StatusOf(const Entry& e) const;
+  // The lifecycle steps run with op_mu_ held and take mu_ themselves around what they read
+  // or change (never across a load); ServedNameLocked needs mu_ instead.
+  absl::Status LoadLocked(const ModelVersionId& id, bool retry_refused)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(op_mu_) ABSL_LOCKS_EXCLUDED(mu_);
+  absl::StatusOr<Activation> ActivateLocked(const ModelVersionId& id, History history)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(op_mu_) ABSL_LOCKS_EXCLUDED(mu_);
+  void FollowLatestLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(op_mu_) ABSL_LOCKS_EXCLUDED(mu_);
+  void RetireLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(op_mu_) ABSL_LOCKS_EXCLUDED(mu_);
+  std::string ServedNameLocked() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
+  static VersionStatus StatusOf(const Entry& e);  // of an entry read under mu_
 
   const Options options_;
   const std::shared_ptr<const ModelLoader> loader_;
   Observer* const observer_;
 
-  std::mutex op_mu_;       // serializes lifecycle operations (held across loads)
-  mutable std::mutex mu_;  // guards the members below; never held across a load
-  std::map<ModelVersionId, Entry> entries_;
-  std::vector<ModelVersionId> history_;  // activations; back() is the active version
-  bool following_latest_ = true;
-  std::string followed_name_;  // "" = Options::model_name, or the last name
-  absl::Time active_since_ = absl::InfinitePast();
-  int64_t swaps_ = 0;
-  int64_t refused_loads_ = 0;
-  uint64_t next_load_seq_ = 1;
+  // Lock order: op_mu_, then mu_.
+  Mutex op_mu_ ABSL_ACQUIRED_BEFORE(mu_);  // serializes lifecycle operations (held
+                                                 // across loads)
+  mutable Mutex mu_;  // guards the members below; never held across a load
+  std::map<ModelVersionId, Entry> entries_ ABSL_GUARDED_BY(mu_);
+  // Activations; back() is the active version.
+  std::vector<ModelVersionId> history_ ABSL_GUARDED_BY(mu_);
+  bool following_latest_ ABSL_GUARDED_BY(mu_) = true;
+  // "" = Options::model_name, or the last name.
+  std::string followed_name_ ABSL_GUARDED_BY(mu_);
+  absl::Time active_since_ ABSL_GUARDED_BY(mu_) = absl::InfinitePast();
+  int64_t swaps_ ABSL_GUARDED_BY(mu_) = 0;
+  int64_t refused_loads_ ABSL_GUARDED_BY(mu_) = 0;
+  uint64_t next_load_seq_ ABSL_GUARDED_BY(mu_) = 1;
 
   std::atomic<std::shared_ptr<const ServableModel>> active_;
 };

@@ -289,7 +289,7 @@ absl::Status Server::WritePortFile() const {
 }
 
 void Server::Shutdown(absl::Duration drain_deadline) {
-  std::lock_guard<std::mutex> lock(shutdown_mu_);
+  MutexLock lock(&shutdown_mu_);
   if (shut_down_) return;
   shut_down_ = true;
   if (public_server_ != nullptr) {

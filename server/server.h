@@ -6,10 +6,11 @@
 
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
+#include "core/mutex.h"
 #include "absl/time/time.h"
 #include "server/clock.h"
 #include "server/config.h"
@@ -64,7 +65,7 @@ class Server {
 
   // Health NOT_SERVING, stop polling, let calls in flight finish for up to `drain_deadline`
   // (then cancel them), stop every port. Idempotent; blocks until done.
-  void Shutdown(absl::Duration drain_deadline);
+  void Shutdown(absl::Duration drain_deadline) ABSL_LOCKS_EXCLUDED(shutdown_mu_);
 
   ModelRegistry& registry() { return *registry_; }
   ModelSource& source() { return *source_; }
@@ -103,8 +104,8 @@ class Server {
   int port_ = 0;
   int admin_port_ = 0;
   int metrics_port_ = 0;
-  std::mutex shutdown_mu_;
-  bool shut_down_ = false;
+  Mutex shutdown_mu_;  // held for the whole of Shutdown
+  bool shut_down_ ABSL_GUARDED_BY(shutdown_mu_) = false;
 };
 
 }  // namespace uavcr::server

@@ -10,13 +10,13 @@ ServingState::ServingState(FallbackPolicy fallback, Metrics* metrics)
 }
 
 void ServingState::Attach(grpc::HealthCheckServiceInterface* health) {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   health_ = health;
   PublishLocked();
 }
 
 void ServingState::SetInitialPollDone() {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   const bool before = ServingLocked();
   initial_poll_done_ = true;
   PublishLocked();
@@ -30,7 +30,7 @@ void ServingState::SetInitialPollDone() {
 }
 
 void ServingState::SetModelActive() {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   const bool before = ServingLocked();
   model_active_ = true;
   PublishLocked();
@@ -38,18 +38,18 @@ void ServingState::SetModelActive() {
 }
 
 void ServingState::SetDraining() {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   draining_ = true;
   PublishLocked();
 }
 
 bool ServingState::serving() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   return ServingLocked();
 }
 
 bool ServingState::draining() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   return draining_;
 }
 

@@ -14,8 +14,8 @@
 
 #include <grpcpp/health_check_service_interface.h>
 
-#include <mutex>
-
+#include "absl/base/thread_annotations.h"
+#include "core/mutex.h"
 #include "server/fallback_policy.h"
 #include "server/metrics.h"
 
@@ -37,16 +37,16 @@ class ServingState {
   bool draining() const;
 
  private:
-  bool ServingLocked() const;
-  void PublishLocked();
+  bool ServingLocked() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
+  void PublishLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const FallbackPolicy fallback_;
   Metrics* const metrics_;
-  mutable std::mutex mu_;
-  grpc::HealthCheckServiceInterface* health_ = nullptr;
-  bool initial_poll_done_ = false;
-  bool model_active_ = false;
-  bool draining_ = false;
+  mutable Mutex mu_;
+  grpc::HealthCheckServiceInterface* health_ ABSL_GUARDED_BY(mu_) = nullptr;
+  bool initial_poll_done_ ABSL_GUARDED_BY(mu_) = false;
+  bool model_active_ ABSL_GUARDED_BY(mu_) = false;
+  bool draining_ ABSL_GUARDED_BY(mu_) = false;
 };
 
 }  // namespace uavcr::server

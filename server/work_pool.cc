@@ -13,10 +13,9 @@ WorkPool::~WorkPool() { Stop(); }
 
 void WorkPool::Submit(std::function<void()> task) {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     if (!stop_) {
       queue_.push_back(std::move(task));
-      cv_.notify_one();
       return;
     }
   }
@@ -25,10 +24,9 @@ void WorkPool::Submit(std::function<void()> task) {
 
 void WorkPool::Stop() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     stop_ = true;
   }
-  cv_.notify_all();
   for (std::thread& t : threads_) {
     if (t.joinable()) t.join();
   }
@@ -38,8 +36,8 @@ void WorkPool::Run() {
   while (true) {
     std::function<void()> task;
     {
-      std::unique_lock<std::mutex> lock(mu_);
-      cv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+      MutexLock lock(&mu_);
+      mu_.Await([this]() UAVCR_NO_THREAD_SAFETY_ANALYSIS { return TaskOrStopLocked(); });
       if (queue_.empty()) return;  // stopping, nothing left
       task = std::move(queue_.front());
       queue_.pop_front();

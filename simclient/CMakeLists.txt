@@ -20,6 +20,7 @@ add_library(uavcr::simclient ALIAS uavcr_simclient)
 target_compile_features(uavcr_simclient PUBLIC cxx_std_20)
 target_link_libraries(uavcr_simclient
   PUBLIC uavcr::core uavcr::proto_grpc uavcr::io uavcr::report uavcr::cli absl::status absl::statusor
+         absl::core_headers absl::synchronization absl::time
   PRIVATE absl::strings absl::str_format uavcr_warnings)
 
 add_executable(uavcr-sim main.cc)

@@ -97,7 +97,9 @@ cli::FlagTable<LoadO> MakeLoadFlags() {
           "shield", "on|off", "RequestOptions.shield of every request",
           [](absl::string_view v, LoadO& o) -> absl::Status {
             const std::optional<v1::ShieldMode> mode = ParseShieldMode({v.data(), v.size()});
-            if (!mode) return absl::InvalidArgumentError(absl::StrCat("\"", v, "\" is not on or off"));
+            if (!mode) {
+              return absl::InvalidArgumentError(absl::StrCat("\"", v, "\" is not on or off"));
+            }
             o.pool.shield = *mode;
             return absl::OkStatus();
           },

@@ -7,12 +7,12 @@
 #include <array>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
-#include <mutex>
 #include <thread>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/mutex.h"
 #include "uavcr/v1/advisory_service.pb.h"
 
 namespace uavcr::sim {
@@ -119,8 +119,8 @@ class Runner {
   void CallStarted() { in_flight_.fetch_add(1, std::memory_order_relaxed); }
   void CallEnded() {
     if (in_flight_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-      std::lock_guard<std::mutex> lock(mu_);
-      drained_.notify_all();
+      // Waking the drain wait: every Unlock of a uavcr::Mutex does.
+      MutexLock lock(&mu_);
     }
   }
   void CountStreamRestart() { stream_restarts_.fetch_add(1, std::memory_order_relaxed); }
@@ -154,11 +154,10 @@ class Runner {
   ConcurrentLatencyHistogram measured_;
   ConcurrentLatencyHistogram measured_ok_;
 
-  std::mutex mu_;
-  std::condition_variable drained_;
-  std::map<int64_t, int64_t> versions_;
-  std::map<std::string, int64_t> policies_;
-  int64_t fallback_ = 0;
+  Mutex mu_;
+  std::map<int64_t, int64_t> versions_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, int64_t> policies_ ABSL_GUARDED_BY(mu_);
+  int64_t fallback_ ABSL_GUARDED_BY(mu_) = 0;
 };
 
 void UnaryCall::Start() {
@@ -250,7 +249,7 @@ void Runner::Record(int64_t start_ns, size_t index, grpc::StatusCode code, ByteB
       if (!response.ParseFromZeroCopyStream(&reader)) {
         code_slot = static_cast<int>(grpc::StatusCode::INTERNAL);
       } else if (measured) {
-        std::lock_guard<std::mutex> lock(mu_);
+        MutexLock lock(&mu_);
         ++policies_[response.source().policy()];
         if (response.source().policy() == "dgn") ++versions_[response.source().model_version()];
         if (response.source().fallback()) ++fallback_;
@@ -337,8 +336,8 @@ LoadReport Runner::Run() {
   running_.store(false, std::memory_order_release);
   if (pacer.joinable()) pacer.join();
   {
-    std::unique_lock<std::mutex> lock(mu_);
-    drained_.wait(lock, [this] { return in_flight_.load(std::memory_order_acquire) == 0; });
+    MutexLock lock(&mu_);
+    mu_.Await([this] { return in_flight_.load(std::memory_order_acquire) == 0; });
   }
 
   LoadReport r;
@@ -365,7 +364,7 @@ LoadReport Runner::Run() {
   r.latency = measured_.Snapshot();
   r.latency_ok = measured_ok_.Snapshot();
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     r.versions_seen = versions_;
     r.policies_seen = policies_;
     r.fallback_replies = fallback_;

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
 
 namespace uavcr::sim {
 namespace {
@@ -41,36 +42,43 @@ absl::Status SwapDrill::Start() {
     return absl::UnavailableError(absl::StrCat("admin service: ", RpcError("ListModels", status)));
   }
   t0_ = std::chrono::steady_clock::now();
-  stop_ = false;
+  t0_wall_ = absl::Now();
+  {
+    MutexLock lock(&mu_);
+    stop_ = false;
+  }
   thread_ = std::thread([this] { Loop(); });
   return absl::OkStatus();
 }
 
 void SwapDrill::Stop() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
-    stop_ = true;
+    MutexLock lock(&mu_);
+    stop_ = true;  // wakes Loop's wait: Mutex re-checks its condition on unlock
   }
-  wake_.notify_all();
   if (thread_.joinable()) thread_.join();
 }
 
 void SwapDrill::Loop() {
-  std::unique_lock<std::mutex> lock(mu_);
-  const auto period = std::chrono::microseconds(static_cast<int64_t>(options_.every_s * 1e6));
-  for (auto next = t0_ + period;; next += period) {
-    if (wake_.wait_until(lock, next, [this] { return stop_; })) return;
-    lock.unlock();
+  const absl::Duration period = absl::Microseconds(static_cast<int64_t>(options_.every_s * 1e6));
+  mu_.Lock();
+  // True once Stop was called.
+  const auto stopped = [this]() UAVCR_NO_THREAD_SAFETY_ANALYSIS { return stop_; };
+  for (absl::Time next = t0_wall_ + period;
+       !mu_.AwaitWithTimeout(stopped, absl::ToChronoNanoseconds(next - absl::Now()));
+       next += period) {
+    mu_.Unlock();
     SwapOnce();
-    lock.lock();
+    mu_.Lock();
   }
+  mu_.Unlock();
 }
 
 SwapRecord SwapDrill::SwapOnce() {
   SwapRecord rec;
   rec.t_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   auto finish = [&](SwapRecord r) {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     (r.ok ? report_.swaps : report_.failures) += 1;
     report_.records.push_back(r);
     if (options_.log != nullptr) {
@@ -104,7 +112,7 @@ SwapRecord SwapDrill::SwapOnce() {
     return a->version() < b->version();
   });
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    MutexLock lock(&mu_);
     report_.versions_available.clear();
     for (const auto* v : candidates) report_.versions_available.push_back(v->version());
   }
@@ -166,7 +174,7 @@ absl::Status SwapDrill::ResumeFollowingLatest() {
 }
 
 SwapDrillReport SwapDrill::report() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  MutexLock lock(&mu_);
   return report_;
 }
 

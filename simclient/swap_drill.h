@@ -12,16 +12,18 @@
 
 #include <grpcpp/grpcpp.h>
 
-#include <condition_variable>
+#include <chrono>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <ostream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
+#include "absl/time/time.h"
+#include "core/mutex.h"
 #include "report/json_writer.h"
 #include "uavcr/v1/admin_service.grpc.pb.h"
 
@@ -57,29 +59,30 @@ class SwapDrill {
   ~SwapDrill();
 
   // Checks the admin service answers (ListModels) and starts the drill's thread.
-  absl::Status Start();
+  absl::Status Start() ABSL_LOCKS_EXCLUDED(mu_);
   // Stops after the swap in progress, if any.
-  void Stop();
+  void Stop() ABSL_LOCKS_EXCLUDED(mu_);
   // One step of the drill (also what the thread does every `every_s`).
-  SwapRecord SwapOnce();
+  SwapRecord SwapOnce() ABSL_LOCKS_EXCLUDED(mu_);
   // After the drill: ActivateModel{version 0}, so the server, pinned by the drill's
   // activations, follows the highest version again (admin_service.proto).
   absl::Status ResumeFollowingLatest();
 
-  SwapDrillReport report() const;
+  SwapDrillReport report() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
-  void Loop();
+  void Loop() ABSL_LOCKS_EXCLUDED(mu_);
   void Authorize(grpc::ClientContext* context) const;
 
   std::unique_ptr<v1::ModelAdmin::Stub> stub_;
   SwapDrillOptions options_;
+  // Set by Start before the thread starts; the same instant on both clocks.
   std::chrono::steady_clock::time_point t0_;
-  std::thread thread_;
-  mutable std::mutex mu_;
-  std::condition_variable wake_;
-  bool stop_ = false;
-  SwapDrillReport report_;
+  absl::Time t0_wall_;
+  std::thread thread_;  // Start and Stop only (one thread)
+  mutable Mutex mu_;
+  bool stop_ ABSL_GUARDED_BY(mu_) = false;  // the drill's thread waits on it
+  SwapDrillReport report_ ABSL_GUARDED_BY(mu_);
 };
 
 void WriteSwapReportJson(const SwapDrillReport& r, report::JsonWriter* json);

@@ -2,10 +2,18 @@
 # UAVCR_WITH_TORCH) on top. No gRPC: messages come from uavcr::proto_messages through io/model.
 find_package(absl CONFIG REQUIRED)
 
+# uavcr::trainer_evaluation: policies flown on an evaluation set, as a report (no LibTorch).
+add_library(uavcr_trainer_evaluation STATIC evaluation.cc)
+add_library(uavcr::trainer_evaluation ALIAS uavcr_trainer_evaluation)
+target_compile_features(uavcr_trainer_evaluation PUBLIC cxx_std_20)
+target_include_directories(uavcr_trainer_evaluation PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(uavcr_trainer_evaluation
+  PUBLIC uavcr::core uavcr::io uavcr::report PRIVATE uavcr_warnings)
+
 # uavcr-baselines: none / mvp / mvp_continuous on generated scenarios (the main job for now).
 add_executable(uavcr-baselines baselines_main.cc)
 target_link_libraries(uavcr-baselines
-  PRIVATE uavcr::report uavcr::io uavcr::core uavcr::cli uavcr_warnings)
+  PRIVATE uavcr::trainer_evaluation uavcr::report uavcr::io uavcr::core uavcr::cli uavcr_warnings)
 
 if(NOT UAVCR_WITH_TORCH)
   return()
@@ -20,7 +28,6 @@ add_library(uavcr_trainer_train STATIC
   environment.cc
   episode_log.cc
   eval_command.cc
-  evaluation.cc
   learner.cc
   plots.cc
   replay_buffer.cc
@@ -30,7 +37,8 @@ add_library(uavcr::trainer_train ALIAS uavcr_trainer_train)
 target_compile_features(uavcr_trainer_train PUBLIC cxx_std_20)
 target_include_directories(uavcr_trainer_train PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavcr_trainer_train
-  PUBLIC uavcr::core uavcr::cli uavcr::model_torch uavcr::model uavcr::io uavcr::report absl::status
+  PUBLIC uavcr::core uavcr::cli uavcr::model_torch uavcr::model uavcr::io uavcr::report
+         uavcr::trainer_evaluation absl::status
          absl::statusor absl::strings absl::str_format
   PRIVATE uavcr_warnings)
 # Only train.cc stamps the revision into model provenance, so a new commit rebuilds one file.

@@ -18,6 +18,7 @@
 #include "io/eval_set.h"
 #include "io/text_file.h"
 #include "report/summary.h"
+#include "trainer/evaluation.h"
 
 namespace uavcr {
 namespace {
@@ -80,8 +81,9 @@ const cli::FlagTable<BaselinesOptions>& BaselinesFlags() {
         .Int("seed", "S", "base seed of the evaluation scenarios", &BaselinesOptions::seed)
         .Int("non-cooperative", "C", "the last C UAVs of each scenario hold their track",
              &BaselinesOptions::non_cooperative, {.lo = 0})
-        .Custom("policies", "LIST", "comma-separated subset of none, mvp, mvp_continuous, each also as NAME+shield (the "
-                "verifying shield around it)",
+        .Custom("policies", "LIST",
+                "comma-separated subset of none, mvp, mvp_continuous, each also as "
+                "NAME+shield (the verifying shield around it)",
                 SetPolicies,
                 [](const BaselinesOptions& o) { return absl::StrJoin(o.policies, ","); })
         .String("json", "FILE",
@@ -99,12 +101,7 @@ report::EvalReport EvaluateBaselines(const BaselinesOptions& o, const io::EvalSe
                                      std::ostream& err) {
   const SimOptions sim_options;
   const std::vector<Scenario>& scenarios = set.scenarios;
-  report::EvalReport report;
-  report.agents = set.agents;
-  report.episodes = static_cast<int>(scenarios.size());
-  report.seed = set.seed;
-  report.non_cooperative = set.non_cooperative;
-  report.scenarios = set.source;
+  report::EvalReport report = trainer::ReportOf(set);
   for (const std::string& name : o.policies) {
     const std::unique_ptr<Policy> policy =
         Policies().Make(name, sim_options.separation);

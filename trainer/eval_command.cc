@@ -123,12 +123,7 @@ absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
   out << absl::StrFormat("model %s/%d (%s features, look-ahead %g s)\n", model->info.name(),
                          model->info.version(), model->info.feature_set(),
                          sim.separation.lookahead_s);
-  report::EvalReport report;
-  report.agents = set.agents;
-  report.episodes = static_cast<int>(scenarios.size());
-  report.seed = set.seed;
-  report.non_cooperative = set.non_cooperative;
-  report.scenarios = set.source;
+  report::EvalReport report = ReportOf(set);
   report.policies = results;
   out << report::FormatEvalTable({report});
   out << absl::StrFormat("(%d policies x %d episodes of %s in %.2f s)\n", results.size(),

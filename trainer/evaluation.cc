@@ -2,6 +2,16 @@
 
 namespace uavcr::trainer {
 
+report::EvalReport ReportOf(const io::EvalSet& set) {
+  report::EvalReport report;
+  report.agents = set.agents;
+  report.episodes = static_cast<int>(set.scenarios.size());
+  report.seed = set.seed;
+  report.non_cooperative = set.non_cooperative;
+  report.scenarios = set.source;
+  return report;
+}
+
 report::PolicyResult EvaluatePolicy(const Policy& policy, const std::vector<Scenario>& scenarios,
                             const SimOptions& options) {
   std::vector<EpisodeStats> stats;

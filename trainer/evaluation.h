@@ -11,11 +11,15 @@
 #include "core/policy.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
+#include "io/eval_set.h"
 #include "report/summary.h"
 
 namespace uavcr::trainer {
 
 // Flies `policy` on every scenario with `options` (its separation builds the graph).
+// A report of `set` (agents, episodes, seed, source) with no policy yet.
+report::EvalReport ReportOf(const io::EvalSet& set);
+
 report::PolicyResult EvaluatePolicy(const Policy& policy, const std::vector<Scenario>& scenarios,
                             const SimOptions& options);
 

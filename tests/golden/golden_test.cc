@@ -107,7 +107,8 @@ std::map<std::string, std::string> ComputeAll() {
   std::map<std::string, std::string> all;
   for (const char* name : {"none", "mvp", "mvp_continuous"}) {
     const SimOptions options;
-    const std::unique_ptr<Policy> policy = PolicyRegistry::Baselines().Make(name, options.separation);
+    const std::unique_ptr<Policy> policy =
+        PolicyRegistry::Baselines().Make(name, options.separation);
     for (const auto& [group, list] : groups) {
       all[std::string(name) + "@baseline/" + group] = ToJson(Fly(*policy, list, options));
     }
