@@ -18,10 +18,11 @@ ENV DEBIAN_FRONTEND=noninteractive
 COPY deploy/packages.txt /tmp/packages.txt
 # Package versions are those of the Debian 12 release (frozen but for security updates), the
 # same ones deploy/setup.sh installs on a developer machine; packages.txt is the one list.
-# libtorch-dev (about 1 GB with its dependencies) is only for the trainer.
+# libtorch-dev (about 1 GB with its dependencies) and libgloo-dev (its c10d headers) are only
+# for the trainer.
 # hadolint ignore=DL3008
 RUN apt-get update \
- && grep -v -e '^\s*#' -e '^libtorch-dev$' /tmp/packages.txt | sed '/^\s*$/d' \
+ && grep -v -e '^\s*#' -e '^libtorch-dev$' -e '^libgloo-dev$' /tmp/packages.txt | sed '/^\s*$/d' \
     | xargs apt-get install -y --no-install-recommends \
  && rm -rf /var/lib/apt/lists/*
 

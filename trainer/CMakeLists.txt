@@ -12,7 +12,8 @@ if(NOT UAVCR_WITH_TORCH)
 endif()
 
 # --- uavcr-train (DGN training and evaluation) ---
-# uavcr::trainer_train: everything of `uavcr-train`; only dqn_learner.cc includes torch.
+# uavcr::trainer_train: everything of `uavcr-train`; only dqn_learner.cc and
+# gloo_rank_group.cc (c10d, the ranks of data-parallel training) include torch.
 add_library(uavcr_trainer_train STATIC
   curriculum.cc
   dqn_learner.cc
@@ -21,8 +22,10 @@ add_library(uavcr_trainer_train STATIC
   episode_log.cc
   eval_command.cc
   evaluation.cc
+  gloo_rank_group.cc
   learner.cc
   plots.cc
+  rank_launcher.cc
   replay_buffer.cc
   train.cc
   train_command.cc)
@@ -34,6 +37,9 @@ target_link_libraries(uavcr_trainer_train
          absl::statusor absl::strings absl::str_format
   PRIVATE uavcr_warnings)
 # Only train.cc stamps the revision into model provenance, so a new commit rebuilds one file.
+# c10d's ProcessGroupGloo.hpp declares its classes only under USE_C10D_GLOO (Debian's
+# libtorch_cpu is built with Gloo; its headers come from libgloo-dev).
+set_source_files_properties(gloo_rank_group.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
 set_source_files_properties(train.cc PROPERTIES
   COMPILE_DEFINITIONS "UAVCR_GIT_REVISION=\"${UAVCR_GIT_REVISION}\"")
 

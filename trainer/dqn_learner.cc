@@ -117,6 +117,19 @@ float DqnLearner::LossAndGradients(const Batch& batch, NamedTensors* gradients) 
 
 float DqnLearner::Update(const Batch& batch) {
   const float loss = LossAndGradients(batch, nullptr);
+  if (rank_group_ != nullptr) {
+    // One collective for all parameters; a failure is left in rank_group_->status().
+    std::vector<torch::Tensor> grads;
+    for (const auto& p : impl_->online->parameters()) grads.push_back(p.grad().view(-1));
+    torch::Tensor flat = torch::cat(grads).contiguous();
+    (void)rank_group_->Average(flat.data_ptr<float>(), static_cast<size_t>(flat.numel()));
+    int64_t offset = 0;
+    for (auto& p : impl_->online->parameters()) {
+      const int64_t n = p.grad().numel();
+      p.mutable_grad().view(-1).copy_(flat.narrow(0, offset, n));
+      offset += n;
+    }
+  }
   if (options_.grad_clip > 0) {
     torch::nn::utils::clip_grad_norm_(impl_->online->parameters(), options_.grad_clip);
   }

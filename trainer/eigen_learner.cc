@@ -46,6 +46,24 @@ void LinearForward(const Mat& x, const Mat& w, const Vec& b, bool relu, Mat* y) 
   if (relu) *y = y->cwiseMax(0.0f);
 }
 
+// One collective for all layers: their gradients copied into `flat`, averaged, copied back.
+void AverageOverRanks(const std::vector<Lin*>& all, RankGroup* group, std::vector<float>* flat) {
+  flat->clear();
+  for (const Lin* l : all) {
+    flat->insert(flat->end(), l->gw.data(), l->gw.data() + l->gw.size());
+    flat->insert(flat->end(), l->gb.data(), l->gb.data() + l->gb.size());
+  }
+  // On failure the caller finds the error in group->status() and stops the run.
+  (void)group->Average(flat->data(), flat->size());
+  const float* p = flat->data();
+  for (Lin* l : all) {
+    std::copy(p, p + l->gw.size(), l->gw.data());
+    p += l->gw.size();
+    std::copy(p, p + l->gb.size(), l->gb.data());
+    p += l->gb.size();
+  }
+}
+
 }  // namespace
 
 struct EigenLearner::Impl {
@@ -54,6 +72,7 @@ struct EigenLearner::Impl {
   std::vector<Lin> query, key, value, out;
   Lin head;
   long long step = 0;
+  std::vector<float> flat;  // the gradients in one buffer, for the rank group
   Cache cache, target_cache, next_cache;
   Mat dout;
 
@@ -310,6 +329,7 @@ float EigenLearner::Update(const Batch& batch) {
   const float loss = LossAndGradients(batch, nullptr);
   Impl& im = *impl_;
   std::vector<Lin*> all = im.All();
+  if (rank_group_ != nullptr) AverageOverRanks(all, rank_group_, &im.flat);
   float scale = 1.0f;
   if (options_.grad_clip > 0) {
     double sq = 0.0;

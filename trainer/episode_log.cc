@@ -23,6 +23,48 @@ std::string CsvRow(const EpisodeRow& r) {
                          r.unmitigated_los, r.unmitigated_los_steps, r.decisions, r.wall_s);
 }
 
+std::vector<double> RowToDoubles(const EpisodeRow& r) {
+  return {static_cast<double>(r.episode),
+          static_cast<double>(r.stage),
+          static_cast<double>(r.agents),
+          static_cast<double>(r.non_cooperative),
+          r.reward,
+          static_cast<double>(r.los_events),
+          static_cast<double>(r.los_steps),
+          static_cast<double>(r.nmac),
+          static_cast<double>(r.actions[0]),
+          static_cast<double>(r.actions[1]),
+          static_cast<double>(r.actions[2]),
+          r.epsilon,
+          r.loss,
+          static_cast<double>(r.unmitigated_los),
+          static_cast<double>(r.unmitigated_los_steps),
+          static_cast<double>(r.decisions),
+          r.wall_s};
+}
+
+EpisodeRow RowFromDoubles(const double* v, size_t n) {
+  EpisodeRow r;
+  if (n != RowToDoubles(r).size()) return r;
+  auto i = [&](int k) { return static_cast<int>(v[k]); };
+  r.episode = i(0);
+  r.stage = i(1);
+  r.agents = i(2);
+  r.non_cooperative = i(3);
+  r.reward = v[4];
+  r.los_events = i(5);
+  r.los_steps = i(6);
+  r.nmac = i(7);
+  r.actions = {i(8), i(9), i(10)};
+  r.epsilon = v[11];
+  r.loss = v[12];
+  r.unmitigated_los = i(13);
+  r.unmitigated_los_steps = i(14);
+  r.decisions = i(15);
+  r.wall_s = v[16];
+  return r;
+}
+
 absl::StatusOr<std::vector<EpisodeRow>> ReadEpisodeCsv(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) return absl::NotFoundError(absl::StrCat(path.string(), ": cannot open"));

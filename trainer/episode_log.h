@@ -32,6 +32,10 @@ struct EpisodeRow {
 
 std::string CsvHeader();
 std::string CsvRow(const EpisodeRow& row);
+// A row as numbers and back (rank 0 gathers the other ranks' rows so): every field, exactly.
+std::vector<double> RowToDoubles(const EpisodeRow& row);
+// Precondition: n == RowToDoubles(any).size().
+EpisodeRow RowFromDoubles(const double* values, size_t n);
 // Rows of a file written with CsvHeader/CsvRow.
 absl::StatusOr<std::vector<EpisodeRow>> ReadEpisodeCsv(const std::filesystem::path& path);
 

@@ -19,6 +19,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/dgn_eigen.h"
+#include "trainer/rank_group.h"
 #include "trainer/replay_buffer.h"
 
 namespace uavcr::trainer {
@@ -54,6 +55,14 @@ class Learner {
 
   // An Eigen net from Export(): what the trainer acts with.
   std::shared_ptr<const DgnEigen> ActingNet() const;
+
+  // Data-parallel training: from now on every Update averages its gradients over `group`
+  // (before the clip and the step), so ranks that start equal stay equal. Null: alone. The
+  // group outlives the updates; a failed average leaves its error in group->status().
+  void set_rank_group(RankGroup* group) { rank_group_ = group; }
+
+ protected:
+  RankGroup* rank_group_ = nullptr;
 };
 
 // backend: "eigen" or "torch".

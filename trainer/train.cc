@@ -12,14 +12,15 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "io/eval_set.h"
-#include "model/model_writer.h"
+#include "absl/strings/str_join.h"
 #include "core/dgn_eigen.h"
 #include "core/episode.h"
 #include "core/mvp.h"
 #include "core/params.h"
 #include "core/random.h"
 #include "core/scenario.h"
+#include "io/eval_set.h"
+#include "model/model_writer.h"
 #include "trainer/episode_log.h"
 #include "trainer/evaluation.h"
 #include "trainer/plots.h"
@@ -134,9 +135,16 @@ uavcr::v1::EvaluationFigures Figures(const report::PolicyResult& r, const io::Ev
   return f;
 }
 
+// FNV-1a over `n` bytes, continuing from `h`.
+uint64_t Fnv(const void* data, size_t n, uint64_t h = 0xcbf29ce484222325ULL) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ULL;
+  return h;
+}
+
 class Trainer {
  public:
-  explicit Trainer(const TrainOptions& o) : o_(o), env_(o.env) {}
+  Trainer(const TrainOptions& o, RankGroup* ranks) : o_(o), env_(o.env), ranks_(ranks) {}
 
   absl::Status Run();
 
@@ -146,15 +154,30 @@ class Trainer {
     double loss_sum = 0.0;
     int count = 0;
     int since_update = 0;  // stored transitions since the last update round
+    int due = 0;           // update rounds deferred to the end of the episode (ranks)
   };
 
+  // A single process: one episode, learning as it flies.
   absl::Status RunEpisode(int stage_index);
-  // RunEpisode's steps, in order.
-  Scenario DrawScenario(const Stage& stage, int* non_cooperative);
-  EpisodeRow StartRow(int stage_index, double eps, const Scenario& scenario, int non_cooperative);
+  // A rank of a group: one episode per rank, then the gradient steps of all, together.
+  absl::Status RunRound(int stage_index);
+  absl::Status CheckSameRun();
+  // The episode of this process, `offset` episodes after the next one of the run (its rank).
+  // learn_inline: update as due (else count the due rounds in `updates`).
+  void FlyEpisode(int stage_index, int offset, bool learn_inline, EpisodeUpdates* updates,
+                  EpisodeRow* row);
+  // FlyEpisode's steps, in order.
+  Scenario DrawScenario(const Stage& stage, int offset, int* non_cooperative);
+  EpisodeRow StartRow(int stage_index, int offset, double eps, const Scenario& scenario,
+                      int non_cooperative);
   bool ChooseActions(const Observation& obs, double eps, std::vector<int>* actions, Transition* t);
-  void StoreAndLearn(Transition t, const std::vector<double>& rewards, EpisodeUpdates* updates);
-  void EndEpisode(EpisodeRow row, const EpisodeUpdates& updates);
+  void StoreAndLearn(Transition t, const std::vector<double>& rewards, bool learn_inline,
+                     EpisodeUpdates* updates);
+  void Learn(EpisodeUpdates* updates);
+  // The flown episode's figures into its row.
+  void FinishRow(EpisodeRow* row, const EpisodeUpdates& updates) const;
+  // The row into the log and the progress line; the run moves on by one episode.
+  void EndEpisode(EpisodeRow row);
 
   absl::Status FinishStage(int stage_index);
   // FinishStage's steps, in order.
@@ -173,6 +196,9 @@ class Trainer {
 
   const TrainOptions& o_;
   TrainEnv env_;
+  RankGroup* ranks_;               // null: a single process
+  std::filesystem::path out_dir_;  // o_.out_dir, or its rank<r>/ for rank r > 0
+  bool progress_ = false;          // o_.progress on rank 0
   std::unique_ptr<Learner> learner_;
   std::shared_ptr<const DgnEigen> acting_;
   std::unique_ptr<ReplayBuffer> replay_;
@@ -194,6 +220,9 @@ class Trainer {
   int session_first_episode_ = 0;
   long long session_first_decisions_ = 0;
 
+  int rank() const { return ranks_ != nullptr ? ranks_->rank() : 0; }
+  bool lead() const { return rank() == 0; }
+
   double Wall() const {
     return wall_offset_s_ + std::chrono::duration<double>(Clock::now() - start_).count();
   }
@@ -206,38 +235,54 @@ absl::Status Trainer::Run() {
   auto learner = CreateLearner(o_.backend, lo);
   if (!learner.ok()) return learner.status();
   learner_ = std::move(*learner);
+  learner_->set_rank_group(ranks_);
   replay_ = std::make_unique<ReplayBuffer>(o_.replay_capacity, obs_dim_);
-  rng_.seed(o_.seed ^ 0x5eed5eedULL);
-  std::filesystem::create_directories(o_.out_dir);
-  const std::filesystem::path csv_path = o_.out_dir / "episodes.csv";
+  // Rank 0 draws the single process's stream; every other rank a stream of its own.
+  rng_.seed(o_.seed ^ 0x5eed5eedULL ^ (static_cast<uint64_t>(rank()) * 0x9e3779b97f4a7c15ULL));
+  const std::string rank_dir = lead() ? "" : absl::StrCat("rank", rank());
+  out_dir_ = lead() ? o_.out_dir : o_.out_dir / rank_dir;
+  progress_ = o_.progress && lead();
+  std::filesystem::create_directories(out_dir_);
+  const std::filesystem::path csv_path = out_dir_ / "episodes.csv";
 
   if (!o_.resume.empty()) {
-    auto progress = LoadProgress(o_.resume / "checkpoint" / "state.txt");
+    const std::filesystem::path resume = lead() ? o_.resume : o_.resume / rank_dir;
+    auto progress = LoadProgress(resume / "checkpoint" / "state.txt");
     if (!progress.ok()) return progress.status();
     p_ = *progress;
     std::istringstream rs(p_.rng_state);
     rs >> rng_;
-    if (auto st = learner_->LoadCheckpoint(o_.resume / "checkpoint"); !st.ok()) return st;
-    auto rows = ReadEpisodeCsv(o_.resume / "episodes.csv");
-    if (!rows.ok()) return rows.status();
-    for (const EpisodeRow& r : *rows) {
-      if (r.episode < p_.global_episode) rows_.push_back(r);
-    }
-    if (static_cast<int>(rows_.size()) != p_.global_episode) {
-      return absl::DataLossError(absl::StrCat((o_.resume / "episodes.csv").string(), " has ",
-                                              rows_.size(), " episodes before ", p_.global_episode,
-                                              ", the checkpoint's position"));
+    if (auto st = learner_->LoadCheckpoint(resume / "checkpoint"); !st.ok()) return st;
+    if (lead()) {
+      auto rows = ReadEpisodeCsv(resume / "episodes.csv");
+      if (!rows.ok()) return rows.status();
+      for (const EpisodeRow& r : *rows) {
+        if (r.episode < p_.global_episode) rows_.push_back(r);
+      }
+      if (static_cast<int>(rows_.size()) != p_.global_episode) {
+        return absl::DataLossError(absl::StrCat((resume / "episodes.csv").string(), " has ",
+                                                rows_.size(), " episodes before ",
+                                                p_.global_episode, ", the checkpoint's position"));
+      }
     }
     wall_offset_s_ = p_.wall_s;
     if (!p_.versions.empty()) last_published_ = p_.versions.back();
-    std::fprintf(stderr, "resuming %s at stage %d, episode %d (the replay buffer restarts empty)\n",
-                 o_.resume.string().c_str(), p_.stage + 1, p_.global_episode);
+    if (lead()) {
+      std::fprintf(stderr,
+                   "resuming %s at stage %d, episode %d (the replay buffer restarts empty)\n",
+                   o_.resume.string().c_str(), p_.stage + 1, p_.global_episode);
+    }
   }
-  // Rewrite the log so that it holds exactly the episodes before the current position.
-  csv_.open(csv_path, std::ios::trunc);
-  csv_ << CsvHeader() << "\n";
-  for (const EpisodeRow& r : rows_) csv_ << CsvRow(r) << "\n";
-  csv_.flush();
+  if (lead()) {
+    // Rewrite the log so that it holds exactly the episodes before the current position.
+    csv_.open(csv_path, std::ios::trunc);
+    csv_ << CsvHeader() << "\n";
+    for (const EpisodeRow& r : rows_) csv_ << CsvRow(r) << "\n";
+    csv_.flush();
+  }
+  if (ranks_ != nullptr) {
+    if (auto st = CheckSameRun(); !st.ok()) return st;
+  }
 
   acting_ = learner_->ActingNet();
   start_ = Clock::now();
@@ -246,47 +291,120 @@ absl::Status Trainer::Run() {
   for (int s = p_.stage; s < static_cast<int>(o_.curriculum.size()); ++s) {
     while (p_.stage_episode < o_.curriculum[s].episodes) {
       if (o_.max_episodes > 0 && p_.global_episode - session_first_episode_ >= o_.max_episodes) {
-        if (o_.progress)
+        if (progress_)
           std::fprintf(stderr, "\nstopping after %d episodes (--max-episodes)\n", o_.max_episodes);
         return Checkpoint();
       }
-      if (auto st = RunEpisode(s); !st.ok()) return st;
-      if (o_.checkpoint_every > 0 && p_.global_episode % o_.checkpoint_every == 0) {
+      const int before = p_.global_episode;
+      if (auto st = ranks_ != nullptr ? RunRound(s) : RunEpisode(s); !st.ok()) return st;
+      // A round moves on by several episodes: checkpoint when it passes a multiple.
+      if (o_.checkpoint_every > 0 &&
+          before / o_.checkpoint_every != p_.global_episode / o_.checkpoint_every) {
         if (auto st = Checkpoint(); !st.ok()) return st;
       }
     }
-    if (o_.progress) PrintProgress(true);
-    if (o_.progress) std::fprintf(stderr, "\n");
-    if (auto st = FinishStage(s); !st.ok()) return st;
+    if (progress_) PrintProgress(true);
+    if (progress_) std::fprintf(stderr, "\n");
+    if (lead()) {
+      if (auto st = FinishStage(s); !st.ok()) return st;
+    }
     p_.stage = s + 1;
     p_.stage_episode = 0;
     if (auto st = Checkpoint(); !st.ok()) return st;
   }
+  if (!lead()) return absl::OkStatus();
   csv_.close();
   const double wall = Wall();
   const std::string speed = absl::StrFormat(
-      "trained %d episodes in %s: %.2f episodes/s, %.1f decisions/s (%.1f simulation steps/s), "
-      "%lld updates\n",
-      p_.global_episode, FormatDuration(wall), p_.global_episode / wall, p_.decisions / wall,
+      "trained %d episodes in %s with %d rank(s): %.2f episodes/s, %.1f decisions/s (%.1f "
+      "simulation steps/s), %lld updates\n",
+      p_.global_episode, FormatDuration(wall), ranks_ != nullptr ? ranks_->size() : 1,
+      p_.global_episode / wall, p_.decisions / wall,
       p_.decisions * (kDecisionIntervalS / kSimStepS) / wall, p_.updates);
   std::fputs(speed.c_str(), stderr);
-  std::ofstream(o_.out_dir / "speed.txt") << speed;
-  if (auto st = WritePlots(rows_, o_.out_dir); !st.ok()) {
+  std::ofstream(out_dir_ / "speed.txt") << speed;
+  if (auto st = WritePlots(rows_, out_dir_); !st.ok()) {
     std::fprintf(stderr, "plots: %s\n", std::string(st.message()).c_str());
   }
   return absl::OkStatus();
 }
 
 absl::Status Trainer::RunEpisode(int s) {
+  EpisodeUpdates updates;
+  EpisodeRow row;
+  FlyEpisode(s, 0, /*learn_inline=*/true, &updates, &row);
+  FinishRow(&row, updates);
+  EndEpisode(std::move(row));
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::RunRound(int s) {
+  const int n = ranks_->size();
+  const int r = ranks_->rank();
+  // The stage's last round may need fewer ranks than there are; the others only learn.
+  const bool flies = p_.stage_episode + r < o_.curriculum[s].episodes;
+  EpisodeUpdates updates;
+  EpisodeRow row;
+  if (flies) FlyEpisode(s, r, /*learn_inline=*/false, &updates, &row);
+  const bool ready = replay_->size() >= std::max(o_.learn_start, o_.batch);
+  double counts[3] = {static_cast<double>(updates.due), ready ? 1.0 : 0.0,
+                      static_cast<double>(row.decisions)};
+  if (auto st = ranks_->Sum(counts, 3); !st.ok()) return st;
+  p_.decisions += static_cast<long long>(counts[2]) - row.decisions;
+  // Every rank must be able to sample. The mean of the due rounds gives each rank as many
+  // steps per episode it flies as a single process takes (each step on N minibatches).
+  const long rounds = counts[1] == n ? std::lround(counts[0] / n) : 0;
+  for (long k = 0; k < rounds; ++k) Learn(&updates);
+  if (!ranks_->status().ok()) return ranks_->status();
+  if (rounds > 0) acting_ = learner_->ActingNet();
+  if (flies) FinishRow(&row, updates);
+  std::vector<double> mine = RowToDoubles(row);
+  mine.insert(mine.begin(), flies ? 1.0 : 0.0);
+  auto all = ranks_->AllGather(mine);
+  if (!all.ok()) return all.status();
+  // Flying ranks are 0..k: their rows come in episode order.
+  for (const std::vector<double>& v : *all) {
+    if (v[0] != 0.0) EndEpisode(RowFromDoubles(v.data() + 1, v.size() - 1));
+  }
+  return absl::OkStatus();
+}
+
+// Ranks started with different flags, seeds or checkpoints would average the gradients of
+// different networks: a fingerprint of what must agree, compared with rank 0's.
+absl::Status Trainer::CheckSameRun() {
+  const std::string run =
+      absl::StrCat(CurriculumToString(o_.curriculum), "|", absl::StrJoin(o_.hyperparameters, ","),
+                   "|", o_.seed, "|", p_.global_episode, "|", p_.updates);
+  uint64_t h = Fnv(run.data(), run.size());
+  for (const auto& [name, m] : learner_->Export()) {
+    h = Fnv(name.data(), name.size(), h);
+    h = Fnv(m.data(), sizeof(float) * m.size(), h);
+  }
+  auto all =
+      ranks_->AllGather({static_cast<double>(h >> 32), static_cast<double>(h & 0xffffffffu)});
+  if (!all.ok()) return all.status();
+  for (size_t r = 1; r < all->size(); ++r) {
+    if ((*all)[r] != (*all)[0]) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("rank ", r,
+                       "'s run differs from rank 0's (curriculum, hyper-parameters, --seed or "
+                       "--resume point): start every rank with the same training flags"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+void Trainer::FlyEpisode(int s, int offset, bool learn_inline, EpisodeUpdates* updates,
+                         EpisodeRow* row_out) {
   const Stage& stage = o_.curriculum[s];
-  const double eps = Epsilon(o_, s, p_.stage_episode);
+  const double eps = Epsilon(o_, s, p_.stage_episode + offset);
   int non_cooperative = 0;
-  const Scenario scenario = DrawScenario(stage, &non_cooperative);
-  EpisodeRow row = StartRow(s, eps, scenario, non_cooperative);
+  const Scenario scenario = DrawScenario(stage, offset, &non_cooperative);
+  EpisodeRow& row = *row_out;
+  row = StartRow(s, offset, eps, scenario, non_cooperative);
   env_.Reset(scenario.traffic);
   // Entries of UAVs that are not advised are ignored by the environment.
   std::vector<int> actions(scenario.traffic.size(), static_cast<int>(Action::kNone));
-  EpisodeUpdates updates;
   while (!env_.Done()) {
     Transition t;
     const bool any = ChooseActions(env_.observation(), eps, &actions, &t);
@@ -296,15 +414,13 @@ absl::Status Trainer::RunEpisode(int s) {
     double team = 0.0;
     for (double r : rewards) team += r;
     row.reward += team / o_.env.reward_scale;
-    if (any) StoreAndLearn(std::move(t), rewards, &updates);
+    if (any) StoreAndLearn(std::move(t), rewards, learn_inline, updates);
   }
-  EndEpisode(std::move(row), updates);
-  return absl::OkStatus();
 }
 
-// The stage's scenario for this episode, with o_.non_cooperative UAVs in a share of the
-// episodes when the stage has none of its own.
-Scenario Trainer::DrawScenario(const Stage& stage, int* non_cooperative) {
+// The stage's scenario for episode p_.global_episode + offset, with o_.non_cooperative UAVs
+// in a share of the episodes when the stage has none of its own.
+Scenario Trainer::DrawScenario(const Stage& stage, int offset, int* non_cooperative) {
   ScenarioParams sp;
   sp.target = stage.agents;
   sp.non_cooperative = stage.non_cooperative;
@@ -314,15 +430,17 @@ Scenario Trainer::DrawScenario(const Stage& stage, int* non_cooperative) {
   }
   *non_cooperative = sp.non_cooperative;
   return GenerateScenario(
-      sp, ScenarioSeed(SeedDomain::kTrain, o_.seed, static_cast<uint64_t>(p_.global_episode)));
+      sp, ScenarioSeed(SeedDomain::kTrain, o_.seed,
+                       static_cast<uint64_t>(p_.global_episode) + static_cast<uint64_t>(offset)));
 }
 
-EpisodeRow Trainer::StartRow(int s, double eps, const Scenario& scenario, int non_cooperative) {
+EpisodeRow Trainer::StartRow(int s, int offset, double eps, const Scenario& scenario,
+                             int non_cooperative) {
   // The same scenario unmitigated: the reference line of the paper's LoS figure.
   const EpisodeStats unmitigated =
       uavcr::RunEpisode(scenario.traffic, none_, env_.sim_options()).stats;
   EpisodeRow row;
-  row.episode = p_.global_episode;
+  row.episode = p_.global_episode + offset;
   row.stage = s;
   row.agents = o_.curriculum[s].agents;
   row.non_cooperative = non_cooperative;
@@ -363,8 +481,9 @@ bool Trainer::ChooseActions(const Observation& obs, double eps, std::vector<int>
 }
 
 // Completes `t` with what followed, stores it, and every train_every stored transitions
-// (once the buffer holds learn_start and a batch) runs updates_per_step updates.
-void Trainer::StoreAndLearn(Transition t, const std::vector<double>& rewards,
+// (once the buffer holds learn_start and a batch) runs updates_per_step updates, or with
+// !learn_inline counts them as due.
+void Trainer::StoreAndLearn(Transition t, const std::vector<double>& rewards, bool learn_inline,
                             EpisodeUpdates* updates) {
   const Observation& next = env_.observation();
   t.next_obs.assign(next.features.data(), next.features.data() + next.features.size());
@@ -377,33 +496,46 @@ void Trainer::StoreAndLearn(Transition t, const std::vector<double>& rewards,
     return;
   }
   updates->since_update = 0;
+  if (!learn_inline) {
+    ++updates->due;
+    return;
+  }
+  Learn(updates);
+  acting_ = learner_->ActingNet();
+}
+
+// One update round: updates_per_step gradient steps on minibatches of this process's replay.
+void Trainer::Learn(EpisodeUpdates* updates) {
   for (int u = 0; u < o_.updates_per_step; ++u) {
     replay_->Sample(o_.batch, rng_, &batch_);
     updates->loss_sum += learner_->Update(batch_);
     ++updates->count;
     ++p_.updates;
   }
-  acting_ = learner_->ActingNet();
 }
 
-// The episode's figures into its row, the row into the log, the progress line's averages.
-void Trainer::EndEpisode(EpisodeRow row, const EpisodeUpdates& updates) {
+void Trainer::FinishRow(EpisodeRow* row, const EpisodeUpdates& updates) const {
   const EpisodeStats& st = env_.stats();
-  row.los_events = st.los_events;
-  row.los_steps = st.los_steps;
-  row.nmac = st.nmac_events;
-  for (int a = 0; a < kNumActions; ++a) row.actions[a] = st.action_counts[a];
-  row.loss = updates.count > 0 ? updates.loss_sum / updates.count : std::nan("");
-  row.wall_s = Wall();
-  csv_ << CsvRow(row) << "\n";
-  if (p_.global_episode % 50 == 0) csv_.flush();
+  row->los_events = st.los_events;
+  row->los_steps = st.los_steps;
+  row->nmac = st.nmac_events;
+  for (int a = 0; a < kNumActions; ++a) row->actions[a] = st.action_counts[a];
+  row->loss = updates.count > 0 ? updates.loss_sum / updates.count : std::nan("");
+  row->wall_s = Wall();
+}
+
+void Trainer::EndEpisode(EpisodeRow row) {
+  if (lead()) {
+    csv_ << CsvRow(row) << "\n";
+    if (p_.global_episode % 50 == 0) csv_.flush();
+  }
   rows_.push_back(row);
   const double k = 0.02;  // progress line: exponential average over ~50 episodes
   recent_reward_ = rows_.size() == 1 ? row.reward : (1 - k) * recent_reward_ + k * row.reward;
   recent_los_ = rows_.size() == 1 ? row.los_events : (1 - k) * recent_los_ + k * row.los_events;
   ++p_.global_episode;
   ++p_.stage_episode;
-  if (o_.progress) PrintProgress(false);
+  if (progress_) PrintProgress(false);
 }
 
 void Trainer::PrintProgress(bool force) {
@@ -429,7 +561,7 @@ void Trainer::PrintProgress(bool force) {
 
 absl::Status Trainer::Checkpoint() {
   csv_.flush();
-  const std::filesystem::path dir = o_.out_dir / "checkpoint";
+  const std::filesystem::path dir = out_dir_ / "checkpoint";
   if (auto st = learner_->SaveCheckpoint(dir); !st.ok()) return st;
   std::ostringstream rs;
   rs << rng_;
@@ -502,7 +634,7 @@ void Trainer::ReportStage(int s, const io::EvalSetSpec& setup,
   absl::StrAppendFormat(&summary, "  episodes without LoS during training: %d / %d\n",
                         solved_in_training, stage.episodes);
   std::fputs(summary.c_str(), stderr);
-  std::ofstream(o_.out_dir / absl::StrCat("stage", s + 1, "_eval.txt")) << summary;
+  std::ofstream(out_dir_ / absl::StrCat("stage", s + 1, "_eval.txt")) << summary;
 }
 
 // The stage's model as the next version under the model root: architecture, features,
@@ -575,9 +707,9 @@ void Trainer::SetProvenance(int s, uavcr::v1::ModelInfo* info) const {
 
 }  // namespace
 
-absl::Status RunTraining(const TrainOptions& options) {
+absl::Status RunTraining(const TrainOptions& options, RankGroup* ranks) {
   if (options.curriculum.empty()) return absl::InvalidArgumentError("empty curriculum");
-  Trainer trainer(options);
+  Trainer trainer(options, ranks);
   return trainer.Run();
 }
 

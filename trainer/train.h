@@ -17,6 +17,7 @@
 #include "trainer/curriculum.h"
 #include "trainer/environment.h"
 #include "trainer/learner.h"
+#include "trainer/rank_group.h"
 
 namespace uavcr::trainer {
 
@@ -51,7 +52,15 @@ struct TrainOptions {
   std::vector<std::string> hyperparameters;  // key=value, recorded in the model
 };
 
-absl::Status RunTraining(const TrainOptions& options);
+// `ranks` (null: this process alone) makes the run one rank of a data-parallel group; every
+// rank calls this with the same options. Rank r flies scenario episodes g + r of each round
+// of ranks->size() episodes with its own generator (seeded by seed and r) into its own replay
+// buffer; after each round all ranks take the same number of gradient steps (the mean of
+// what each one's --train-every cadence asked for), each on its own minibatch, with the
+// gradients averaged, so the weights stay the same bits on every rank. Rank 0 logs every
+// rank's episodes, evaluates and publishes; rank r > 0 writes only its checkpoints, under
+// <out>/rank<r>/ (and resumes from <resume>/rank<r>/).
+absl::Status RunTraining(const TrainOptions& options, RankGroup* ranks = nullptr);
 
 }  // namespace uavcr::trainer
 

@@ -3,6 +3,7 @@
 #include "absl/strings/str_cat.h"
 #include "trainer/curriculum.h"
 #include "trainer/dqn_learner.h"
+#include "trainer/rank_launcher.h"
 
 namespace uavcr::trainer {
 namespace {
@@ -40,6 +41,35 @@ auto Reward(M RewardWeights::*m) {
   return [m](O& o) -> M& { return o.train.env.reward_weights.*m; };
 }
 
+// --ranks, --rank and --store together: a launcher (--ranks alone) or one rank of a group.
+absl::Status FinishRanks(const cli::ParseContext& context, O& o) {
+  const bool rank = context.given.count("rank") > 0;
+  const bool store = context.given.count("store") > 0;
+  if (rank && !store) {
+    return absl::InvalidArgumentError(
+        "--rank needs --store HOST:PORT (where rank 0 of the group hosts the store)");
+  }
+  if (store && !rank) return absl::InvalidArgumentError("--store needs --rank R (this rank)");
+  if (rank && o.ranks.ranks < 2) {
+    return absl::InvalidArgumentError("--rank and --store need --ranks N with N >= 2");
+  }
+  if (o.ranks.rank < 0 || o.ranks.rank >= o.ranks.ranks) {
+    return absl::InvalidArgumentError(absl::StrCat("--rank ", o.ranks.rank, " is not in [0, ",
+                                                   o.ranks.ranks, ") (--ranks ", o.ranks.ranks,
+                                                   ")"));
+  }
+  if (rank && o.ranks.rank > 0 && o.ranks.store_port == 0) {
+    return absl::InvalidArgumentError(
+        "--store port 0 (any free port) is for rank 0 alone; the other ranks need its port");
+  }
+  if (o.ranks.timeout <= absl::ZeroDuration()) {
+    return absl::InvalidArgumentError("--rank-timeout must be positive");
+  }
+  o.joins = rank;
+  o.argv = context.argv;
+  return absl::OkStatus();
+}
+
 // Checks across flags, the fields derived from others, and the provenance.
 absl::Status Finish(const cli::ParseContext& context, O& o) {
   if (o.train.env.reward_scale <= 0)
@@ -47,6 +77,7 @@ absl::Status Finish(const cli::ParseContext& context, O& o) {
   if (o.train.env.separation.lookahead_s <= 0) {
     return absl::InvalidArgumentError("--lookahead must be positive");
   }
+  if (absl::Status s = FinishRanks(context, o); !s.ok()) return s;
   o.train.learner.config.obs_dim = FeatureDim(o.train.env.features);
   o.train.learner.seed = o.train.seed;
   o.train.hyperparameters = context.provenance;
@@ -178,6 +209,23 @@ cli::FlagTable<O> MakeTable() {
            Train(&TrainOptions::eval_seed))
       .Switch("progress", "live progress line on stderr (--progress=false: none)",
               Train(&TrainOptions::progress))
+      .Int("ranks", "N",
+           "data-parallel ranks (processes), gradients averaged at every update; alone: all "
+           "on this machine",
+           [](O& o) -> int& { return o.ranks.ranks; }, {.lo = 1})
+      .Provenance()
+      .Int("rank", "R", "this process's rank of a group spread over machines (with --store)",
+           [](O& o) -> int& { return o.ranks.rank; })
+      .Custom(
+          "store", "HOST:PORT",
+          "the group's store: rank 0 listens on PORT (0: any, printed), the others connect",
+          [](absl::string_view v, O& o) -> absl::Status {
+            return ParseStoreAddress(std::string(v), &o.ranks.store_host, &o.ranks.store_port);
+          },
+          [](const O&) { return std::string(); })
+      .DefaultMeans("(--ranks N alone: 127.0.0.1, a free port)")
+      .Duration("rank-timeout", "how long a rank waits for the others: to join, at each step",
+                [](O& o) -> absl::Duration& { return o.ranks.timeout; })
       .Finally(Finish);
   return t;
 }
@@ -189,9 +237,48 @@ const cli::FlagTable<TrainCommandOptions>& TrainFlags() {
   return *table;
 }
 
+// This process as rank 0 of --ranks N ranks on this machine, the others its children.
+absl::Status RunLocalRanks(const TrainCommandOptions& options) {
+  std::vector<std::string> argv = options.argv;
+  argv.insert(argv.begin(), "uavcr-train");
+  LocalRanks children(std::move(argv));
+  RankOptions ro = options.ranks;
+  ro.rank = 0;
+  ro.store_host = "127.0.0.1";
+  ro.store_port = 0;
+  auto group = JoinRanks(ro, [&](int port) { return children.Start(ro.ranks, port); });
+  if (!group.ok()) return group.status();
+  absl::Status status = RunTraining(options.train, group->get());
+  if (!status.ok()) {
+    children.Stop();
+    return status;
+  }
+  return children.Wait();
+}
+
+// Rank R of a group spread over machines.
+absl::Status RunRank(const TrainCommandOptions& options, std::ostream& err) {
+  auto group = JoinRanks(options.ranks, [&](int port) {
+    err << "rank 0 of " << options.ranks.ranks << ": the store listens on port " << port
+        << "; waiting for the other ranks\n";
+    err.flush();
+    return absl::OkStatus();
+  });
+  if (!group.ok()) return group.status();
+  return RunTraining(options.train, group->get());
+}
+
 int RunTrainCommand(const TrainCommandOptions& options, std::ostream& /*out*/, std::ostream& err) {
   SetTorchThreads(options.threads);
-  if (absl::Status status = RunTraining(options.train); !status.ok()) {
+  absl::Status status;
+  if (options.ranks.ranks == 1) {
+    status = RunTraining(options.train);
+  } else if (options.joins) {
+    status = RunRank(options, err);
+  } else {
+    status = RunLocalRanks(options);
+  }
+  if (!status.ok()) {
     err << "uavcr-train train: " << status.ToString() << "\n";
     return cli::kExitFailed;
   }

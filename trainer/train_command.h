@@ -7,8 +7,10 @@
 
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "cli/flag_table.h"
+#include "trainer/rank_group.h"
 #include "trainer/train.h"
 
 namespace uavcr::trainer {
@@ -16,6 +18,11 @@ namespace uavcr::trainer {
 struct TrainCommandOptions {
   TrainOptions train;  // hyperparameters filled from the table's provenance flags
   int threads = 1;     // LibTorch intra-op threads (torch backend)
+  // --ranks N alone: this process launches the N ranks on this machine. With --rank and
+  // --store (`joins`): it is rank R of a group whose rank 0 hosts the store.
+  RankOptions ranks;
+  bool joins = false;
+  std::vector<std::string> argv;  // "train" and its flags, for the launched ranks
 };
 
 // Defaults: TrainOptions' own, with the paper's curriculum.

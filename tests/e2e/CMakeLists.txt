@@ -28,3 +28,11 @@ foreach(tool uavcr-server uavcr-sim uavcr-train uavcr-baselines uavcr-model)
     add_dependencies(command_line_e2e_test ${tool})
   endif()
 endforeach()
+
+# --- uavcr-train --ranks: the launcher, two ranks on loopback, a rank left alone.
+if(TARGET uavcr-train)
+  uavcr_add_test(train_ranks_e2e_test
+    SOURCES train_ranks_e2e_test.cc
+    LIBS uavcr::test_process absl::strings)
+  add_dependencies(train_ranks_e2e_test uavcr-train)
+endif()

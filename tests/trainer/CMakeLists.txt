@@ -8,3 +8,5 @@ uavcr_add_test(trainer_units_test SOURCES units_test.cc LIBS uavcr::trainer_trai
 uavcr_add_test(trainer_eigen_learner_test SOURCES eigen_learner_test.cc LIBS uavcr::trainer_train)
 uavcr_add_test(trainer_train_run_test SOURCES train_run_test.cc LIBS uavcr::trainer_train)
 uavcr_add_test(trainer_train_command_test SOURCES train_command_test.cc LIBS uavcr::trainer_train)
+uavcr_add_test(trainer_ranks_test SOURCES ranks_test.cc
+  LIBS uavcr::trainer_train uavcr::test_process)

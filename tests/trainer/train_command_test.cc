@@ -61,7 +61,8 @@ TEST(TrainCommand, ProvenanceNamesTheHyperParametersModelsHaveAlwaysRecorded) {
                                                                        "heads",
                                                                        "head-dim",
                                                                        "relation-layers",
-                                                                       "features"}));
+                                                                       "features",
+                                                                       "ranks"}));
   EXPECT_EQ(o->train.hyperparameters[0], "gamma=0.96");
   EXPECT_EQ(o->train.hyperparameters[12], "double-dqn=false");
   EXPECT_EQ(o->train.hyperparameters[30], "features=relative");
@@ -113,6 +114,44 @@ TEST(TrainCommand, BadValuesAreNamed) {
   EXPECT_EQ(Parse({"--features=raw"}).status().message(),
             "--features: \"raw\" is not one of relative, paper");
   EXPECT_EQ(Parse({"--lookahead=0"}).status().message(), "--lookahead must be positive");
+}
+
+TEST(TrainCommand, RanksAloneLaunchLocallyAndRankWithStoreJoinsAGroup) {
+  const auto local = Parse({"--ranks", "4"});
+  ASSERT_TRUE(local.ok()) << local.status();
+  EXPECT_EQ(local->ranks.ranks, 4);
+  EXPECT_FALSE(local->joins);
+  EXPECT_EQ(local->argv, (std::vector<std::string>{"train", "--ranks", "4"}));
+  const auto one = Parse({"--ranks=3", "--rank=2", "--store=node-a:29500", "--rank-timeout=2m"});
+  ASSERT_TRUE(one.ok()) << one.status();
+  EXPECT_TRUE(one->joins);
+  EXPECT_EQ(one->ranks.rank, 2);
+  EXPECT_EQ(one->ranks.store_host, "node-a");
+  EXPECT_EQ(one->ranks.store_port, 29500);
+  EXPECT_EQ(one->ranks.timeout, absl::Minutes(2));
+  EXPECT_EQ(one->train.hyperparameters.back(), "ranks=3");
+  // Rank 0 may listen on any free port; it prints the one it got.
+  EXPECT_TRUE(Parse({"--ranks=2", "--rank=0", "--store=0.0.0.0:0"}).ok());
+}
+
+TEST(TrainCommand, BadRankCombinationsAreUsageErrors) {
+  EXPECT_EQ(Parse({"--ranks=2", "--rank=1"}).status().message(),
+            "--rank needs --store HOST:PORT (where rank 0 of the group hosts the store)");
+  EXPECT_EQ(Parse({"--ranks=2", "--store=a:1"}).status().message(),
+            "--store needs --rank R (this rank)");
+  EXPECT_EQ(Parse({"--ranks=2", "--rank=2", "--store=a:1"}).status().message(),
+            "--rank 2 is not in [0, 2) (--ranks 2)");
+  EXPECT_EQ(Parse({"--ranks=2", "--rank=-1", "--store=a:1"}).status().message(),
+            "--rank -1 is not in [0, 2) (--ranks 2)");
+  EXPECT_EQ(Parse({"--rank=0", "--store=a:1"}).status().message(),
+            "--rank and --store need --ranks N with N >= 2");
+  EXPECT_EQ(Parse({"--ranks=0"}).status().message(), "--ranks: \"0\" is below 1");
+  EXPECT_EQ(Parse({"--ranks=2", "--rank=1", "--store=a:0"}).status().message(),
+            "--store port 0 (any free port) is for rank 0 alone; the other ranks need its port");
+  EXPECT_EQ(Parse({"--ranks=2", "--rank=1", "--store=a"}).status().message(),
+            "--store: \"a\" is not HOST:PORT with a port in [0, 65535]");
+  EXPECT_EQ(Parse({"--ranks=2", "--rank-timeout=0s"}).status().message(),
+            "--rank-timeout must be positive");
 }
 
 }  // namespace

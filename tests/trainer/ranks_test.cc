@@ -1,0 +1,228 @@
+// Data-parallel training on loopback: two ranks in two threads of this process (c10d Gloo
+// over a TCPStore on 127.0.0.1:0). Averaged gradients keep the weights of both ranks the same
+// bits, a whole training run leaves both ranks with the same checkpoint, and a rank whose
+// peer never comes gives up after its timeout with an error saying so.
+#include <gtest/gtest.h>
+
+#include <condition_variable>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/support/temp_dir.h"
+#include "trainer/curriculum.h"
+#include "trainer/episode_log.h"
+#include "trainer/learner.h"
+#include "trainer/rank_group.h"
+#include "trainer/train.h"
+
+namespace uavcr::trainer {
+namespace {
+
+// Runs body(rank, group) for ranks 0 and 1 of one group, each on its own thread.
+void OnTwoRanks(const std::function<void(int, RankGroup*)>& body) {
+  std::mutex mu;
+  std::condition_variable cv;
+  int port = -1;
+  auto join = [&](int rank) {
+    RankOptions o;
+    o.ranks = 2;
+    o.rank = rank;
+    o.timeout = absl::Seconds(30);
+    if (rank == 1) {
+      std::unique_lock<std::mutex> lock(mu);
+      cv.wait(lock, [&] { return port >= 0; });
+      o.store_port = port;
+    }
+    auto group = JoinRanks(o, [&](int p) {
+      std::lock_guard<std::mutex> lock(mu);
+      port = p;
+      cv.notify_all();
+      return absl::OkStatus();
+    });
+    if (!group.ok()) {
+      // Release rank 1 should rank 0 fail before the store exists.
+      std::lock_guard<std::mutex> lock(mu);
+      if (port < 0) port = 1;
+      cv.notify_all();
+    }
+    ASSERT_TRUE(group.ok()) << group.status();
+    body(rank, group->get());
+  };
+  std::thread one(join, 1);
+  join(0);
+  one.join();
+}
+
+std::string Bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+Transition RandomTransition(std::mt19937_64& rng, int n, int obs_dim) {
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  Transition t;
+  t.num_agents = n;
+  for (int i = 0; i < n * obs_dim; ++i) t.obs.push_back(u(rng));
+  for (int i = 0; i < n * obs_dim; ++i) t.next_obs.push_back(u(rng));
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) t.adjacency.push_back(i == j || u(rng) > 0.0f);
+    t.actions.push_back(static_cast<uint8_t>(rng() % 3));
+    t.rewards.push_back(u(rng));
+    t.mask.push_back(1);
+    t.next_mask.push_back(u(rng) > 0.0f);
+  }
+  return t;
+}
+
+LearnerOptions SmallNet() {
+  LearnerOptions o;
+  o.config.obs_dim = 5;
+  o.config.hidden_dim = 16;
+  o.config.encoder_hidden_dim = 0;
+  o.config.heads = 2;
+  o.config.head_dim = 8;
+  o.lr = 1e-3;
+  o.seed = 7;
+  return o;
+}
+
+TEST(Ranks, AverageIsTheMeanWithTheSameBitsOnBothRanks) {
+  std::vector<float> got[2];
+  OnTwoRanks([&](int rank, RankGroup* group) {
+    EXPECT_EQ(group->rank(), rank);
+    EXPECT_EQ(group->size(), 2);
+    std::vector<float> v{1.0f + rank, 0.1f * (rank + 1), -3.0f * rank, 1e-7f};
+    ASSERT_TRUE(group->Average(v.data(), v.size()).ok());
+    got[rank] = v;
+  });
+  EXPECT_EQ(got[0], (std::vector<float>{1.5f, (0.1f + 0.2f) / 2, -1.5f, 1e-7f}));
+  ASSERT_EQ(got[0].size(), got[1].size());
+  EXPECT_EQ(std::memcmp(got[0].data(), got[1].data(), sizeof(float) * got[0].size()), 0);
+}
+
+TEST(Ranks, AllGatherReturnsEveryRanksValuesInRankOrder) {
+  std::vector<std::vector<double>> got[2];
+  OnTwoRanks([&](int rank, RankGroup* group) {
+    auto all = group->AllGather({10.0 * rank, 1.0 + rank});
+    ASSERT_TRUE(all.ok()) << all.status();
+    got[rank] = *all;
+  });
+  const std::vector<std::vector<double>> want{{0.0, 1.0}, {10.0, 2.0}};
+  EXPECT_EQ(got[0], want);
+  EXPECT_EQ(got[1], want);
+}
+
+// Each rank steps on its own minibatches; with the averaged gradients the two learners end
+// equal, and unlike a learner that stepped alone on rank 0's batches. Both backends.
+class RanksLearner : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RanksLearner, OnDifferentBatchesStayBitForBitEqual) {
+  NamedTensors weights[2];
+  NamedTensors alone;
+  OnTwoRanks([&](int rank, RankGroup* group) {
+    auto learner = CreateLearner(GetParam(), SmallNet());
+    ASSERT_TRUE(learner.ok()) << learner.status();
+    auto solo = CreateLearner(GetParam(), SmallNet());
+    ASSERT_TRUE(solo.ok());
+    (*learner)->set_rank_group(group);
+    ReplayBuffer replay(100, 5);
+    std::mt19937_64 rng(100 + rank);
+    for (int i = 0; i < 40; ++i) replay.Add(RandomTransition(rng, 2 + i % 3, 5));
+    Batch batch;
+    for (int step = 0; step < 12; ++step) {
+      replay.Sample(8, rng, &batch);
+      (*learner)->Update(batch);
+      if (rank == 0) (*solo)->Update(batch);
+    }
+    ASSERT_TRUE(group->status().ok()) << group->status();
+    weights[rank] = (*learner)->Export();
+    if (rank == 0) alone = (*solo)->Export();
+  });
+  ASSERT_EQ(weights[0].size(), weights[1].size());
+  bool differs_from_alone = false;
+  for (const auto& [name, m] : weights[0]) {
+    const FeatureMatrix& other = weights[1].at(name);
+    ASSERT_EQ(m.size(), other.size()) << name;
+    EXPECT_EQ(std::memcmp(m.data(), other.data(), sizeof(float) * m.size()), 0) << name;
+    differs_from_alone = differs_from_alone || !(m.array() == alone.at(name).array()).all();
+  }
+  EXPECT_TRUE(differs_from_alone);
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, RanksLearner, ::testing::Values("eigen", "torch"));
+
+TEST(Ranks, TwoRanksOfATrainingRunEndWithTheSameCheckpoint) {
+  test_support::ScopedTempDir dir("uavcr-ranks");
+  TrainOptions o;
+  o.curriculum = *ParseCurriculum("3:12,4:9");  // 9: the last round has one rank flying
+  o.seed = 5;
+  o.out_dir = dir.path() / "out";
+  o.env.separation.lookahead_s = 20.0;
+  o.learner = SmallNet();
+  o.learner.config.obs_dim = FeatureDim(o.env.features);
+  o.learn_start = 60;
+  o.batch = 16;
+  o.stage_eval_episodes = 2;
+  o.progress = false;
+  OnTwoRanks([&](int, RankGroup* group) {
+    const absl::Status st = RunTraining(o, group);
+    EXPECT_TRUE(st.ok()) << st;
+  });
+  const std::string rank0 = Bytes(o.out_dir / "checkpoint" / "learner.bin");
+  const std::string rank1 = Bytes(o.out_dir / "rank1" / "checkpoint" / "learner.bin");
+  ASSERT_FALSE(rank0.empty());
+  EXPECT_TRUE(rank0 == rank1) << "the ranks' weights, targets or Adam moments differ";
+  // Rank 0 logged both ranks' episodes, each once, in order, of different scenarios.
+  auto rows = ReadEpisodeCsv(o.out_dir / "episodes.csv");
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  ASSERT_EQ(rows->size(), 21u);
+  for (size_t i = 0; i < rows->size(); ++i) EXPECT_EQ((*rows)[i].episode, static_cast<int>(i));
+  EXPECT_EQ((*rows)[20].stage, 1);
+  EXPECT_FALSE(std::filesystem::exists(o.out_dir / "rank1" / "episodes.csv"));
+  // The updates happened (the run is not a trivially equal no-op).
+  EXPECT_FALSE(std::isnan((*rows)[20].loss));
+}
+
+TEST(Ranks, RankZeroWithoutItsPeerTimesOutSayingSo) {
+  RankOptions o;
+  o.ranks = 2;
+  o.rank = 0;
+  o.timeout = absl::Seconds(1);
+  auto group = JoinRanks(o);
+  ASSERT_FALSE(group.ok());
+  EXPECT_NE(group.status().message().find("did not all join"), std::string::npos) << group.status();
+  EXPECT_NE(group.status().message().find("1s"), std::string::npos) << group.status();
+}
+
+TEST(Ranks, ARankWithoutAStoreTimesOutSayingSo) {
+  RankOptions o;
+  o.ranks = 2;
+  o.rank = 1;
+  o.store_port = 1;  // nothing listens there
+  o.timeout = absl::Seconds(1);
+  auto group = JoinRanks(o);
+  ASSERT_FALSE(group.ok());
+  EXPECT_NE(group.status().message().find("no store at 127.0.0.1:1"), std::string::npos)
+      << group.status();
+}
+
+TEST(Ranks, StoreAddressesParseOrSayWhatIsWrong) {
+  std::string host;
+  int port = -1;
+  ASSERT_TRUE(ParseStoreAddress("node-a.example:29500", &host, &port).ok());
+  EXPECT_EQ(host, "node-a.example");
+  EXPECT_EQ(port, 29500);
+  for (const char* bad : {"node-a", ":29500", "node-a:", "node-a:65536", "node-a:x"}) {
+    EXPECT_FALSE(ParseStoreAddress(bad, &host, &port).ok()) << bad;
+  }
+}
+
+}  // namespace
+}  // namespace uavcr::trainer
