@@ -31,6 +31,14 @@ std::string FirstLine(const char* what) {
   return nl == std::string::npos ? s : s.substr(0, nl);
 }
 
+// Waits for `work`, yielding the core instead of sleeping: the ranks step in lockstep, and on
+// a busy machine a sleeping waiter pays a scheduler wake-up per collective, most of its time.
+// Gloo ends the work itself (with an error) after the group's timeout; wait() rethrows it.
+void Await(const c10::intrusive_ptr<c10d::Work>& work) {
+  while (!work->isCompleted()) std::this_thread::yield();
+  work->wait();
+}
+
 class GlooRankGroup final : public RankGroup {
  public:
   GlooRankGroup(RankOptions options, c10::intrusive_ptr<c10d::ProcessGroupGloo> group)
@@ -65,7 +73,7 @@ class GlooRankGroup final : public RankGroup {
     for (int r = 0; r < options_.ranks; ++r)
       output[0].push_back(torch::empty({n}, torch::kFloat64));
     try {
-      group_->allgather(output, input)->wait(Millis(options_.timeout));
+      Await(group_->allgather(output, input));
     } catch (const std::exception& e) {
       return Fail("gathering episodes", e);
     }
@@ -81,7 +89,7 @@ class GlooRankGroup final : public RankGroup {
   absl::Status Allreduce(torch::Tensor& t, const char* what) {
     std::vector<torch::Tensor> tensors{t};
     try {
-      group_->allreduce(tensors)->wait(Millis(options_.timeout));
+      Await(group_->allreduce(tensors));
     } catch (const std::exception& e) {
       return Fail(what, e);
     }

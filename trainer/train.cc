@@ -199,6 +199,8 @@ class Trainer {
   RankGroup* ranks_;               // null: a single process
   std::filesystem::path out_dir_;  // o_.out_dir, or its rank<r>/ for rank r > 0
   bool progress_ = false;          // o_.progress on rank 0
+  // A rank's updates after the last round: the loss of the rows of the next round.
+  EpisodeUpdates round_updates_;
   std::unique_ptr<Learner> learner_;
   std::shared_ptr<const DgnEigen> acting_;
   std::unique_ptr<ReplayBuffer> replay_;
@@ -345,27 +347,36 @@ absl::Status Trainer::RunRound(int s) {
   const bool flies = p_.stage_episode + r < o_.curriculum[s].episodes;
   EpisodeUpdates updates;
   EpisodeRow row;
-  if (flies) FlyEpisode(s, r, /*learn_inline=*/false, &updates, &row);
+  if (flies) {
+    FlyEpisode(s, r, /*learn_inline=*/false, &updates, &row);
+    FinishRow(&row, round_updates_);
+  }
+  // One collective a round (each costs a wake-up of every rank): the rows, and what the
+  // ranks must agree on before they learn.
   const bool ready = replay_->size() >= std::max(o_.learn_start, o_.batch);
-  double counts[3] = {static_cast<double>(updates.due), ready ? 1.0 : 0.0,
-                      static_cast<double>(row.decisions)};
-  if (auto st = ranks_->Sum(counts, 3); !st.ok()) return st;
-  p_.decisions += static_cast<long long>(counts[2]) - row.decisions;
-  // Every rank must be able to sample. The mean of the due rounds gives each rank as many
-  // steps per episode it flies as a single process takes (each step on N minibatches).
-  const long rounds = counts[1] == n ? std::lround(counts[0] / n) : 0;
-  for (long k = 0; k < rounds; ++k) Learn(&updates);
-  if (!ranks_->status().ok()) return ranks_->status();
-  if (rounds > 0) acting_ = learner_->ActingNet();
-  if (flies) FinishRow(&row, updates);
   std::vector<double> mine = RowToDoubles(row);
-  mine.insert(mine.begin(), flies ? 1.0 : 0.0);
+  mine.insert(mine.begin(),
+              {flies ? 1.0 : 0.0, static_cast<double>(updates.due), ready ? 1.0 : 0.0});
   auto all = ranks_->AllGather(mine);
   if (!all.ok()) return all.status();
-  // Flying ranks are 0..k: their rows come in episode order.
+  double due = 0.0;
+  int all_ready = 0;
+  const long long own_decisions = row.decisions;
   for (const std::vector<double>& v : *all) {
-    if (v[0] != 0.0) EndEpisode(RowFromDoubles(v.data() + 1, v.size() - 1));
+    due += v[1];
+    all_ready += v[2] != 0.0;
+    // Flying ranks are 0..k: their rows come in episode order.
+    if (v[0] != 0.0) EndEpisode(RowFromDoubles(v.data() + 3, v.size() - 3));
   }
+  // EndEpisode counted every rank's decisions; FlyEpisode had counted this rank's already.
+  p_.decisions -= own_decisions;
+  // Every rank must be able to sample. The mean of the due rounds gives each rank as many
+  // steps per episode it flies as a single process takes (each step on N minibatches).
+  const long rounds = all_ready == n ? std::lround(due / n) : 0;
+  round_updates_ = EpisodeUpdates{};
+  for (long k = 0; k < rounds; ++k) Learn(&round_updates_);
+  if (!ranks_->status().ok()) return ranks_->status();
+  if (rounds > 0) acting_ = learner_->ActingNet();
   return absl::OkStatus();
 }
 
@@ -525,6 +536,7 @@ void Trainer::FinishRow(EpisodeRow* row, const EpisodeUpdates& updates) const {
 }
 
 void Trainer::EndEpisode(EpisodeRow row) {
+  if (ranks_ != nullptr) p_.decisions += row.decisions;
   if (lead()) {
     csv_ << CsvRow(row) << "\n";
     if (p_.global_episode % 50 == 0) csv_.flush();

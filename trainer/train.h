@@ -59,7 +59,8 @@ struct TrainOptions {
 // what each one's --train-every cadence asked for), each on its own minibatch, with the
 // gradients averaged, so the weights stay the same bits on every rank. Rank 0 logs every
 // rank's episodes, evaluates and publishes; rank r > 0 writes only its checkpoints, under
-// <out>/rank<r>/ (and resumes from <resume>/rank<r>/).
+// <out>/rank<r>/ (and resumes from <resume>/rank<r>/). An episode's loss in the log is then
+// that of the steps taken after the round before it.
 absl::Status RunTraining(const TrainOptions& options, RankGroup* ranks = nullptr);
 
 }  // namespace uavcr::trainer
