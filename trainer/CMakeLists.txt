@@ -25,6 +25,7 @@ add_library(uavcr_trainer_train STATIC
   gloo_rank_group.cc
   learner.cc
   plots.cc
+  presets.cc
   rank_launcher.cc
   replay_buffer.cc
   train.cc

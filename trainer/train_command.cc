@@ -3,6 +3,7 @@
 #include "absl/strings/str_cat.h"
 #include "trainer/curriculum.h"
 #include "trainer/dqn_learner.h"
+#include "trainer/presets.h"
 #include "trainer/rank_launcher.h"
 
 namespace uavcr::trainer {
@@ -70,8 +71,37 @@ absl::Status FinishRanks(const cli::ParseContext& context, O& o) {
   return absl::OkStatus();
 }
 
+const cli::FlagTable<O>& Table();
+
+// --preset: the command parsed again with the preset's flags first, so that the user's own
+// flags (later on the line) win and the provenance records the values used.
+absl::Status ApplyPreset(const cli::ParseContext& context, O& o) {
+  auto flags = PresetFlags(o.preset);
+  if (!flags.ok())
+    return absl::InvalidArgumentError(absl::StrCat("--preset: ", flags.status().message()));
+  const std::string preset = o.preset;
+  std::vector<std::string> args{context.argv.empty() ? "train" : context.argv[0]};
+  args.insert(args.end(), flags->begin(), flags->end());
+  args.insert(args.end(), context.argv.begin() + (context.argv.empty() ? 0 : 1),
+              context.argv.end());
+  args.push_back("--preset=");  // the last one wins: no second expansion
+  std::vector<const char*> argv;
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  auto parsed = Table().Parse(static_cast<int>(argv.size()), argv.data(), 1);
+  if (!parsed.ok()) return parsed.status();
+  o = std::move(parsed->options);
+  o.preset = preset;
+  // Launched ranks expand the preset themselves, so that every rank records the same flags.
+  o.argv = context.argv;
+  for (std::string& h : o.train.hyperparameters) {
+    if (h == "preset=") h = absl::StrCat("preset=", preset);
+  }
+  return absl::OkStatus();
+}
+
 // Checks across flags, the fields derived from others, and the provenance.
 absl::Status Finish(const cli::ParseContext& context, O& o) {
+  if (!o.preset.empty()) return ApplyPreset(context, o);
   if (o.train.env.reward_scale <= 0)
     return absl::InvalidArgumentError("--reward-scale must be > 0");
   if (o.train.env.separation.lookahead_s <= 0) {
@@ -226,16 +256,22 @@ cli::FlagTable<O> MakeTable() {
       .DefaultMeans("(--ranks N alone: 127.0.0.1, a free port)")
       .Duration("rank-timeout", "how long a rank waits for the others: to join, at each step",
                 [](O& o) -> absl::Duration& { return o.ranks.timeout; })
+      .String("preset", "NAME",
+              "a recipe's flags (paper: the paper as it was); flags given win over it", &O::preset)
+      .DefaultMeans("(none)")
+      .Provenance()
       .Finally(Finish);
   return t;
 }
 
-}  // namespace
-
-const cli::FlagTable<TrainCommandOptions>& TrainFlags() {
+const cli::FlagTable<O>& Table() {
   static const auto* table = new cli::FlagTable<O>(MakeTable());
   return *table;
 }
+
+}  // namespace
+
+const cli::FlagTable<TrainCommandOptions>& TrainFlags() { return Table(); }
 
 // This process as rank 0 of --ranks N ranks on this machine, the others its children.
 absl::Status RunLocalRanks(const TrainCommandOptions& options) {

@@ -23,6 +23,7 @@ struct TrainCommandOptions {
   RankOptions ranks;
   bool joins = false;
   std::vector<std::string> argv;  // "train" and its flags, for the launched ranks
+  std::string preset;             // --preset: its flags are in argv, before the user's
 };
 
 // Defaults: TrainOptions' own, with the paper's curriculum.

@@ -1,6 +1,7 @@
 // `uavcr-train train --ranks 2` on the real binary: the launcher starts its second rank
-// itself, both end with the same checkpoint bit for bit, and rank 0 alone writes the log,
-// the figures and the published model. A rank that loses its peer fails with exit 1.
+// itself, both end with the same checkpoint bit for bit (also under --preset), and rank 0 alone
+// writes the log, the figures and the published model. A rank that loses its peer fails with
+// exit 1.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -49,10 +50,11 @@ TEST_F(TrainRanksTest, TwoLocalRanksEndWithTheSameWeights) {
   test_support::ScopedTempDir dir("uavcr-ranks-e2e");
   const fs::path out = dir.path() / "out";
   std::string err;
-  ASSERT_EQ(Run({"--ranks=2", "--curriculum=3:16", "--hidden=16", "--encoder-hidden=0", "--heads=2",
-                 "--head-dim=8", "--learn-start=60", "--batch=16", "--lookahead=20",
-                 "--stage-eval-episodes=2", "--progress=false", "--out=" + out.string(),
-                 "--model-root=" + (dir.path() / "models").string()},
+  // With a preset too: the launched rank expands it itself and must agree with rank 0.
+  ASSERT_EQ(Run({"--ranks=2", "--preset=paper", "--curriculum=3:16", "--hidden=16",
+                 "--encoder-hidden=0", "--heads=2", "--head-dim=8", "--learn-start=60",
+                 "--batch=16", "--lookahead=20", "--stage-eval-episodes=2", "--progress=false",
+                 "--out=" + out.string(), "--model-root=" + (dir.path() / "models").string()},
                 &err),
             0)
       << err;

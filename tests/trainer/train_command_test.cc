@@ -62,7 +62,8 @@ TEST(TrainCommand, ProvenanceNamesTheHyperParametersModelsHaveAlwaysRecorded) {
                                                                        "head-dim",
                                                                        "relation-layers",
                                                                        "features",
-                                                                       "ranks"}));
+                                                                       "ranks",
+                                                                       "preset"}));
   EXPECT_EQ(o->train.hyperparameters[0], "gamma=0.96");
   EXPECT_EQ(o->train.hyperparameters[12], "double-dqn=false");
   EXPECT_EQ(o->train.hyperparameters[30], "features=relative");
@@ -116,6 +117,13 @@ TEST(TrainCommand, BadValuesAreNamed) {
   EXPECT_EQ(Parse({"--lookahead=0"}).status().message(), "--lookahead must be positive");
 }
 
+std::string Recorded(const TrainCommandOptions& o, const std::string& name) {
+  for (const std::string& h : o.train.hyperparameters) {
+    if (h.rfind(name + "=", 0) == 0) return h.substr(name.size() + 1);
+  }
+  return "(absent)";
+}
+
 TEST(TrainCommand, RanksAloneLaunchLocallyAndRankWithStoreJoinsAGroup) {
   const auto local = Parse({"--ranks", "4"});
   ASSERT_TRUE(local.ok()) << local.status();
@@ -129,9 +137,43 @@ TEST(TrainCommand, RanksAloneLaunchLocallyAndRankWithStoreJoinsAGroup) {
   EXPECT_EQ(one->ranks.store_host, "node-a");
   EXPECT_EQ(one->ranks.store_port, 29500);
   EXPECT_EQ(one->ranks.timeout, absl::Minutes(2));
-  EXPECT_EQ(one->train.hyperparameters.back(), "ranks=3");
+  EXPECT_EQ(Recorded(*one, "ranks"), "3");
   // Rank 0 may listen on any free port; it prints the one it got.
   EXPECT_TRUE(Parse({"--ranks=2", "--rank=0", "--store=0.0.0.0:0"}).ok());
+}
+
+TEST(TrainCommand, ThePaperPresetSetsThePapersRecipeAndRecordsIt) {
+  const auto o = Parse({"--preset", "paper", "--seed=4"});
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->train.env.separation.lookahead_s, 8.0);
+  EXPECT_EQ(o->train.env.features, FeatureSet::kPaper);
+  EXPECT_EQ(o->train.learner.config.obs_dim, FeatureDim(FeatureSet::kPaper));
+  EXPECT_EQ(CurriculumToString(o->train.curriculum), "3:10000,4:10000");
+  EXPECT_TRUE(o->train.learner.bootstrap_unadvised);
+  EXPECT_EQ(o->train.learner.config.hidden_dim, 128);
+  EXPECT_EQ(o->train.learner.config.heads, 8);
+  EXPECT_EQ(o->train.learner.config.head_dim, 16);
+  EXPECT_EQ(o->train.learner.config.relation_layers, 2);
+  EXPECT_EQ(o->train.seed, 4u);
+  EXPECT_EQ(Recorded(*o, "preset"), "paper");
+  EXPECT_EQ(Recorded(*o, "features"), "paper");
+  EXPECT_EQ(Recorded(*o, "lookahead"), "8");
+  EXPECT_EQ(Recorded(*o, "bootstrap-unadvised"), "true");
+  // What launched ranks are given: the command as typed.
+  EXPECT_EQ(o->argv, (std::vector<std::string>{"train", "--preset", "paper", "--seed=4"}));
+}
+
+TEST(TrainCommand, FlagsGivenWinOverThePresetWhereverTheyStand) {
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--lookahead=20", "--preset=paper"}, {"--preset=paper", "--lookahead=20"}}) {
+    const auto o = Parse(args);
+    ASSERT_TRUE(o.ok()) << o.status();
+    EXPECT_EQ(o->train.env.separation.lookahead_s, 20.0) << args[0];
+    EXPECT_EQ(Recorded(*o, "lookahead"), "20") << args[0];
+    EXPECT_EQ(o->train.env.features, FeatureSet::kPaper) << args[0];
+  }
+  EXPECT_EQ(Parse({"--preset=bluesky"}).status().message(),
+            "--preset: \"bluesky\" is not a preset (known: paper)");
 }
 
 TEST(TrainCommand, BadRankCombinationsAreUsageErrors) {
