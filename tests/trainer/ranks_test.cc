@@ -1,7 +1,7 @@
 // Data-parallel training on loopback: two ranks in two threads of this process (c10d Gloo
 // over a TCPStore on 127.0.0.1:0). Averaged gradients keep the weights of both ranks the same
-// bits, a whole training run leaves both ranks with the same checkpoint, and a rank whose
-// peer never comes gives up after its timeout with an error saying so.
+// bits, a whole training run leaves both ranks with the same checkpoint, ranks of different
+// runs are refused, and a rank whose peer never comes gives up after its timeout saying so.
 #include <gtest/gtest.h>
 
 #include <condition_variable>
@@ -188,6 +188,26 @@ TEST(Ranks, TwoRanksOfATrainingRunEndWithTheSameCheckpoint) {
   EXPECT_FALSE(std::filesystem::exists(o.out_dir / "rank1" / "episodes.csv"));
   // The updates happened (the run is not a trivially equal no-op).
   EXPECT_FALSE(std::isnan((*rows)[20].loss));
+}
+
+TEST(Ranks, RanksOfDifferentRunsAreRefusedAtTheStart) {
+  test_support::ScopedTempDir dir("uavcr-ranks");
+  absl::Status got[2];
+  OnTwoRanks([&](int rank, RankGroup* group) {
+    TrainOptions o;
+    o.curriculum = *ParseCurriculum("3:4");
+    o.seed = 5 + rank;  // another seed: other initial weights
+    o.out_dir = dir.path() / "out";
+    o.learner = SmallNet();
+    o.learner.config.obs_dim = FeatureDim(o.env.features);
+    o.learner.seed = o.seed;
+    o.progress = false;
+    got[rank] = RunTraining(o, group);
+  });
+  for (const absl::Status& st : got) {
+    EXPECT_EQ(st.code(), absl::StatusCode::kFailedPrecondition) << st;
+    EXPECT_NE(st.message().find("rank 1's run differs from rank 0's"), std::string::npos) << st;
+  }
 }
 
 TEST(Ranks, RankZeroWithoutItsPeerTimesOutSayingSo) {
