@@ -61,7 +61,9 @@ TEST(TrainCommand, ProvenanceNamesTheHyperParametersModelsHaveAlwaysRecorded) {
                                                                        "heads",
                                                                        "head-dim",
                                                                        "relation-layers",
-                                                                       "features"}));
+                                                                       "features",
+                                                                       "ranks",
+                                                                       "preset"}));
   EXPECT_EQ(o->train.hyperparameters[0], "gamma=0.96");
   EXPECT_EQ(o->train.hyperparameters[12], "double-dqn=false");
   EXPECT_EQ(o->train.hyperparameters[30], "features=relative");
@@ -113,6 +115,85 @@ TEST(TrainCommand, BadValuesAreNamed) {
   EXPECT_EQ(Parse({"--features=raw"}).status().message(),
             "--features: \"raw\" is not one of relative, paper");
   EXPECT_EQ(Parse({"--lookahead=0"}).status().message(), "--lookahead must be positive");
+}
+
+std::string Recorded(const TrainCommandOptions& o, const std::string& name) {
+  for (const std::string& h : o.train.hyperparameters) {
+    if (h.rfind(name + "=", 0) == 0) return h.substr(name.size() + 1);
+  }
+  return "(absent)";
+}
+
+TEST(TrainCommand, RanksAloneLaunchLocallyAndRankWithStoreJoinsAGroup) {
+  const auto local = Parse({"--ranks", "4"});
+  ASSERT_TRUE(local.ok()) << local.status();
+  EXPECT_EQ(local->ranks.ranks, 4);
+  EXPECT_FALSE(local->joins);
+  EXPECT_EQ(local->argv, (std::vector<std::string>{"train", "--ranks", "4"}));
+  const auto one = Parse({"--ranks=3", "--rank=2", "--store=node-a:29500", "--rank-timeout=2m"});
+  ASSERT_TRUE(one.ok()) << one.status();
+  EXPECT_TRUE(one->joins);
+  EXPECT_EQ(one->ranks.rank, 2);
+  EXPECT_EQ(one->ranks.store_host, "node-a");
+  EXPECT_EQ(one->ranks.store_port, 29500);
+  EXPECT_EQ(one->ranks.timeout, absl::Minutes(2));
+  EXPECT_EQ(Recorded(*one, "ranks"), "3");
+  // Rank 0 may listen on any free port; it prints the one it got.
+  EXPECT_TRUE(Parse({"--ranks=2", "--rank=0", "--store=0.0.0.0:0"}).ok());
+}
+
+TEST(TrainCommand, ThePaperPresetSetsThePapersRecipeAndRecordsIt) {
+  const auto o = Parse({"--preset", "paper", "--seed=4"});
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->train.env.separation.lookahead_s, 8.0);
+  EXPECT_EQ(o->train.env.features, FeatureSet::kPaper);
+  EXPECT_EQ(o->train.learner.config.obs_dim, FeatureDim(FeatureSet::kPaper));
+  EXPECT_EQ(CurriculumToString(o->train.curriculum), "3:10000,4:10000");
+  EXPECT_TRUE(o->train.learner.bootstrap_unadvised);
+  EXPECT_EQ(o->train.learner.config.hidden_dim, 128);
+  EXPECT_EQ(o->train.learner.config.heads, 8);
+  EXPECT_EQ(o->train.learner.config.head_dim, 16);
+  EXPECT_EQ(o->train.learner.config.relation_layers, 2);
+  EXPECT_EQ(o->train.seed, 4u);
+  EXPECT_EQ(Recorded(*o, "preset"), "paper");
+  EXPECT_EQ(Recorded(*o, "features"), "paper");
+  EXPECT_EQ(Recorded(*o, "lookahead"), "8");
+  EXPECT_EQ(Recorded(*o, "bootstrap-unadvised"), "true");
+  // What launched ranks are given: the command as typed.
+  EXPECT_EQ(o->argv, (std::vector<std::string>{"train", "--preset", "paper", "--seed=4"}));
+}
+
+TEST(TrainCommand, FlagsGivenWinOverThePresetWhereverTheyStand) {
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--lookahead=20", "--preset=paper"}, {"--preset=paper", "--lookahead=20"}}) {
+    const auto o = Parse(args);
+    ASSERT_TRUE(o.ok()) << o.status();
+    EXPECT_EQ(o->train.env.separation.lookahead_s, 20.0) << args[0];
+    EXPECT_EQ(Recorded(*o, "lookahead"), "20") << args[0];
+    EXPECT_EQ(o->train.env.features, FeatureSet::kPaper) << args[0];
+  }
+  EXPECT_EQ(Parse({"--preset=bluesky"}).status().message(),
+            "--preset: \"bluesky\" is not a preset (known: paper)");
+}
+
+TEST(TrainCommand, BadRankCombinationsAreUsageErrors) {
+  EXPECT_EQ(Parse({"--ranks=2", "--rank=1"}).status().message(),
+            "--rank needs --store HOST:PORT (where rank 0 of the group hosts the store)");
+  EXPECT_EQ(Parse({"--ranks=2", "--store=a:1"}).status().message(),
+            "--store needs --rank R (this rank)");
+  EXPECT_EQ(Parse({"--ranks=2", "--rank=2", "--store=a:1"}).status().message(),
+            "--rank 2 is not in [0, 2) (--ranks 2)");
+  EXPECT_EQ(Parse({"--ranks=2", "--rank=-1", "--store=a:1"}).status().message(),
+            "--rank -1 is not in [0, 2) (--ranks 2)");
+  EXPECT_EQ(Parse({"--rank=0", "--store=a:1"}).status().message(),
+            "--rank and --store need --ranks N with N >= 2");
+  EXPECT_EQ(Parse({"--ranks=0"}).status().message(), "--ranks: \"0\" is below 1");
+  EXPECT_EQ(Parse({"--ranks=2", "--rank=1", "--store=a:0"}).status().message(),
+            "--store port 0 (any free port) is for rank 0 alone; the other ranks need its port");
+  EXPECT_EQ(Parse({"--ranks=2", "--rank=1", "--store=a"}).status().message(),
+            "--store: \"a\" is not HOST:PORT with a port in [0, 65535]");
+  EXPECT_EQ(Parse({"--ranks=2", "--rank-timeout=0s"}).status().message(),
+            "--rank-timeout must be positive");
 }
 
 }  // namespace
