@@ -15,7 +15,9 @@ add_library(uavcr_core STATIC
   policy.cc
   policy_registry.cc
   random.cc
+  resume.cc
   reward.cc
+  route.cc
   scenario.cc
   shield.cc
   simulator.cc

@@ -1,6 +1,7 @@
 #include "core/episode.h"
 
 #include <algorithm>
+#include <limits>
 
 #include "core/conflict_graph.h"
 
@@ -21,6 +22,7 @@ EpisodeResult RunEpisode(const Traffic& initial, const DecideFn& decide, const S
       record.conflicts = graph.edges();
       result.trace.push_back(std::move(record));
     }
+    sim.NoteConflicts(graph.edges());
     sim.Apply(decision);
     sim.StepToNextDecision();
   }
@@ -48,6 +50,9 @@ Summary Summarize(const std::vector<EpisodeStats>& episodes) {
   double deviation_sum = 0.0;
   long deviation_samples = 0;
   std::array<long, kNumActions> actions{};
+  long back = 0;
+  double to_route_s = 0.0, flown_m = 0.0, progress_m = 0.0, final_dev = 0.0;
+  long final_samples = 0;
   s.min_separation_m = episodes.front().min_separation_m;
   for (const EpisodeStats& e : episodes) {
     if (e.solved()) ++s.solved;
@@ -61,7 +66,20 @@ Summary Summarize(const std::vector<EpisodeStats>& episodes) {
     for (int a = 0; a < kNumActions; ++a) actions[a] += e.action_counts[a];
     s.shield_overrides += e.shield_overrides;
     s.unresolvable_components += e.unresolvable_components;
+    s.resumes += e.resumes;
+    s.advised_uavs += e.advised_uavs;
+    back += e.back_on_route_uavs;
+    to_route_s += e.time_to_route_sum_s;
+    flown_m += e.advised_flown_m;
+    progress_m += e.advised_progress_m;
+    final_dev += e.final_deviation_sum_deg;
+    final_samples += e.final_deviation_samples;
   }
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  s.back_on_route_rate = s.advised_uavs > 0 ? static_cast<double>(back) / s.advised_uavs : kNaN;
+  s.time_to_route_s = back > 0 ? to_route_s / back : kNaN;
+  s.extra_path_fraction = progress_m > 0.0 ? flown_m / progress_m - 1.0 : kNaN;
+  s.final_abs_deviation_deg = final_samples > 0 ? final_dev / final_samples : 0.0;
   const double n = static_cast<double>(s.episodes);
   s.solved_rate = s.solved / n;
   s.los_per_episode = los_events / n;

@@ -57,6 +57,17 @@ struct Summary {
   // unresolvable at decision time. Zero for unshielded policies.
   long shield_overrides = 0;
   long unresolvable_components = 0;
+  // Routes and resumption (issue 12; EpisodeStats), pooled over the episodes' advised UAVs
+  // (cooperative UAVs given an advisory other than a resume): the share back on their route
+  // at the episode's end; the mean time from their last CPA to back on route, over those
+  // back (NaN when none is); flown path over route progress, minus 1 (NaN when none made
+  // progress); and the mean |track - intended track| of cooperative UAVs at the end.
+  long resumes = 0;
+  long advised_uavs = 0;
+  double back_on_route_rate = 0.0;  // NaN when no UAV was advised
+  double time_to_route_s = 0.0;
+  double extra_path_fraction = 0.0;
+  double final_abs_deviation_deg = 0.0;
 };
 
 // Means per episode; mean_abs_deviation_deg pools every (UAV, step) sample; action

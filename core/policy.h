@@ -41,6 +41,12 @@ struct UavDecision {
   // plan it chose (+infinity when no UAV comes within reach).
   bool shield_changed = false;
   std::optional<double> predicted_min_separation_m;
+  // Set by resumption (core/resume.h): "resume navigation" (ADVISORY_ACTION_RESUME in the
+  // API). Then advised is true, action kNone, scores zeros, target_track_deg the track
+  // toward the route's next waypoint (core/route.h RouteTrack), and
+  // predicted_min_separation_m the smallest distance predicted along it. Resumes are no
+  // paper action: they are not counted in action_counts.
+  bool resume = false;
 };
 
 struct Decision {

@@ -167,6 +167,10 @@ Scenario GenerateScenario(const ScenarioParams& params, uint64_t seed) {
   for (int i = 0; i < params.target; ++i) {
     created[i].id = 'U' + std::to_string(i);
     created[i].cooperative = i < params.target - params.non_cooperative;
+    // Issue 12: the straight intended track as a one-leg route, far beyond the episode.
+    const Eigen::Vector2d ahead =
+        created[i].position() + VelocityFromTrack(created[i].intended_track_deg, kScenarioRouteLegM);
+    created[i].route = {Waypoint{ahead.x(), ahead.y(), created[i].alt_m}};
   }
   return scenario;
 }

@@ -56,6 +56,10 @@ struct Scenario {
 std::optional<UavState> CreConf(const UavState& target, double dpsi_deg, double cpa_m,
                                 double t_loss_s, double radius_m, double intruder_speed_mps);
 
+// Issue 12: Algorithm 1's UAVs fly a one-leg route to a waypoint this far ahead on their
+// intended track: 10 km, beyond any episode (60 s at 15 m/s is 900 m).
+inline constexpr double kScenarioRouteLegM = 10000.0;
+
 // Algorithm 1. The reference UAV sits at the frame's origin with speed U(spd_min, spd_max)
 // and track U(1, 360). Each proposal draws, in this order: a conflict angle (the algorithm's
 // list + U(-jitter, jitter)), a severity U(severity_min, severity_max), the chosen UAV
@@ -64,7 +68,7 @@ std::optional<UavState> CreConf(const UavState& target, double dpsi_deg, double 
 // its relative speed to the chosen UAV is below 0.5 m/s or when it is in conflict (ComputePair
 // with look-ahead `lookahead_s`, `radius_m`, the default half-height) with any UAV created so
 // far. All fly level at the reference altitude; ids are "U0".."U{N-1}"; intended track =
-// initial track.
+// initial track, flown as a one-leg route ending kScenarioRouteLegM ahead along it.
 // Throws std::invalid_argument for target < 2 or inconsistent parameters, and
 // std::runtime_error when max_attempts proposals in a row are rejected.
 Scenario GenerateScenario(const ScenarioParams& params, uint64_t seed);

@@ -8,6 +8,7 @@
 #include "core/angles.h"
 #include "core/detection.h"
 #include "core/flight_path.h"
+#include "core/route.h"
 
 namespace uavcr {
 namespace {
@@ -59,6 +60,14 @@ Simulator::Simulator(Traffic initial, SimOptions options)
     u.track_deg = WrapDeg360(u.track_deg);
     commanded_track_deg_.push_back(u.track_deg);
   }
+  const size_t n = traffic_.uavs.size();
+  navigating_.assign(n, 1);
+  ever_advised_.assign(n, 0);
+  last_cpa_s_.assign(n, 0.0);
+  off_route_until_s_.assign(n, 0.0);
+  flown_m_.assign(n, 0.0);
+  progress_m_.assign(n, 0.0);
+  UpdateRouteFigures();
   // A pair already in LoS at t = 0 counts as one event; no step has been flown yet.
   PlanPaths(0.0);
   AccountSeparation(/*count_inside_at_start=*/true);
@@ -75,8 +84,30 @@ void Simulator::Apply(const Decision& decision) {
   for (size_t i = 0; i < decision.uavs.size(); ++i) {
     const UavDecision& d = decision.uavs[i];
     // Non-cooperative traffic takes no advice, whatever the policy says.
-    if (!d.advised || !traffic_.uavs[i].cooperative) continue;
-    commanded_track_deg_[i] = WrapDeg360(d.target_track_deg);
+    if (!traffic_.uavs[i].cooperative) continue;
+    if (!d.advised) {
+      // Unadvised and back on its route (core/resume.h's rule): navigating again, so that a
+      // UAV told to keep its heading while on its route still turns at its next waypoint.
+      if (!navigating_[i] && OnRoute(traffic_.uavs[i])) navigating_[i] = 1;
+      continue;
+    }
+    // "Keep heading" to a UAV on its route changes nothing: it goes on navigating (so that
+    // the unmitigated policy, which advises every UAV in conflict so, flies the routes).
+    const bool keep_navigating =
+        !d.resume && d.action == Action::kNone && navigating_[i] &&
+        std::abs(AngleDiffDeg(d.target_track_deg, traffic_.uavs[i].track_deg)) < 1e-9;
+    if (!keep_navigating) commanded_track_deg_[i] = WrapDeg360(d.target_track_deg);
+    if (d.resume) {
+      navigating_[i] = 1;
+      ++stats_.resumes;
+      continue;
+    }
+    if (!keep_navigating) navigating_[i] = 0;
+    if (!ever_advised_[i]) {
+      ever_advised_[i] = 1;
+      last_cpa_s_[i] = time_s_;
+      off_route_until_s_[i] = time_s_;
+    }
     ++stats_.action_counts[static_cast<int>(d.action)];
     if (d.shield_changed) ++stats_.shield_overrides;
   }
@@ -90,6 +121,51 @@ void Simulator::CommandTrack(int uav, double track_deg) {
                             " outside [0, " + std::to_string(traffic_.size()) + ")");
   }
   commanded_track_deg_[uav] = WrapDeg360(track_deg);
+  navigating_[uav] = 0;
+}
+
+void Simulator::NoteConflicts(const std::vector<Conflict>& conflicts) {
+  for (const Conflict& c : conflicts) {
+    const double t = time_s_ + std::max(0.0, c.geometry.t_cpa_s);
+    for (const int i : {c.a, c.b}) {
+      if (i >= 0 && i < traffic_.size()) last_cpa_s_[i] = std::max(last_cpa_s_[i], t);
+    }
+  }
+}
+
+void Simulator::SteerAlongRoutes() {
+  for (size_t i = 0; i < traffic_.uavs.size(); ++i) {
+    const UavState& u = traffic_.uavs[i];
+    if (!navigating_[i] || u.route.empty()) continue;
+    const double to = RouteTrack(u);
+    if (std::abs(AngleDiffDeg(to, commanded_track_deg_[i])) > kRouteSteerDeadBandDeg) {
+      commanded_track_deg_[i] = to;
+    }
+  }
+}
+
+void Simulator::UpdateRouteFigures() {
+  stats_.advised_uavs = 0;
+  stats_.back_on_route_uavs = 0;
+  stats_.time_to_route_sum_s = 0.0;
+  stats_.advised_flown_m = 0.0;
+  stats_.advised_progress_m = 0.0;
+  stats_.final_deviation_sum_deg = 0.0;
+  stats_.final_deviation_samples = 0;
+  for (size_t i = 0; i < traffic_.uavs.size(); ++i) {
+    const UavState& u = traffic_.uavs[i];
+    if (!u.cooperative) continue;
+    stats_.final_deviation_sum_deg += std::abs(AngleDiffDeg(u.track_deg, u.intended_track_deg));
+    ++stats_.final_deviation_samples;
+    if (!ever_advised_[i]) continue;
+    ++stats_.advised_uavs;
+    stats_.advised_flown_m += flown_m_[i];
+    stats_.advised_progress_m += progress_m_[i];
+    if (OnRoute(u)) {
+      ++stats_.back_on_route_uavs;
+      stats_.time_to_route_sum_s += std::max(0.0, off_route_until_s_[i] - last_cpa_s_[i]);
+    }
+  }
 }
 
 void Simulator::Step(double dt_s) {
@@ -97,17 +173,31 @@ void Simulator::Step(double dt_s) {
     throw std::invalid_argument("Simulator::Step: dt_s=" + std::to_string(dt_s) +
                                 " must be positive");
   }
+  SteerAlongRoutes();
   PlanPaths(dt_s);
   AccountSeparation(/*count_inside_at_start=*/false);
   for (size_t i = 0; i < traffic_.uavs.size(); ++i) {
     UavState& u = traffic_.uavs[i];
     const FlightPath& path = paths_[i];
-    u = EndState(u, path);
+    const double remaining_before = RemainingRouteM(u);
+    // In place rather than u = EndState(u, path): the route would be copied every step.
+    const UavState moved = EndState(UavState{}, path);
+    u.east_m = moved.east_m;
+    u.north_m = moved.north_m;
+    u.alt_m = moved.alt_m;
+    u.track_deg = moved.track_deg;
     // A turn that ends within the step lands on the commanded track exactly: track + rate *
     // turn_s may miss it by an ulp, which would leave a turn of 1e-14 deg for the next step.
     if (path.turn_s < dt_s) u.track_deg = commanded_track_deg_[i];
+    flown_m_[i] += u.speed_mps * dt_s;
+    progress_m_[i] += remaining_before - RemainingRouteM(u);
+    SequenceWaypoints(&u);
   }
   time_s_ += dt_s;
+  for (size_t i = 0; i < traffic_.uavs.size(); ++i) {
+    if (ever_advised_[i] && !OnRoute(traffic_.uavs[i])) off_route_until_s_[i] = time_s_;
+  }
+  UpdateRouteFigures();
 
   for (const UavState& u : traffic_.uavs) {
     if (!u.cooperative) continue;

@@ -4,6 +4,18 @@
 // shield predicts with. Records the paper's per-episode figures as it steps, in continuous
 // time (SPEC §1): every step looks at the whole flown paths, not at their end points.
 //
+// Routes (issue 12, core/route.h). A UAV that is not under an advisory navigates: at the
+// start of every step it is commanded toward its next waypoint (RouteTrack, re-steered only
+// beyond kRouteSteerDeadBandDeg), and at the end of every step the waypoints it has passed
+// (within kWaypointCaptureRadiusM, or beyond the waypoint's line square to the leg) are
+// dropped, the intended track becoming the next leg's; after the last one it holds its
+// track. Without a route a navigating UAV holds its command, as before routes existed.
+// An advisory (advised, not a resume; but not "keep heading" to a UAV that is navigating,
+// which changes nothing) takes the UAV off navigation: it holds the advised track until a
+// resume (UavDecision::resume) hands it back, or until a decision leaves it unadvised while
+// it is on its route (OnRoute: within kRouteTrackToleranceDeg of RouteTrack).
+// Non-cooperative UAVs navigate too.
+//
 // Not thread-safe; deterministic (no randomness, no clock).
 #ifndef UAVCR_CORE_SIMULATOR_H_
 #define UAVCR_CORE_SIMULATOR_H_
@@ -11,6 +23,7 @@
 #include <array>
 #include <vector>
 
+#include "core/conflict_graph.h"
 #include "core/cpa.h"
 #include "core/flight_path.h"
 #include "core/params.h"
@@ -62,6 +75,23 @@ struct EpisodeStats {
   int shield_overrides = 0;
   int unresolvable_components = 0;
 
+  // Routes and resumption (issue 12), as of the last step (the episode's end once Done()).
+  // "Advised UAVs": cooperative UAVs given at least one advisory other than a resume.
+  int resumes = 0;  // resume decisions applied to cooperative UAVs
+  int advised_uavs = 0;
+  int back_on_route_uavs = 0;  // advised UAVs OnRoute (core/route.h) now
+  // Over the advised UAVs back on route: time from the CPA of their last conflict (as
+  // predicted at the last decision that saw it, NoteConflicts) to the end of their last
+  // step off route (0 when they were back before it).
+  double time_to_route_sum_s = 0.0;
+  // Over the advised UAVs: path flown, and progress made along the route (RemainingRouteM's
+  // decrease, step by step).
+  double advised_flown_m = 0.0;
+  double advised_progress_m = 0.0;
+  // |track - intended track| of cooperative UAVs now, summed, and how many.
+  double final_deviation_sum_deg = 0.0;
+  int final_deviation_samples = 0;
+
   bool solved() const { return los_events == 0; }
 };
 
@@ -81,8 +111,14 @@ class Simulator {
   // Applies one decision (one entry per UAV, else std::invalid_argument): advised cooperative
   // UAVs get their target track, counted in action_counts; everything else keeps its command.
   void Apply(const Decision& decision);
-  // Commands a track directly (non-counted; e.g. scripted traffic).
+  // Commands a track directly (non-counted; e.g. scripted traffic). The UAV stops navigating
+  // its route until a resume.
   void CommandTrack(int uav, double track_deg);
+  // The conflicts seen at the current decision (the graph's edges for traffic()): their
+  // predicted CPA times feed time_to_route_sum_s. Optional; RunEpisode calls it.
+  void NoteConflicts(const std::vector<Conflict>& conflicts);
+  // Whether `uav` navigates its route now (not under an advisory).
+  bool navigating(int uav) const { return navigating_.at(uav) != 0; }
   // Advances by dt (default options().step_s) along PlanFlight's paths and updates the
   // figures over the whole of [t, t + dt].
   void Step(double dt_s);
@@ -97,11 +133,24 @@ class Simulator {
   // Separation figures over paths_. With count_inside_at_start (t = 0 of the episode) a pair
   // inside a volume at the start counts as an event; otherwise only entries after it do.
   void AccountSeparation(bool count_inside_at_start);
+  // Navigating UAVs: the command toward the next waypoint.
+  void SteerAlongRoutes();
+  // The route and deviation figures of stats_ from the current traffic.
+  void UpdateRouteFigures();
 
   Traffic traffic_;
   SimOptions options_;
   std::vector<double> commanded_track_deg_;
   std::vector<FlightPath> paths_;  // scratch, reused every step
+  // Per UAV: navigating its route (1) or holding an advisory (0); advised at least once;
+  // when its last conflict's CPA is predicted and when it was last seen off route; path
+  // flown and route progress made.
+  std::vector<char> navigating_;
+  std::vector<char> ever_advised_;
+  std::vector<double> last_cpa_s_;
+  std::vector<double> off_route_until_s_;
+  std::vector<double> flown_m_;
+  std::vector<double> progress_m_;
   double time_s_ = 0.0;
   EpisodeStats stats_;
 };

@@ -10,6 +10,15 @@
 
 namespace uavcr {
 
+// A point of a flight plan in the local frame (core/route.h).
+struct Waypoint {
+  double east_m = 0.0;
+  double north_m = 0.0;
+  double alt_m = 0.0;  // carried, not flown (SPEC §4: tracks only)
+
+  bool operator==(const Waypoint&) const = default;
+};
+
 struct UavState {
   std::string id;
   double east_m = 0.0;   // local frame
@@ -20,6 +29,9 @@ struct UavState {
   double vertical_speed_mps = 0.0;  // positive up
   double intended_track_deg = 0.0;  // flight-plan track in the same grid (deviation term)
   bool cooperative = true;          // non-cooperative traffic holds its track and gets no advisory
+  // The waypoints still to fly, next first (core/route.h); empty: the intended track stands
+  // in for the route.
+  std::vector<Waypoint> route;
 
   Eigen::Vector2d position() const { return {east_m, north_m}; }
   Eigen::Vector2d velocity() const;  // east, north m/s

@@ -38,6 +38,14 @@ void UavToProto(const UavState& uav, const LocalFrame& frame, v1::UavState* out)
   out->set_vertical_speed_mps(uav.vertical_speed_mps);
   out->set_intended_track_deg(WrapDeg360(frame.TrackToTrue(geo, uav.intended_track_deg)));
   if (!uav.cooperative) out->set_cooperative(false);
+  out->mutable_route()->Clear();
+  for (const Waypoint& w : uav.route) {
+    const GeoPoint g = frame.ToGeo(LocalPoint{w.east_m, w.north_m, w.alt_m});
+    v1::GeoPoint* p = out->add_route();
+    p->set_latitude_deg(g.lat_deg);
+    p->set_longitude_deg(WrapLon180(g.lon_deg));
+    p->set_altitude_m(g.alt_m);
+  }
 }
 
 UavState UavFromProto(const v1::UavState& uav, const LocalFrame& frame) {
@@ -55,6 +63,11 @@ UavState UavFromProto(const v1::UavState& uav, const LocalFrame& frame) {
                                ? WrapDeg360(frame.TrackToLocal(geo, uav.intended_track_deg()))
                                : out.track_deg;
   out.cooperative = uav.has_cooperative() ? uav.cooperative() : true;
+  out.route.reserve(static_cast<size_t>(uav.route_size()));
+  for (const v1::GeoPoint& p : uav.route()) {
+    const LocalPoint w = frame.ToLocal(GeoFromProto(p));
+    out.route.push_back(Waypoint{w.east_m, w.north_m, w.alt_m});
+  }
   return out;
 }
 

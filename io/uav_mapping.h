@@ -21,6 +21,7 @@ GeoPoint GeoFromProto(const v1::GeoPoint& p);
 // frame.TrackToTrue at the UAV's position, wrapped to [0, 360); longitude wrapped to
 // [-180, 180). vertical_speed_mps and intended_track_deg are always set; `cooperative` is
 // set (to false) only for non-cooperative traffic, as the API's default is cooperative.
+// Route waypoints through frame.ToGeo, in order.
 void UavToProto(const UavState& uav, const LocalFrame& frame, v1::UavState* out);
 // The inverse: unset vertical speed = 0, unset intended track = the current track, unset
 // cooperative = true. No validation (the service validates what it receives).

@@ -104,6 +104,10 @@ struct Scene {
   double radius = 0.0;              // of the protected circles, m
   double mark = 1.0;                // marker scale: markers shrink for crowded (city) pictures
   std::vector<Eigen::Vector2d> route_end;  // of each UAV's original route
+  // The original route as drawn: from the start through the waypoints, cut where the UAV
+  // would be at the episode's end at its initial speed; and the waypoints before the cut.
+  std::vector<std::vector<Eigen::Vector2d>> route_points;
+  std::vector<std::vector<Eigen::Vector2d>> waypoints;
   std::vector<LosMark> los_marks;
 
   std::string Colour(int i) const {
@@ -157,10 +161,31 @@ void BuildScene(const EpisodeResult& result, const EpisodeSvgOptions& options, S
   scene->mark = scene->n > 40 ? 0.5 : 1.0;
   // Routes of the initial states.
   scene->route_end.resize(scene->n);
+  scene->route_points.resize(scene->n);
+  scene->waypoints.resize(scene->n);
   for (int i = 0; i < scene->n; ++i) {
     const UavState& u = scene->initial->uavs[i];
-    scene->route_end[i] = u.position() + VelocityFromTrack(u.intended_track_deg, u.speed_mps) *
-                                             options.episode_length_s;
+    double left_m = u.speed_mps * options.episode_length_s;
+    Eigen::Vector2d at = u.position();
+    std::vector<Eigen::Vector2d>& pts = scene->route_points[i];
+    pts.push_back(at);
+    for (const Waypoint& w : u.route) {
+      const Eigen::Vector2d next(w.east_m, w.north_m);
+      const double leg = (next - at).norm();
+      if (leg >= left_m) {
+        if (leg > 0.0) at += (next - at) * (left_m / leg);
+        left_m = 0.0;
+        break;
+      }
+      left_m -= leg;
+      at = next;
+      scene->waypoints[i].push_back(at);
+      pts.push_back(at);
+    }
+    // Past the last waypoint (or without a route) along the last leg's track.
+    if (left_m > 0.0) at += VelocityFromTrack(u.intended_track_deg, left_m);
+    pts.push_back(at);
+    scene->route_end[i] = at;
   }
   scene->los_marks = FindLosMarks(result, options.separation);
 }
@@ -177,7 +202,9 @@ Layout PlaceMap(const Scene& scene, const EpisodeSvgOptions& options) {
   for (const Traffic* t : scene.frames) {
     for (const UavState& u : t->uavs) grow(u.position(), 0.0);
   }
-  for (int i = 0; i < scene.n; ++i) grow(scene.route_end[i], 0.0);
+  for (int i = 0; i < scene.n; ++i) {
+    for (const Eigen::Vector2d& p : scene.route_points[i]) grow(p, 0.0);
+  }
   for (const LosMark& m : scene.los_marks) grow(m.a, scene.radius);
   if (min_e > max_e) {  // nothing drawn
     min_e = min_n = -scene.radius;
@@ -247,10 +274,24 @@ void AppendLosDiscs(const Scene& scene, const Frame& f, std::string* svg) {
 void AppendRoutes(const Scene& scene, const Frame& f, std::string* svg) {
   *svg += "<g fill=\"none\" stroke-width=\"1.5\" stroke-dasharray=\"7 5\" opacity=\"0.7\">\n";
   for (int i = 0; i < scene.n; ++i) {
-    const UavState& u = scene.initial->uavs[i];
-    *svg += Fmt("<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\"/>\n",
-                f.X(u.east_m), f.Y(u.north_m), f.X(scene.route_end[i].x()),
-                f.Y(scene.route_end[i].y()), scene.Colour(i).c_str());
+    std::string points;
+    for (const Eigen::Vector2d& p : scene.route_points[i]) {
+      points += Fmt("%.1f,%.1f ", f.X(p.x()), f.Y(p.y()));
+    }
+    *svg +=
+        Fmt("<polyline points=\"%s\" stroke=\"%s\"/>\n", points.c_str(), scene.Colour(i).c_str());
+  }
+  *svg += "</g>\n";
+  // Waypoints: open squares.
+  const double h = 4.0 * scene.mark;
+  *svg += "<g fill=\"white\" stroke-width=\"1.5\">\n";
+  for (int i = 0; i < scene.n; ++i) {
+    for (const Eigen::Vector2d& p : scene.waypoints[i]) {
+      *svg +=
+          Fmt("<rect class=\"waypoint\" x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" "
+              "height=\"%.1f\" stroke=\"%s\"/>\n",
+              f.X(p.x()) - h, f.Y(p.y()) - h, 2 * h, 2 * h, scene.Colour(i).c_str());
+    }
   }
   *svg += "</g>\n";
 }
@@ -286,7 +327,7 @@ void AppendTracks(const Scene& scene, const Frame& f, std::string* svg) {
 }
 
 struct AdvisoryCounts {
-  int left = 0, right = 0, none = 0;
+  int left = 0, right = 0, none = 0, resume = 0;
 };
 
 // Advisories where given: a triangle pointing to the side of the turn, a dot for "keep
@@ -303,6 +344,18 @@ AdvisoryCounts AppendAdvisories(const EpisodeResult& result, const Scene& scene,
       const UavState& u = r.traffic.uavs[i];
       const double x = f.X(u.east_m), y = f.Y(u.north_m);
       const double turn = AngleDiffDeg(d.target_track_deg, u.track_deg);
+      if (d.resume) {
+        // A diamond: back to the route.
+        ++counts.resume;
+        const double q = 6.0 * mark;
+        *svg +=
+            Fmt("<g class=\"resume\"><title>%s t=%.0f s: resume %+.0f deg</title><polygon "
+                "points=\"%.1f,%.1f %.1f,%.1f %.1f,%.1f %.1f,%.1f\" fill=\"white\" "
+                "stroke=\"%s\" stroke-width=\"2\"/></g>\n",
+                Escape(u.id).c_str(), r.time_s, turn, x, y - q, x + q, y, x, y + q, x - q, y,
+                scene.Colour(i).c_str());
+        continue;
+      }
       if (std::abs(turn) < 1e-9) {
         ++counts.none;
         *svg += Fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%.1f\" fill=\"%s\" stroke=\"none\"/>\n", x,
@@ -422,7 +475,7 @@ void AppendLegend(const EpisodeResult& result, const EpisodeSvgOptions& options,
       "flown track");
   key("<line x1=\"0\" y1=\"0\" x2=\"26\" y2=\"0\" stroke=\"#555\" stroke-width=\"1.5\" "
       "stroke-dasharray=\"7 5\"/>",
-      "original route");
+      "original route (squares: waypoints)");
   key("<circle cx=\"8\" cy=\"0\" r=\"5\" fill=\"white\" stroke=\"#555\" stroke-width=\"2\"/>",
       "start (end: dot)");
   key("<polygon points=\"4,0 13,-4.5 13,4.5\" fill=\"#999\" stroke=\"#222\" "
@@ -431,6 +484,9 @@ void AppendLegend(const EpisodeResult& result, const EpisodeSvgOptions& options,
       Fmt("advisory L / R (%d / %d)", advised.left, advised.right));
   key("<circle cx=\"13\" cy=\"0\" r=\"1.8\" fill=\"#555\"/>",
       Fmt("advised: keep heading (%d)", advised.none));
+  key("<polygon points=\"13,-6 19,0 13,6 7,0\" fill=\"white\" stroke=\"#555\" "
+      "stroke-width=\"2\"/>",
+      Fmt("resume: back to the route (%d)", advised.resume));
   key("<circle cx=\"13\" cy=\"0\" r=\"7\" fill=\"#fde9e9\" stroke=\"#d62728\"/><line "
       "x1=\"13\" y1=\"0\" x2=\"24\" y2=\"-4\" stroke=\"#d62728\" stroke-width=\"1.5\"/>",
       Fmt("loss of separation, radius R (%d drawn)", static_cast<int>(scene.los_marks.size())));

@@ -7,11 +7,12 @@
 //   - every UAV's flown track as a polyline through its positions at the decision times and
 //     at the end (one colour per UAV), a start marker (circle) with its id, an end dot;
 //     non-cooperative UAVs grey;
-//   - its original route dashed: the straight line of its initial state (intended track,
-//     initial speed) over the episode;
+//   - its original route dashed: from its start through its route's waypoints (open
+//     squares), then along the last leg's (or without a route the intended) track, cut
+//     where the UAV would be at the episode's end at its initial speed;
 //   - each advisory where it was given: a small triangle pointing to the side of the turn
 //     (L = left, R = right; its tooltip says which and when), a small dot for an advised
-//     "keep heading";
+//     "keep heading", an open diamond for a resume (back to the route);
 //   - the protected circle (radius R around the first UAV of the pair) and a line joining the
 //     two, where a pair is first seen in loss of separation at a decision time or at the end
 //     (a LoS that starts and ends between two decisions, 2 s apart, is counted in the legend's

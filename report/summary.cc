@@ -53,6 +53,7 @@ std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
 std::string EvalReportJson(const EvalReport& report) {
   std::ostringstream out;
   out << "{\n  \"agents\": " << report.agents << ",\n  \"episodes\": " << report.episodes
+      << ",\n  \"resume\": " << (report.resume ? "true" : "false")
       << ",\n  \"seed\": " << report.seed << ",\n  \"non_cooperative\": " << report.non_cooperative
       << ",\n  \"scenarios\": " << JsonQuote(report.scenarios) << ",\n  \"policies\": {";
   for (size_t i = 0; i < report.policies.size(); ++i) {
@@ -68,6 +69,11 @@ std::string EvalReportJson(const EvalReport& report) {
         << ", \"total_actions\": " << s.total_actions
         << ", \"shield_overrides\": " << s.shield_overrides
         << ", \"unresolvable_components\": " << s.unresolvable_components
+        << ", \"resumes\": " << s.resumes << ", \"advised_uavs\": " << s.advised_uavs
+        << ", \"back_on_route_rate\": " << JsonNumber(s.back_on_route_rate)
+        << ", \"time_to_route_s\": " << JsonNumber(s.time_to_route_s)
+        << ", \"extra_path_fraction\": " << JsonNumber(s.extra_path_fraction)
+        << ", \"final_abs_deviation_deg\": " << JsonNumber(s.final_abs_deviation_deg)
         << ", \"action_frequency\": {";
     for (int a = 0; a < kNumActions; ++a) {
       out << (a == 0 ? "" : ", ") << JsonQuote(std::string(ActionName(static_cast<Action>(a))))

@@ -12,6 +12,9 @@
 // shield_overrides: advisories the verifying shield changed; unresolvable_components:
 // conflict-graph components the shield found unresolvable at decision time; both totals over
 // the episodes, 0 for unshielded policies.
+// Routes and resumption (issue 12): "resume": true|false beside "agents", and per policy
+// "resumes", "advised_uavs", "back_on_route_rate", "time_to_route_s", "extra_path_fraction",
+// "final_abs_deviation_deg" (Summary; null when undefined, e.g. no UAV advised).
 // Policies appear in the order given. No LibTorch, no gRPC: only core types.
 #ifndef UAVCR_REPORT_SUMMARY_H_
 #define UAVCR_REPORT_SUMMARY_H_
@@ -37,6 +40,7 @@ struct EvalReport {
   int non_cooperative = 0;
   std::string scenarios = "generated";  // or the scenario file they came from
   std::vector<PolicyResult> policies;
+  bool resume = false;  // every policy followed by resumption (core/resume.h)
 };
 
 // One row per (report, policy): agents, policy, solved, solved rate, LoS/episode, LoS

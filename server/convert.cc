@@ -142,8 +142,12 @@ void DecisionToProto(const uavcr::v1::TrafficSnapshot& snapshot, const Traffic& 
     uavcr::v1::Advisory* a = out->Add();
     a->set_uav_id(u.id);
     // A shield's own advisory is a discrete turn whatever the policy (core/shield.h).
-    a->set_action(continuous && !d.shield_changed ? uavcr::v1::ADVISORY_ACTION_TRACK
-                                                  : ToProtoAction(d.action));
+    if (d.resume) {
+      a->set_action(uavcr::v1::ADVISORY_ACTION_RESUME);
+    } else {
+      a->set_action(continuous && !d.shield_changed ? uavcr::v1::ADVISORY_ACTION_TRACK
+                                                    : ToProtoAction(d.action));
+    }
     const double target_true = WrapDeg360(frame.TrackToTrue(at, d.target_track_deg));
     a->set_target_track_deg(target_true);
     // In true terms, so that target = track + delta exactly as the client sees them.

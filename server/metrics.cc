@@ -118,6 +118,11 @@ Metrics::Metrics(std::shared_ptr<prometheus::Registry> registry)
                                  "was active.")
                              .Register(*registry_)
                              .Add({});
+  resumes_ = &prometheus::BuildCounter()
+                  .Name(std::string(kMetricResumes))
+                  .Help("Resume advisories sent: UAVs handed back to their route.")
+                  .Register(*registry_)
+                  .Add({});
   shield_overrides_ = &prometheus::BuildCounter()
                            .Name(std::string(kMetricShieldOverrides))
                            .Help(
@@ -184,6 +189,10 @@ void Metrics::ClearActiveModel() {
 void Metrics::IncModelSwaps() { model_swaps_->Increment(); }
 void Metrics::IncRefusedLoads() { refused_loads_->Increment(); }
 void Metrics::IncFallbackDecisions() { fallback_decisions_->Increment(); }
+
+void Metrics::RecordResumes(int resumes) {
+  if (resumes > 0) resumes_->Increment(resumes);
+}
 void Metrics::SetServing(bool serving) { serving_->Set(serving ? 1.0 : 0.0); }
 
 std::string Metrics::TextExposition() const {

@@ -21,6 +21,8 @@
 //                                                          changed from the policy's proposal
 //   uavcr_unresolvable_components_total          counter   conflict components the shield
 //                                                          found unresolvable at decision time
+//   uavcr_resumes_total                          counter   ADVISORY_ACTION_RESUME advisories
+//                                                          sent (resumption, issue 12)
 //   uavcr_inflight_requests                      gauge     requests being processed (a stream
 //                                                          message until its answer is sent)
 //   uavcr_serving                                gauge     1 when health says SERVING
@@ -63,6 +65,7 @@ inline constexpr std::string_view kMetricFallbackDecisions = "uavcr_fallback_dec
 inline constexpr std::string_view kMetricShieldOverrides = "uavcr_shield_overrides_total";
 inline constexpr std::string_view kMetricUnresolvableComponents =
     "uavcr_unresolvable_components_total";
+inline constexpr std::string_view kMetricResumes = "uavcr_resumes_total";
 inline constexpr std::string_view kMetricInflight = "uavcr_inflight_requests";
 inline constexpr std::string_view kMetricServing = "uavcr_serving";
 
@@ -96,6 +99,8 @@ class Metrics {
   void IncModelSwaps();
   void IncRefusedLoads();
   void IncFallbackDecisions();
+  // Resume advisories of one request.
+  void RecordResumes(int resumes);
   void SetServing(bool serving);
   void IncInflight() { inflight_->Increment(); }
   void DecInflight() { inflight_->Decrement(); }
@@ -133,6 +138,7 @@ class Metrics {
   prometheus::Counter* model_swaps_ = nullptr;
   prometheus::Counter* refused_loads_ = nullptr;
   prometheus::Counter* fallback_decisions_ = nullptr;
+  prometheus::Counter* resumes_ = nullptr;
   prometheus::Counter* shield_overrides_ = nullptr;
   prometheus::Counter* unresolvable_components_ = nullptr;
   prometheus::Gauge* inflight_ = nullptr;

@@ -11,6 +11,7 @@
 #include "core/dgn_eigen.h"
 #include "core/geodesy.h"
 #include "core/mvp.h"
+#include "core/resume.h"
 #include "server/convert.h"
 #include "server/log.h"
 #include "server/proto_time.h"
@@ -170,7 +171,15 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   absl::StatusOr<StagedDecision> staged =
       DecideInStages(*policy, shield, choice->name, graph, traffic);
   if (!staged.ok()) return staged.status();
+  const bool resume_on = options.resume() != uavcr::v1::RESUME_MODE_OFF;
+  double resume_s = 0.0;
+  if (resume_on) {
+    const Clock::time_point t2 = Clock::now();
+    staged->decision = ApplyResumption(graph, traffic, std::move(staged->decision));
+    resume_s = Since(t2);
+  }
   const Decision& decision = staged->decision;
+  const int resumes = CountResumes(decision);
 
   const bool graph_out = !options.omit_graph();
   response->set_request_id(request.request_id());
@@ -186,6 +195,7 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   source->set_fallback(choice->fallback);
   source->set_shield(shield != nullptr);
   response->set_unresolvable_components(decision.unresolvable_components);
+  response->set_resumes(resumes);
   if (choice->model) {
     source->set_model_name(choice->model->id.name);
     source->set_model_version(choice->model->id.version);
@@ -196,6 +206,7 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   timing->set_detect_s(detect_s);
   timing->set_policy_s(staged->policy_s);
   timing->set_shield_s(staged->shield_s);
+  timing->set_resume_s(resume_s);
   timing->set_total_s(Since(t0));
 
   if (metrics_ != nullptr) {
@@ -208,6 +219,7 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
     }
     metrics_->RecordSnapshot(traffic.size(), static_cast<int>(graph.edges().size()));
     if (choice->fallback) metrics_->IncFallbackDecisions();
+    if (resume_on) metrics_->RecordResumes(resumes);
   }
   return absl::OkStatus();
 }

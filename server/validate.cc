@@ -38,6 +38,9 @@ absl::Status CheckTrack(absl::string_view where, absl::string_view field, double
       absl::StrCat(where, field, "=", value, " is outside [0, 360) degrees"));
 }
 
+// Only the next waypoint steers; the rest is carried. Bounds the work a request can ask for.
+constexpr int kMaxRouteWaypoints = 1000;
+
 std::string Seconds(absl::Duration d) { return absl::StrCat(absl::ToDoubleSeconds(d), " s"); }
 
 absl::Status ValidateState(const uavcr::v1::UavState& s, int index, const ValidationLimits& limits,
@@ -77,6 +80,24 @@ absl::Status ValidateState(const uavcr::v1::UavState& s, int index, const Valida
   }
   if (s.has_intended_track_deg()) {
     if (st = CheckTrack(where, "intended_track_deg", s.intended_track_deg()); !st.ok()) return st;
+  }
+  if (s.route_size() > kMaxRouteWaypoints) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, "route has ", s.route_size(), " waypoints, more than the limit of ",
+                     kMaxRouteWaypoints, ": send the waypoints ahead only"));
+  }
+  for (int k = 0; k < s.route_size(); ++k) {
+    const uavcr::v1::GeoPoint& w = s.route(k);
+    const std::string wp = absl::StrCat("route[", k, "].");
+    st = CheckRange(where, wp + "latitude_deg", w.latitude_deg(), -90.0, 90.0, " degrees");
+    if (st.ok()) {
+      st = CheckRange(where, wp + "longitude_deg", w.longitude_deg(), -180.0, 180.0, " degrees");
+    }
+    if (st.ok()) {
+      st = CheckRange(where, wp + "altitude_m", w.altitude_m(), limits.min_altitude_m,
+                      limits.max_altitude_m, " m");
+    }
+    if (!st.ok()) return st;
   }
   if (s.has_measured_at()) {
     if (!IsValidTimestamp(s.measured_at())) {
@@ -153,6 +174,12 @@ absl::Status ValidateOptions(const uavcr::v1::RequestOptions& options,
         absl::StrCat("options.shield=", static_cast<int>(options.shield()),
                      " is not SHIELD_MODE_UNSPECIFIED (0), SHIELD_MODE_ON (1) or "
                      "SHIELD_MODE_OFF (2)"));
+  }
+  if (!uavcr::v1::ResumeMode_IsValid(options.resume())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("options.resume=", static_cast<int>(options.resume()),
+                     " is not RESUME_MODE_UNSPECIFIED (0), RESUME_MODE_ON (1) or "
+                     "RESUME_MODE_OFF (2)"));
   }
   if (options.has_separation()) {
     const auto& sep = options.separation();
@@ -234,6 +261,17 @@ absl::Status ValidateExtent(const uavcr::v1::TrafficSnapshot& snapshot, const Ge
           "); a snapshot may span at most ", limits.max_extent_m / 1000.0,
           " km across (--max-extent-m), within which the local projection's error stays far "
           "below a metre: split the snapshot by region"));
+    }
+    for (int k = 0; k < s.route_size(); ++k) {
+      const auto& w = s.route(k);
+      const double dw = (GeoToEcef(GeoPoint{w.latitude_deg(), w.longitude_deg(), 0.0}) - o).norm();
+      if (!(dw <= max_from_origin_m)) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            UavLabel(i, s.id()), ": route[", k, "] is ", std::round(dw / 100.0) / 10.0,
+            " km from the frame origin (lat ", origin.lat_deg, ", lon ", origin.lon_deg,
+            "), beyond half the --max-extent-m of ", limits.max_extent_m / 1000.0,
+            " km: send only the waypoints ahead within it"));
+      }
     }
   }
   return absl::OkStatus();

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <unordered_map>
+#include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
@@ -83,6 +84,8 @@ struct PendingUav {
   double vertical_speed_mps = 0.0;
   std::optional<double> intended_true_track_deg;
   bool cooperative = true;
+  std::vector<GeoPoint> route;   // ADDWPT, in order
+  std::optional<GeoPoint> dest;  // DEST lat,lon: flown after the ADDWPT waypoints
 };
 
 }  // namespace
@@ -151,6 +154,12 @@ std::string ScenarioToScn(const Scenario& scenario, const ScnExportOptions& opti
                                       std::abs(uav.vertical_speed_mps) / kFpmMps));
     }
     if (!uav.cooperative) absl::StrAppend(&tail, t0, ">RESOOFF ", uav.id, "\n");
+    for (const Waypoint& w : uav.route) {
+      const GeoPoint wg = frame.ToGeo(LocalPoint{w.east_m, w.north_m, w.alt_m});
+      absl::StrAppend(&tail, t0,
+                      absl::StrFormat(">ADDWPT %s,%.8f,%.8f,%.4f\n", uav.id, wg.lat_deg,
+                                      WrapLon180(wg.lon_deg), wg.alt_m / kFootM));
+    }
     const double intended = WrapDeg360(frame.TrackToTrue(geo, uav.intended_track_deg));
     if (std::abs(AngleDiffDeg(intended, hdg)) > 1e-9) {
       absl::StrAppend(&out, absl::StrFormat("# uavcr intended_track %s,%.17g\n", uav.id, intended));
@@ -314,6 +323,37 @@ absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_
       PendingUav& u = uavs[it->second];
       const double dz = *target_ft * kFootM - u.geo.alt_m;
       u.vertical_speed_mps = dz == 0.0 ? 0.0 : std::copysign(std::abs(*vs_fpm) * kFpmMps, dz);
+    } else if ((cmd == "ADDWPT" || cmd == "DEST") && at_start && tok.size() >= 4 &&
+               ToDouble(tok[2]) && ToDouble(tok[3])) {
+      // A position (lat,lon[,alt]); named waypoints and airports need BlueSky's navdata and
+      // fall through to `ignored`.
+      auto it = index.find(tok[1]);
+      if (it == index.end()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, cmd, " ", tok[1], ": no CRE before it"));
+      }
+      PendingUav& u = uavs[it->second];
+      const double lat = *ToDouble(tok[2]);
+      const double lon = *ToDouble(tok[3]);
+      if (std::abs(lat) > 90.0 || std::abs(lon) > 180.0) {
+        return absl::InvalidArgumentError(absl::StrCat(where, cmd, " ", tok[1], ": position ",
+                                                       tok[2], ",", tok[3],
+                                                       " is not lat,lon in degrees"));
+      }
+      double alt_m = u.geo.alt_m;
+      if (cmd == "ADDWPT" && tok.size() >= 5) {
+        auto alt_ft = ParseAltFt(tok[4]);
+        if (!alt_ft) {
+          return absl::InvalidArgumentError(absl::StrCat(where, "ADDWPT ", tok[1], ": alt \"",
+                                                         tok[4], "\" is not feet or FLnnn"));
+        }
+        alt_m = *alt_ft * kFootM;
+      }
+      if (cmd == "ADDWPT") {
+        u.route.push_back(GeoPoint{lat, lon, alt_m});
+      } else {
+        u.dest = GeoPoint{lat, lon, alt_m};
+      }
     } else if (cmd == "RESOOFF" && at_start) {
       for (size_t i = 1; i < tok.size(); ++i) {
         auto it = index.find(tok[i]);
@@ -366,6 +406,14 @@ absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_
                                 ? WrapDeg360(frame.TrackToLocal(u.geo, *u.intended_true_track_deg))
                                 : st.track_deg;
     st.cooperative = u.cooperative;
+    for (const GeoPoint& g : u.route) {
+      const LocalPoint w = frame.ToLocal(g);
+      st.route.push_back(Waypoint{w.east_m, w.north_m, w.alt_m});
+    }
+    if (u.dest) {
+      const LocalPoint w = frame.ToLocal(*u.dest);
+      st.route.push_back(Waypoint{w.east_m, w.north_m, w.alt_m});
+    }
     s.traffic.uavs.push_back(std::move(st));
   }
   for (const PendingConflict& c : conflicts) {

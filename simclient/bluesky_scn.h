@@ -10,6 +10,8 @@
 //   ALT id,alt_target,vs                              for a climbing or descending UAV
 //   RESOOFF id                                        for non-cooperative UAVs (they do not
 //                                                     resolve; others still avoid them)
+//   ADDWPT id,lat,lon,alt                             one per route waypoint, in order (alt
+//                                                     in ft)
 // Units at this edge are BlueSky's: lat/lon degrees (8 decimals, ~1 mm), hdg degrees true
 // (6 decimals; with no wind heading = track), alt in feet (4 decimals; BlueSky also reads
 // FLnnn), spd as calibrated airspeed in knots (6 decimals): BlueSky reads a plain CRE speed
@@ -23,7 +25,9 @@
 // origin is the mean of the UAVs' positions at altitude 0.
 //
 // Import accepts only commands at time 0 (a Scenario is a set of initial states); CRE,
-// ALT (its vs), RESOOFF are applied, other commands are reported in `ignored`.
+// ALT (its vs), RESOOFF, ADDWPT id,lat,lon[,alt] (the route, in order) and DEST id,lat,lon
+// (a last waypoint after the ADDWPT ones) are applied; ADDWPT and DEST naming a waypoint or
+// an airport (BlueSky's navigation data) and other commands are reported in `ignored`.
 #ifndef UAVCR_SIMCLIENT_BLUESKY_SCN_H_
 #define UAVCR_SIMCLIENT_BLUESKY_SCN_H_
 

@@ -405,6 +405,12 @@ cli::FlagTable<FlyO> MakeFlyFlags() {
       .Duration("deadline", "per-request deadline", &FlyO::deadline)
       .Switch("city", "dense city traffic through the service, against the unmitigated run",
               &FlyO::city)
+      .Enum("resume",
+            "RequestOptions.resume: the service hands UAVs whose conflicts are behind them "
+            "back to their route",
+            &FlyO::resume, {true, false}, [](bool on) { return on ? "on" : "off"; })
+      .Switch("city-routes", "city: every UAV flies a route of 2-5 legs (core/city.h)",
+              &FlyO::city_routes)
       .Int("uavs", "N", "city: UAVs", &FlyO::city_uavs)
       .Duration("duration", "city: simulated time per run", &FlyO::city_duration)
       .Double("city-side", "METRES", "city: side of the square, m (0 = default density)",
@@ -429,6 +435,10 @@ struct FlySet {
 FlySet CityTraffic(const FlyO& o) {
   FlySet set;
   set.city.uavs = o.city_uavs;
+  if (o.city_routes) {
+    set.city.min_legs = 2;
+    set.city.max_legs = 5;
+  }
   set.city.side_m = o.city_side_m > 0 ? o.city_side_m : 20000.0 * std::sqrt(o.city_uavs / 1000.0);
   for (int i = 0; i < o.episodes; ++i) {
     set.initial.push_back(GenerateCityTraffic(
@@ -475,6 +485,24 @@ void PrintFly(const FlyRun& run, const FlyRun* baseline, const RemoteDecider& re
   std::vector<const FlyRun*> rows{&run};
   if (baseline != nullptr) rows.push_back(baseline);
   out << FormatFlyTable(rows, set.agents, city);
+  for (const FlyRun* r : rows) {
+    const Summary& s = r->summary;
+    out << absl::StrFormat(
+        "%-30s advised UAVs %d  back on route %.4f  time to route %.2f s  extra path %.4f  "
+        "final |dev| %.2f deg  resumes %d\n",
+        r->label, s.advised_uavs, s.back_on_route_rate, s.time_to_route_s, s.extra_path_fraction,
+        s.final_abs_deviation_deg, s.resumes);
+  }
+  if (city) {
+    const double km2 = set.city.side_m * set.city.side_m * 1e-6;
+    out << absl::StrFormat("city mix: %d UAVs over %.1f km2 (%.2f per km2)%s\n", set.agents, km2,
+                           set.agents / km2,
+                           set.city.max_legs > 0
+                               ? absl::StrFormat(", routes of %d-%d legs of %.0f-%.0f m",
+                                                 set.city.min_legs, set.city.max_legs,
+                                                 set.city.leg_min_m, set.city.leg_max_m)
+                               : std::string(", straight tracks"));
+  }
   out << absl::StrFormat("requests %d  rpc latency ms p50 %.3f p99 %.3f max %.3f",
                          remote.requests(), remote.latency().QuantileMs(0.5),
                          remote.latency().QuantileMs(0.99), remote.latency().max_ns() * 1e-6);
@@ -514,6 +542,7 @@ std::string FlyJson(const FlyO& o, const FlySet& set, const FlyRun& run, const F
   j.Field("target", o.target);
   j.Field("policy", o.policy);
   j.Field("scenarios", set.source);
+  j.Field("resume", o.resume);
   WriteFiguresJson(run, &j);
   j.Key("decided_by").BeginObject();
   for (const auto& [p, n] : remote.policies()) j.Field(p, n);
@@ -537,6 +566,8 @@ std::string FlyJson(const FlyO& o, const FlySet& set, const FlyRun& run, const F
     j.Field("city", true);
     j.Field("duration_s", absl::ToDoubleSeconds(o.city_duration));
     j.Field("side_m", set.city.side_m);
+    j.Field("density_per_km2", set.agents / (set.city.side_m * set.city.side_m * 1e-6));
+    j.Field("city_routes", set.city.max_legs > 0);
     j.Key("service").BeginObject();
     WriteFiguresJson(run, &j);
     j.EndObject();
@@ -579,6 +610,7 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
   const ShieldedPolicy asked = SplitShieldSuffix(o.policy);
   remote_options.policy = asked.policy;
   remote_options.shield = asked.shield;
+  remote_options.resume = o.resume ? v1::RESUME_MODE_ON : v1::RESUME_MODE_OFF;
   remote_options.deadline_s = absl::ToDoubleSeconds(o.deadline);
   RemoteDecider remote(*channel, remote_options);
   auto separation = remote.ProbeSeparation(set->initial.front());

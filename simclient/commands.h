@@ -66,6 +66,8 @@ struct FlyCommandOptions {
   std::string svg_dir;
   absl::Duration deadline = absl::Seconds(10);  // per request
   bool city = false;
+  bool resume = true;  // RequestOptions.resume
+  bool city_routes = false;
   int city_uavs = 1000;
   absl::Duration city_duration = absl::Seconds(120);  // simulated, per run
   double city_side_m = 0.0;                           // 0 = the default density

@@ -19,6 +19,7 @@ absl::StatusOr<v1::GetAdvisoriesResponse> RemoteDecider::Call(const Traffic& tra
   request.mutable_options()->set_policy(options_.policy);
   request.mutable_options()->set_omit_graph(options_.omit_graph);
   request.mutable_options()->set_shield(options_.shield);
+  request.mutable_options()->set_resume(options_.resume);
   *request.mutable_options()->mutable_frame_origin() = io::GeoToProto(traffic.origin);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() +
@@ -179,6 +180,12 @@ void WriteFiguresJson(const FlyRun& run, JsonWriter* json) {
   j.Field("total_actions", static_cast<int64_t>(s.total_actions));
   j.Field("shield_overrides", static_cast<int64_t>(s.shield_overrides));
   j.Field("unresolvable_components", static_cast<int64_t>(s.unresolvable_components));
+  j.Field("resumes", static_cast<int64_t>(s.resumes));
+  j.Field("advised_uavs", static_cast<int64_t>(s.advised_uavs));
+  j.Field("back_on_route_rate", s.back_on_route_rate);
+  j.Field("time_to_route_s", s.time_to_route_s);
+  j.Field("extra_path_fraction", s.extra_path_fraction);
+  j.Field("final_abs_deviation_deg", s.final_abs_deviation_deg);
   j.Field("decisions", run.decisions);
   j.Field("sim_minutes", run.sim_minutes);
   j.Field("new_conflicts", run.new_conflicts);

@@ -42,6 +42,8 @@ struct RemoteOptions {
   // RequestOptions.shield: off unless asked, so that a policy name flies unshielded whatever
   // the server's default (shield_option.h).
   v1::ShieldMode shield = v1::SHIELD_MODE_OFF;
+  // RequestOptions.resume: resumption on unless turned off (`fly --resume off`).
+  v1::ResumeMode resume = v1::RESUME_MODE_ON;
 };
 
 // A DecideFn backed by the service. Not thread-safe (one per episode loop).
@@ -129,7 +131,9 @@ absl::StatusOr<FlyRun> FlyEpisodes(const std::vector<Traffic>& initial, const De
 std::string FormatFlyTable(const std::vector<const FlyRun*>& runs, int agents, bool city);
 // The figures of one run as JSON fields of the current object (solved_rate, los_per_episode,
 // los_steps_per_episode, nmac_episodes, mean_abs_deviation_deg, shield_overrides,
-// unresolvable_components, and more).
+// unresolvable_components, the route figures of issue 12 (resumes, advised_uavs,
+// back_on_route_rate, time_to_route_s, extra_path_fraction, final_abs_deviation_deg; null
+// when undefined), and more).
 void WriteFiguresJson(const FlyRun& run, JsonWriter* json);
 
 }  // namespace uavcr::sim

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/route.h"
 
 namespace uavcr::sim {
 namespace {
@@ -56,6 +57,13 @@ absl::StatusOr<Decision> DecisionFromResponse(const v1::GetAdvisoriesResponse& r
         d.action = Action::kNone;
         d.target_track_deg = uav.track_deg;
         break;
+      case v1::ADVISORY_ACTION_RESUME:
+        // Toward the next waypoint as this client holds it: the server's target went through
+        // WGS84 and back (1e-12 deg off), the route is the client's own.
+        d.action = Action::kNone;
+        d.resume = true;
+        d.target_track_deg = RouteTrack(uav);
+        break;
       case v1::ADVISORY_ACTION_TRACK: {
         const GeoPoint at = frame.ToGeo(LocalPoint{uav.east_m, uav.north_m, uav.alt_m});
         d.target_track_deg = WrapDeg360(frame.TrackToLocal(at, adv.target_track_deg()));
@@ -76,7 +84,7 @@ absl::StatusOr<Decision> DecisionFromResponse(const v1::GetAdvisoriesResponse& r
       default:
         return absl::InvalidArgumentError(absl::StrCat("advisory[", k, "] \"", adv.uav_id(),
                                                        "\": action ", adv.action(),
-                                                       " is not LEFT, NONE, RIGHT or TRACK"));
+                                                       " is not LEFT, NONE, RIGHT, TRACK or RESUME"));
     }
     if (adv.scores_size() == kNumActions) {
       for (int a = 0; a < kNumActions; ++a) d.scores[a] = adv.scores(a);

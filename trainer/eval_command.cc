@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <string>
+#include <string_view>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/dgn_eigen.h"
 #include "core/mvp.h"
 #include "core/policy_registry.h"
+#include "core/resume.h"
 #include "core/shield.h"
 #include "io/eval_set.h"
 #include "io/text_file.h"
@@ -54,6 +57,10 @@ cli::FlagTable<E> MakeEvalFlags() {
       .String("json", "FILE", "write the figures as JSON to FILE", &E::json_path)
       .String("svg", "DIR", "draw the model's episodes, one SVG each, into DIR", &E::svg_dir)
       .Int("svg-episodes", "N", "how many episodes --svg draws (the first ones)", &E::svg_episodes)
+      .Enum("resume",
+            "hand UAVs whose conflicts are behind them back to their route (every policy; "
+            "README \"Routes and resumption\")",
+            &E::resume, {true, false}, [](bool on) { return on ? "on" : "off"; })
       .Finally(CheckEval);
   return t;
 }
@@ -71,10 +78,31 @@ absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Scenario>&
   report::EpisodeSvgOptions svg;
   svg.separation = sim.separation;
   svg.episode_length_s = sim.episode_length_s;
-  const auto files = report::RenderEpisodeSvgs(flown, names, svg, " (" + policy.Name() + ")");
+  svg.notes.push_back(o.resume ? "resumption on" : "resumption off");
+  const auto files =
+      report::RenderEpisodeSvgs(flown, names, svg, " (" + std::string(kDgnPolicyName) + ")");
   if (auto st = io::WriteTextFiles(o.svg_dir, files); !st.ok()) return st;
   out << "wrote " << files.size() << " SVG files to " << o.svg_dir << "\n";
   return absl::OkStatus();
+}
+
+// `name` from the registry, followed by resumption when asked (keeping the name, so that
+// the figures of one policy with and without it sit under the same key).
+std::shared_ptr<const Policy> MakeEvaluated(const PolicyRegistry& policies, std::string_view name,
+                                            const SeparationParams& separation, bool resume) {
+  std::shared_ptr<const Policy> p = policies.Make(name, separation);
+  if (!resume) return p;
+  return std::make_shared<ResumePolicy>(std::move(p));
+}
+
+report::PolicyResult EvaluateNamed(const PolicyRegistry& policies, std::string_view name,
+                                   const SeparationParams& separation,
+                                   const std::vector<Scenario>& scenarios, const SimOptions& sim,
+                                   bool resume) {
+  report::PolicyResult r =
+      EvaluatePolicy(*MakeEvaluated(policies, name, separation, resume), scenarios, sim);
+  r.policy = std::string(name);
+  return r;
 }
 
 // The model (registered beside the baselines), then every baseline, on the same scenarios.
@@ -82,18 +110,19 @@ absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Scenario>&
 std::vector<report::PolicyResult> EvaluateAll(const PolicyRegistry& policies,
                                               const SeparationParams& model_separation,
                                               const std::vector<Scenario>& scenarios,
-                                              const SimOptions& sim, double baseline_lookahead_s) {
+                                              const SimOptions& sim, double baseline_lookahead_s,
+                                              bool resume) {
   std::vector<report::PolicyResult> results;
   // Each resolver beside its shielded twin; none only unshielded.
   for (const char* name : {"dgn", "dgn+shield", "mvp", "mvp+shield", "mvp_continuous",
                            "mvp_continuous+shield", "none"}) {
-    results.push_back(EvaluatePolicy(*policies.Make(name, model_separation), scenarios, sim));
+    results.push_back(EvaluateNamed(policies, name, model_separation, scenarios, sim, resume));
   }
   if (baseline_lookahead_s > 0) {
     SimOptions b = sim;
     b.separation.lookahead_s = baseline_lookahead_s;
     for (const char* name : {kMvpPolicyName, kMvpContinuousPolicyName}) {
-      report::PolicyResult r = EvaluatePolicy(*policies.Make(name, b.separation), scenarios, b);
+      report::PolicyResult r = EvaluateNamed(policies, name, b.separation, scenarios, b, resume);
       r.policy = absl::StrFormat("%s_la%gs", name, baseline_lookahead_s);
       results.push_back(r);
     }
@@ -118,7 +147,7 @@ absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
   const std::vector<Scenario>& scenarios = set.scenarios;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<report::PolicyResult> results =
-      EvaluateAll(policies, model->separation, scenarios, sim, o.baseline_lookahead_s);
+      EvaluateAll(policies, model->separation, scenarios, sim, o.baseline_lookahead_s, o.resume);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out << absl::StrFormat("model %s/%d (%s features, look-ahead %g s)\n", model->info.name(),
                          model->info.version(), model->info.feature_set(),
@@ -130,12 +159,13 @@ absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
   report.non_cooperative = set.non_cooperative;
   report.scenarios = set.source;
   report.policies = results;
+  report.resume = o.resume;
   out << report::FormatEvalTable({report});
   out << absl::StrFormat("(%d policies x %d episodes of %s in %.2f s)\n", results.size(),
                          scenarios.size(),
                          o.scenarios_path.empty() ? "generated scenarios" : set.source, wall);
   if (!o.svg_dir.empty()) {
-    const auto dgn = policies.Make(kDgnPolicyName, model->separation);
+    const auto dgn = MakeEvaluated(policies, kDgnPolicyName, model->separation, o.resume);
     if (auto st = WriteEpisodeSvgs(*dgn, scenarios, sim, o, out); !st.ok()) return st;
   }
   if (!o.json_path.empty()) {

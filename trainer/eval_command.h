@@ -31,6 +31,8 @@ struct EvalCommandOptions {
   std::string json_path;
   std::string svg_dir;
   int svg_episodes = 20;
+  // Every policy followed by resumption (core/resume.h); the policies keep their names.
+  bool resume = true;
   std::vector<std::string> ignored;  // flags given that --scenarios leaves unused
 };
 

@@ -13,7 +13,9 @@ foreach(stem
     mvp_test
     policy_registry_test
     random_test
+    resume_test
     reward_test
+    route_test
     scenario_test
     shield_test
     simulator_test)

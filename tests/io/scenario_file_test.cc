@@ -16,6 +16,9 @@ std::vector<Scenario> SomeScenarios() {
   std::vector<Scenario> s = EvalScenarios(4, 3, 11, 1);
   s[0].traffic.uavs[1].vertical_speed_mps = 1.5;
   s[0].traffic.uavs[2].intended_track_deg = 33.0;
+  // A two-leg route (generated UAVs carry one leg 10 km ahead) and one without a route.
+  s[1].traffic.uavs[0].route.push_back(Waypoint{-700.0, 2500.0, 120.0});
+  s[2].traffic.uavs[3].route.clear();
   return s;
 }
 
@@ -56,6 +59,12 @@ TEST(ScenarioFileTest, FileRoundTripKeepsEveryStateToTheProjectionsPrecision) {
       EXPECT_EQ(u.speed_mps, v.speed_mps);
       EXPECT_EQ(u.vertical_speed_mps, v.vertical_speed_mps);
       EXPECT_EQ(u.cooperative, v.cooperative);
+      ASSERT_EQ(u.route.size(), v.route.size()) << u.id;
+      for (size_t w = 0; w < u.route.size(); ++w) {
+        EXPECT_NEAR(u.route[w].east_m, v.route[w].east_m, 1e-6);
+        EXPECT_NEAR(u.route[w].north_m, v.route[w].north_m, 1e-6);
+        EXPECT_NEAR(u.route[w].alt_m, v.route[w].alt_m, 1e-6);
+      }
     }
     ASSERT_EQ(a.intended.size(), b.intended.size());
     for (size_t c = 0; c < a.intended.size(); ++c) {
@@ -65,6 +74,8 @@ TEST(ScenarioFileTest, FileRoundTripKeepsEveryStateToTheProjectionsPrecision) {
       EXPECT_EQ(a.intended[c].cpa_m, b.intended[c].cpa_m);
     }
   }
+  EXPECT_EQ((*out)[1].traffic.uavs[0].route.size(), 2u);
+  EXPECT_TRUE((*out)[2].traffic.uavs[3].route.empty());
   // The last UAV of each scenario was generated non-cooperative.
   EXPECT_FALSE((*out)[0].traffic.uavs.back().cooperative);
   EXPECT_TRUE((*out)[0].traffic.uavs.front().cooperative);

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+
+#include "core/angles.h"
 #include "core/mvp.h"
+#include "core/resume.h"
 #include "core/scenario.h"
 
 namespace uavcr {
@@ -34,7 +38,7 @@ TEST(EpisodeSvgTest, DrawsEveryTrackRouteAdvisoryAndLoss) {
   const std::string svg = report::RenderEpisodeSvg(r, options);
   EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
   EXPECT_EQ(svg.substr(svg.size() - 7), "</svg>\n");
-  EXPECT_EQ(Count(svg, "<polyline"), 4);
+  EXPECT_EQ(Count(svg, "<polyline"), 8);  // 4 flown tracks, 4 routes
   EXPECT_EQ(Count(svg, "stroke-dasharray=\"7 5\""), 2);  // the routes' group and the legend key
   EXPECT_GE(Count(svg, "<title>LoS "), 1);
   EXPECT_EQ(Count(svg, "<g"), Count(svg, "</g>"));
@@ -54,8 +58,9 @@ TEST(EpisodeSvgTest, MarksEachTurnAdvisoryWhereItWasGiven) {
   }
   ASSERT_GT(turns, 0);
   const std::string svg = report::RenderEpisodeSvg(r);
-  // One titled triangle per turn advisory, plus the two of the legend's key.
-  EXPECT_EQ(Count(svg, "<polygon points=") - 2, turns);
+  // One titled triangle per turn advisory, plus the three of the legend's key (L, R and
+  // the resume diamond).
+  EXPECT_EQ(Count(svg, "<polygon points=") - 3, turns);
   EXPECT_EQ(Count(svg, "<title>LoS "), 0);
   EXPECT_NE(svg.find("solved (no loss of separation)"), std::string::npos);
 }
@@ -80,6 +85,31 @@ TEST(EpisodeSvgTest, RenderEpisodeSvgsNamesAndTitlesOneFilePerEpisode) {
   }
   // As many as the shorter list.
   EXPECT_EQ(report::RenderEpisodeSvgs(episodes, {"only"}, common).size(), 1u);
+}
+
+}  // namespace
+}  // namespace uavcr
+
+namespace uavcr {
+namespace {
+
+TEST(EpisodeSvgTest, DrawsWaypointsAndMarksEachResumeWhereItWasGiven) {
+  const ResumePolicy resumed(std::make_shared<MvpPolicy>());
+  for (Scenario s : EvalScenarios(4, 40, 9, 0)) {
+    // A turning route for U0: a waypoint 300 m ahead, then 90 degrees right.
+    UavState& u = s.traffic.uavs[0];
+    const Eigen::Vector2d w1 = u.position() + VelocityFromTrack(u.intended_track_deg, 300.0);
+    const Eigen::Vector2d w2 = w1 + VelocityFromTrack(u.intended_track_deg + 90.0, 5000.0);
+    u.route = {Waypoint{w1.x(), w1.y(), u.alt_m}, Waypoint{w2.x(), w2.y(), u.alt_m}};
+    const EpisodeResult r = RunEpisode(s.traffic, resumed, SimOptions{}, /*keep_trace=*/true);
+    if (r.stats.resumes == 0) continue;
+    const std::string svg = report::RenderEpisodeSvg(r);
+    EXPECT_EQ(Count(svg, "class=\"resume\""), r.stats.resumes);
+    EXPECT_EQ(Count(svg, "class=\"waypoint\""), 1);  // w2 lies beyond the episode's reach
+    EXPECT_NE(svg.find("resume: back to the route"), std::string::npos);
+    return;
+  }
+  ADD_FAILURE() << "no episode with a resume among 40";
 }
 
 }  // namespace

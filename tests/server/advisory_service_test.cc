@@ -113,6 +113,68 @@ TEST_F(AdvisoryServiceTest, QuietTrafficGetsNoAdvisory) {
   EXPECT_EQ(r.compound_conflicts_size(), 0);
 }
 
+TEST_F(AdvisoryServiceTest, ARequestWithoutRoutesIsAnsweredAsWithResumptionOff) {
+  // Clients from before routes send no route (and maybe no intended track): resumption has
+  // nothing to hand back, so on (the default) and off answer alike.
+  for (bool with_intended : {false, true}) {
+    GetAdvisoriesRequest req = FourUavRequest();
+    if (with_intended) {
+      for (auto& u : *req.mutable_snapshot()->mutable_uavs()) {
+        u.set_intended_track_deg(u.track_deg());
+      }
+    }
+    GetAdvisoriesResponse on, off;
+    ASSERT_TRUE(Advise(req, &on).ok());
+    req.mutable_options()->set_resume(uavcr::v1::RESUME_MODE_OFF);
+    ASSERT_TRUE(Advise(req, &off).ok());
+    EXPECT_EQ(on.resumes(), 0);
+    ASSERT_EQ(on.advisories_size(), off.advisories_size());
+    ASSERT_GT(on.advisories_size(), 0);
+    for (int k = 0; k < on.advisories_size(); ++k) {
+      EXPECT_EQ(on.advisories(k).uav_id(), off.advisories(k).uav_id());
+      EXPECT_EQ(on.advisories(k).action(), off.advisories(k).action());
+      EXPECT_EQ(on.advisories(k).target_track_deg(), off.advisories(k).target_track_deg());
+    }
+  }
+}
+
+TEST_F(AdvisoryServiceTest, AUavPastItsConflictIsToldToResumeTowardItsWaypoint) {
+  // A flies 30 deg right of its route north; B has passed it, 300 m west, flying south.
+  GetAdvisoriesRequest req;
+  auto* a = req.mutable_snapshot()->add_uavs();
+  a->set_id("A");
+  a->set_latitude_deg(41.4);
+  a->set_longitude_deg(2.15);
+  a->set_altitude_m(100);
+  a->set_track_deg(30);
+  a->set_ground_speed_mps(10);
+  a->set_intended_track_deg(0);
+  auto* w = a->add_route();
+  w->set_latitude_deg(41.45);
+  w->set_longitude_deg(2.15);
+  w->set_altitude_m(100);
+  auto* b = req.mutable_snapshot()->add_uavs();
+  *b = *a;
+  b->set_id("B");
+  b->clear_route();
+  b->set_longitude_deg(2.15 - 300.0 / 83500.0);
+  b->set_track_deg(180);
+  b->set_intended_track_deg(180);
+  GetAdvisoriesResponse r;
+  ASSERT_TRUE(Advise(req, &r).ok());
+  ASSERT_EQ(r.advisories_size(), 1);
+  EXPECT_EQ(r.resumes(), 1);
+  EXPECT_EQ(r.advisories(0).uav_id(), "A");
+  EXPECT_EQ(r.advisories(0).action(), uavcr::v1::ADVISORY_ACTION_RESUME);
+  EXPECT_NEAR(AngleDiffDeg(r.advisories(0).target_track_deg(), 0.0), 0.0, 1e-3);
+  EXPECT_NEAR(r.advisories(0).delta_track_deg(), -30.0, 1e-3);
+  req.mutable_options()->set_resume(uavcr::v1::RESUME_MODE_OFF);
+  r.Clear();
+  ASSERT_TRUE(Advise(req, &r).ok());
+  EXPECT_EQ(r.advisories_size(), 0);
+  EXPECT_EQ(r.resumes(), 0);
+}
+
 TEST_F(AdvisoryServiceTest, EmptySnapshotIsAnsweredEmpty) {
   GetAdvisoriesRequest req;
   GetAdvisoriesResponse r;
@@ -459,6 +521,19 @@ constexpr auto kExhausted = grpc::StatusCode::RESOURCE_EXHAUSTED;
 
 std::vector<BadInput> BadInputs() {
   return {
+      {"RouteWaypointLatitude",
+       [](auto* r) {
+         for (double lat : {41.401, 91.0}) {
+           auto* w = Uav(r, 3)->add_route();
+           w->set_latitude_deg(lat);
+           w->set_longitude_deg(2.15);
+           w->set_altitude_m(100);
+         }
+       },
+       kInvalid, "uavs[3] \"D\": route[1].latitude_deg=91 is outside [-90, 90] degrees"},
+      {"UnknownResumeMode",
+       [](auto* r) { r->mutable_options()->set_resume(static_cast<uavcr::v1::ResumeMode>(7)); },
+       kInvalid, "options.resume=7 is not RESUME_MODE_UNSPECIFIED (0)"},
       {"LatitudeAbove90", [](auto* r) { Uav(r, 2)->set_latitude_deg(91); }, kInvalid,
        "uavs[2] \"C\": latitude_deg=91 is outside [-90, 90] degrees"},
       {"LatitudeNaN", [](auto* r) { Uav(r, 0)->set_latitude_deg(kNaN); }, kInvalid,

@@ -181,7 +181,7 @@ TEST_F(MetricsTest, EveryFamilyIsAUavcrMetricAndOnlyMetricsIsServed) {
     ++families;
     EXPECT_TRUE(absl::StartsWith(line, "# TYPE uavcr_")) << line;
   }
-  EXPECT_EQ(families, 12);  // the 13 of server/metrics.h but uavcr_model_info: no model
+  EXPECT_EQ(families, 13);  // the 14 of server/metrics.h but uavcr_model_info: no model
   auto other = test_support::HttpGet("127.0.0.1", server_->server().metrics_port(), "/");
   ASSERT_TRUE(other.ok()) << other.status();
   EXPECT_EQ(other->status, 404);

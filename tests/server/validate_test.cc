@@ -45,6 +45,40 @@ TEST(ValidateSnapshot, NamesTheUavAndTheField) {
   EXPECT_EQ(st.message(), "uavs[1] \"DR-17\": ground_speed_mps=-2 is negative");
 }
 
+TEST(ValidateSnapshot, RouteWaypointsAreCheckedNamingUavWaypointAndField) {
+  auto s = TwoUavs();
+  s.mutable_uavs(1)->set_id("DR-17");
+  for (double lat : {41.41, 41.42, 41.43}) {
+    auto* w = s.mutable_uavs(1)->add_route();
+    w->set_latitude_deg(lat);
+    w->set_longitude_deg(2.16);
+    w->set_altitude_m(100);
+  }
+  EXPECT_TRUE(ValidateSnapshot(s, ValidationLimits(), kNow).ok());
+  s.mutable_uavs(1)->mutable_route(2)->set_latitude_deg(95);
+  absl::Status st = ValidateSnapshot(s, ValidationLimits(), kNow);
+  EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(st.message(),
+            "uavs[1] \"DR-17\": route[2].latitude_deg=95 is outside [-90, 90] degrees");
+  s.mutable_uavs(1)->mutable_route(2)->set_latitude_deg(41.43);
+  s.mutable_uavs(1)->mutable_route(1)->set_longitude_deg(std::nan(""));
+  st = ValidateSnapshot(s, ValidationLimits(), kNow);
+  EXPECT_EQ(st.message(), "uavs[1] \"DR-17\": route[1].longitude_deg=nan is not finite");
+  s.mutable_uavs(1)->mutable_route(1)->set_longitude_deg(2.16);
+  s.mutable_uavs(1)->mutable_route(0)->set_altitude_m(1e6);
+  st = ValidateSnapshot(s, ValidationLimits(), kNow);
+  EXPECT_NE(st.message().find("uavs[1] \"DR-17\": route[0].altitude_m=1e+06 is outside"),
+            std::string::npos)
+      << st.message();
+  // Far waypoints are refused by the extent check, naming the waypoint.
+  s.mutable_uavs(1)->mutable_route(0)->set_altitude_m(100);
+  s.mutable_uavs(1)->mutable_route(1)->set_latitude_deg(43.0);
+  const absl::Status far = ValidateExtent(s, GeoPoint{41.4, 2.15, 0.0}, ValidationLimits());
+  EXPECT_EQ(far.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(far.message().find("uavs[1] \"DR-17\": route[1] is 177.7 km"), std::string::npos)
+      << far.message();
+}
+
 TEST(ValidateSnapshot, BoundariesAreInclusiveWhereTheProtoSaysSo) {
   auto s = TwoUavs();
   s.mutable_uavs(0)->set_latitude_deg(90);

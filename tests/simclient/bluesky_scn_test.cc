@@ -67,6 +67,8 @@ TEST(BlueSkyScnTest, RoundTripWithinThePrintedPrecision) {
   scenarios[0].traffic.uavs[0].vertical_speed_mps = 2.0;
   scenarios[0].traffic.uavs[1].vertical_speed_mps = -1.0;
   scenarios[1].traffic.uavs[2].intended_track_deg = 12.5;
+  scenarios[2].traffic.uavs[1].route.push_back(Waypoint{300.0, -4000.0, 150.0});
+  scenarios[3].traffic.uavs[0].route.clear();
   for (const Scenario& s : scenarios) {
     const std::string text = ScenarioToScn(s);
     auto back = ScenarioFromScn(text, "test.scn");
@@ -92,6 +94,12 @@ TEST(BlueSkyScnTest, RoundTripWithinThePrintedPrecision) {
       EXPECT_NEAR(a.speed_mps, b.speed_mps, 1e-6);
       EXPECT_NEAR(a.vertical_speed_mps, b.vertical_speed_mps, 1e-7);
       EXPECT_EQ(a.cooperative, b.cooperative);
+      ASSERT_EQ(a.route.size(), b.route.size()) << a.id;
+      for (size_t w = 0; w < a.route.size(); ++w) {
+        EXPECT_NEAR(a.route[w].east_m, b.route[w].east_m, 2e-3);
+        EXPECT_NEAR(a.route[w].north_m, b.route[w].north_m, 2e-3);
+        EXPECT_NEAR(a.route[w].alt_m, b.route[w].alt_m, 1e-4);
+      }
     }
     ASSERT_EQ(back->scenario.intended.size(), s.intended.size());
     for (size_t c = 0; c < s.intended.size(); ++c) {
@@ -99,6 +107,30 @@ TEST(BlueSkyScnTest, RoundTripWithinThePrintedPrecision) {
       EXPECT_EQ(back->scenario.intended[c].cpa_m, s.intended[c].cpa_m);
     }
   }
+}
+
+TEST(BlueSkyScnTest, AddwptAndDestPositionsBecomeTheRouteNamedOnesAreIgnored) {
+  const std::string text =
+      "00:00:00.00>CRE D1,M600,41.40000000,2.15000000,0,328.0840,20\n"
+      "00:00:00.00>DEST D1,41.42,2.15\n"
+      "00:00:00.00>ADDWPT D1,41.405,2.15,FL004\n"
+      "00:00:00.00>ADDWPT D1 41.41 2.16\n"
+      "00:00:00.00>ADDWPT D1,SPY\n";
+  auto back = ScenarioFromScn(text, "wpt.scn");
+  ASSERT_TRUE(back.ok()) << back.status();
+  const UavState& u = back->scenario.traffic.uavs[0];
+  ASSERT_EQ(u.route.size(), 3u);
+  // ADDWPT in order, then DEST; altitude from the ADDWPT, else the UAV's.
+  EXPECT_NEAR(u.route[0].north_m - u.north_m, 0.005 * 111e3, 20.0);
+  EXPECT_NEAR(u.route[0].alt_m, 400 * 0.3048, 1e-6);
+  EXPECT_GT(u.route[1].east_m - u.east_m, 800.0);
+  EXPECT_NEAR(u.route[1].alt_m, u.alt_m, 1e-6);
+  EXPECT_NEAR(u.route[2].north_m - u.north_m, 0.02 * 111e3, 50.0);
+  ASSERT_EQ(back->ignored.size(), 1u);
+  EXPECT_NE(back->ignored[0].find("ADDWPT D1,SPY"), std::string::npos);
+  EXPECT_FALSE(ScenarioFromScn("00:00:00.00>ADDWPT X,41.4,2.15\n"
+                               "00:00:00.00>CRE X,M600,41.4,2.15,0,300,20\n")
+                   .ok());
 }
 
 TEST(BlueSkyScnTest, ImportsBlueSkyWrittenFilesWithoutOurComments) {

@@ -43,13 +43,17 @@ Json ReadJson(const fs::path& path) { return Json::Parse(*io::ReadTextFile(path.
 // The figures both front doors print with 10 significant digits or more.
 void ExpectSameFigures(const Json& fly, const Json& eval, const std::string& what) {
   for (const char* key :
-       {"solved_rate", "los_per_episode", "los_steps_per_episode", "mean_abs_deviation_deg"}) {
+       {"solved_rate", "los_per_episode", "los_steps_per_episode", "mean_abs_deviation_deg",
+        "back_on_route_rate", "time_to_route_s", "extra_path_fraction",
+        "final_abs_deviation_deg"}) {
     const double a = fly[key].AsNumber(), b = eval[key].AsNumber();
     EXPECT_NEAR(a, b, 1e-9 * std::max(1.0, std::abs(b))) << what << " " << key;
   }
   EXPECT_EQ(fly["nmac_episodes"].AsNumber(), eval["nmac_episodes"].AsNumber()) << what;
   EXPECT_EQ(fly["solved"].AsNumber(), eval["solved"].AsNumber()) << what;
   EXPECT_EQ(fly["total_actions"].AsNumber(), eval["total_actions"].AsNumber()) << what;
+  EXPECT_EQ(fly["resumes"].AsNumber(), eval["resumes"].AsNumber()) << what;
+  EXPECT_EQ(fly["advised_uavs"].AsNumber(), eval["advised_uavs"].AsNumber()) << what;
   EXPECT_EQ(fly["shield_overrides"].AsNumber(), eval["shield_overrides"].AsNumber()) << what;
   EXPECT_EQ(fly["unresolvable_components"].AsNumber(),
             eval["unresolvable_components"].AsNumber())
@@ -121,6 +125,7 @@ TEST_F(FlyEvalE2eTest, FlyThroughTheServiceEqualsTrainEvalForTheModel) {
   const Json eval = ReadJson(out);
   EXPECT_EQ(eval["episodes"].AsNumber(), fly["episodes"].AsNumber());
   ExpectSameFigures(fly, eval["policies"]["dgn"], "dgn");
+  EXPECT_GT(fly["resumes"].AsNumber(), 0);  // resumption ran on both sides: not vacuous
 }
 
 // The shield in the service and in the in-process evaluation is one implementation: fly with
@@ -171,13 +176,15 @@ TEST_F(FlyEvalE2eTest, FlyAndTrainEvalFlyTheSameScenarioFile) {
 
 TEST_F(FlyEvalE2eTest, FlyThroughTheServiceEqualsTheBaselineEvaluationForMvp) {
   if (!fs::exists(kBin / "uavcr-baselines")) GTEST_SKIP() << "uavcr-baselines not built";
-  const Json fly = Fly("mvp", "fly_mvp");
+  // uavcr-baselines flies the policies alone, without resumption.
+  const Json fly = Fly("mvp", "fly_mvp", {"--resume", "off"});
   EXPECT_EQ(fly["decided_by"]["mvp"].AsNumber(), fly["requests"].AsNumber());
+  EXPECT_EQ(fly["resumes"].AsNumber(), 0);
   const fs::path out = dir_.path() / "baselines.json";
   ASSERT_TRUE(RunToExit({(kBin / "uavcr-baselines").string(), "--agents", "3", "--episodes", "30",
                          "--seed", "5", "--policies", "mvp", "--json", out.string()}));
   ExpectSameFigures(fly, ReadJson(out)["policies"]["mvp"], "mvp");
-  const Json shielded = Fly("mvp+shield", "fly_mvp_shield");
+  const Json shielded = Fly("mvp+shield", "fly_mvp_shield", {"--resume", "off"});
   const fs::path out2 = dir_.path() / "baselines_shield.json";
   ASSERT_TRUE(RunToExit({(kBin / "uavcr-baselines").string(), "--agents", "3", "--episodes", "30",
                          "--seed", "5", "--policies", "mvp+shield", "--json", out2.string()}));

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include "model/model_store.h"
 #include "io/text_file.h"
 #include "core/mvp.h"
+#include "core/resume.h"
 #include "core/shield.h"
 #include "simclient/commands.h"
 #include "tests/support/json_lite.h"
@@ -68,7 +70,19 @@ void ExpectSameEpisodes(const FlyRun& remote, const FlyRun& local) {
     EXPECT_NEAR(a.min_separation_m, b.min_separation_m, 1e-6) << "episode " << i;
     EXPECT_EQ(a.shield_overrides, b.shield_overrides) << "episode " << i;
     EXPECT_EQ(a.unresolvable_components, b.unresolvable_components) << "episode " << i;
+    EXPECT_EQ(a.resumes, b.resumes) << "episode " << i;
+    EXPECT_EQ(a.advised_uavs, b.advised_uavs) << "episode " << i;
+    EXPECT_EQ(a.back_on_route_uavs, b.back_on_route_uavs) << "episode " << i;
+    // Ten significant digits, as above.
+    const auto near = [](double x, double y) {
+      return std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(y));
+    };
+    EXPECT_PRED2(near, a.time_to_route_sum_s, b.time_to_route_sum_s) << "episode " << i;
+    EXPECT_PRED2(near, a.advised_flown_m, b.advised_flown_m) << "episode " << i;
+    EXPECT_PRED2(near, a.advised_progress_m, b.advised_progress_m) << "episode " << i;
+    EXPECT_PRED2(near, a.final_deviation_sum_deg, b.final_deviation_sum_deg) << "episode " << i;
   }
+  EXPECT_EQ(remote.summary.resumes, local.summary.resumes);
   EXPECT_EQ(remote.summary.solved, local.summary.solved);
   EXPECT_EQ(remote.summary.los_per_episode, local.summary.los_per_episode);
   EXPECT_EQ(remote.summary.los_steps_per_episode, local.summary.los_steps_per_episode);
@@ -112,8 +126,9 @@ TEST_F(FlyTest, MvpThroughTheServiceGivesTheInProcessFigures) {
     EXPECT_EQ(remote.graph_mismatches(), 0);
     EXPECT_EQ(remote.policies().at("mvp"), remote.requests());
 
-    const FlyRun local = FlyLocal(initial, MvpPolicy(), sim);
+    const FlyRun local = FlyLocal(initial, ResumePolicy(std::make_shared<MvpPolicy>()), sim);
     ExpectSameEpisodes(through, local);
+    EXPECT_GT(through.summary.resumes, 0);
 
     // Not vacuous: advisories were given, and they changed the outcome.
     EXPECT_GT(through.summary.total_actions, 0);
@@ -138,9 +153,24 @@ TEST_F(FlyTest, DgnModelThroughTheServiceGivesTheInProcessFigures) {
   ASSERT_TRUE(remote.status().ok()) << remote.status();
   EXPECT_EQ(remote.policies().at("dgn"), remote.requests());
   EXPECT_EQ(remote.versions().at(1), remote.requests());
-  const FlyRun local = FlyLocal(initial, *loaded->policy, sim);
+  const FlyRun local = FlyLocal(initial, ResumePolicy(loaded->policy), sim);
   ExpectSameEpisodes(through, local);
   EXPECT_GT(through.summary.total_actions, 0);
+}
+
+TEST_F(FlyTest, ResumeOffThroughTheServiceGivesThePlainPolicysFigures) {
+  const std::vector<Traffic> initial = Initial(EvalScenarios(4, 20, 9, 0));
+  RemoteOptions options{"mvp", 30.0, false};
+  options.resume = v1::RESUME_MODE_OFF;
+  RemoteDecider remote(server_->channel(), options);
+  SimOptions sim;
+  sim.separation = *remote.ProbeSeparation(initial.front());
+  const FlyRun through = FlyRemote(&remote, initial, sim);
+  ASSERT_TRUE(remote.status().ok()) << remote.status();
+  const FlyRun local = FlyLocal(initial, MvpPolicy(), sim);
+  ExpectSameEpisodes(through, local);
+  EXPECT_EQ(through.summary.resumes, 0);
+  EXPECT_GT(through.summary.advised_uavs, 0);
 }
 
 TEST_F(FlyTest, ShieldedPoliciesThroughTheServiceGiveTheInProcessFigures) {
@@ -162,7 +192,7 @@ TEST_F(FlyTest, ShieldedPoliciesThroughTheServiceGiveTheInProcessFigures) {
     const std::shared_ptr<const Policy> base =
         *name ? std::shared_ptr<const Policy>(PolicyRegistry::Baselines().Make(name, *separation))
               : loaded->policy;
-    const FlyRun local = FlyLocal(initial, *MakeShielded(base), sim);
+    const FlyRun local = FlyLocal(initial, ResumePolicy(MakeShielded(base)), sim);
     SCOPED_TRACE(inner + "+shield");
     ExpectSameEpisodes(through, local);
     overrides += through.summary.shield_overrides;
@@ -191,7 +221,8 @@ TEST_F(FlyTest, CommandWritesFiguresJsonAndOnePicturePerEpisode) {
   EXPECT_EQ(j["episodes"].AsNumber(), 6);
   EXPECT_EQ(j["seed"].AsNumber(), 4);
 
-  const FlyRun local = FlyLocal(Initial(EvalScenarios(3, 6, 4, 0)), MvpPolicy(), SimOptions{});
+  const FlyRun local = FlyLocal(Initial(EvalScenarios(3, 6, 4, 0)),
+                                ResumePolicy(std::make_shared<MvpPolicy>()), SimOptions{});
   EXPECT_EQ(j["solved_rate"].AsNumber(), local.summary.solved_rate);
   EXPECT_EQ(j["los_per_episode"].AsNumber(), local.summary.los_per_episode);
   EXPECT_EQ(j["los_steps_per_episode"].AsNumber(), local.summary.los_steps_per_episode);
@@ -221,7 +252,8 @@ TEST_F(FlyTest, CommandFliesAScenarioFile) {
   EXPECT_EQ(j["episodes"].AsNumber(), 5);
   EXPECT_EQ(j["agents"].AsNumber(), 4);
   // The file holds exactly the generated evaluation scenarios.
-  const FlyRun local = FlyLocal(Initial(EvalScenarios(4, 5, 12, 0)), MvpPolicy(), SimOptions{});
+  const FlyRun local = FlyLocal(Initial(EvalScenarios(4, 5, 12, 0)), ResumePolicy(std::make_shared<MvpPolicy>()),
+                                SimOptions{});
   EXPECT_EQ(j["los_per_episode"].AsNumber(), local.summary.los_per_episode);
   EXPECT_EQ(j["solved_rate"].AsNumber(), local.summary.solved_rate);
 }

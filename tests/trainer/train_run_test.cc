@@ -5,10 +5,12 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <filesystem>
+#include <memory>
 #include <fstream>
 #include <sstream>
 
 #include "core/mvp.h"
+#include "core/resume.h"
 #include "gtest/gtest.h"
 #include "io/eval_set.h"
 #include "io/message_json.h"
@@ -239,7 +241,10 @@ TEST(TrainRun, EvalFliesTheScenariosOfAFile) {
   auto read = io::ReadScenarioFile(file);
   ASSERT_TRUE(read.ok()) << read.status();
   read->resize(2);
-  const report::PolicyResult mvp = EvaluatePolicy(MvpPolicy(), *read, sim);
+  // eval follows every policy with resumption unless --resume off.
+  EXPECT_TRUE(f.at("resume").bool_value());
+  const report::PolicyResult mvp =
+      EvaluatePolicy(ResumePolicy(std::make_shared<MvpPolicy>()), *read, sim);
   const auto& m = f.at("policies").struct_value().fields().at("mvp").struct_value().fields();
   EXPECT_EQ(m.at("los_steps_per_episode").number_value(), mvp.summary.los_steps_per_episode);
   EXPECT_EQ(m.at("solved").number_value(), mvp.summary.solved);

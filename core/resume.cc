@@ -1,0 +1,106 @@
+#include "core/resume.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+
+#include "core/angles.h"
+#include "core/flight_path.h"
+
+namespace uavcr {
+namespace {
+
+bool ConflictsBehind(const ConflictGraph& graph, int i) {
+  if (i >= graph.num_nodes()) return true;
+  for (const int e : graph.EdgesOf(i)) {
+    if (graph.edges()[e].geometry.t_cpa_s > 0.0) return false;
+  }
+  return true;
+}
+
+// The track `uav` is about to fly under `d`.
+double BeliefTrack(const UavState& uav, const UavDecision& d) {
+  return d.advised && uav.cooperative ? d.target_track_deg : uav.track_deg;
+}
+
+// Whether the way back is free (see the header); the smallest predicted distance in *min_m.
+bool WayBackFree(const ConflictGraph& graph, const Traffic& traffic, const Decision& decision,
+                 int i, double track_deg, const ResumeOptions& o, double* min_m) {
+  const SeparationParams& sep = graph.separation();
+  const UavState& ui = traffic.uavs[i];
+  const double horizon_s = std::max(o.horizon_s, sep.lookahead_s);
+  const FlightPath pi = PlanFlight(ui, track_deg, o.yaw_rate_deg_per_s, horizon_s);
+  const double wanted_m = sep.radius_m + o.clearance_m;
+  *min_m = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < traffic.size(); ++j) {
+    if (j == i) continue;
+    const UavState& uj = traffic.uavs[j];
+    // Neither can close faster than the sum of the speeds.
+    const double d0 = std::hypot(uj.east_m - ui.east_m, uj.north_m - ui.north_m);
+    if (d0 - (ui.speed_mps + uj.speed_mps) * horizon_s > wanted_m + 1.0) continue;
+    const FlightPath pj =
+        PlanFlight(uj, BeliefTrack(uj, decision.uavs[j]), o.yaw_rate_deg_per_s, horizon_s);
+    const PairPassage p = PassPair(pi, pj, sep);
+    *min_m = std::min(*min_m, p.min_distance_m);
+    if (p.los_entries > 0 || p.nmac) return false;
+    if (!std::isfinite(p.min_distance_m)) continue;  // never overlaps vertically
+    // Closer than now counts only beyond the arc tolerance of PassPair.
+    const double floor_m = std::min(wanted_m, d0 - kArcDistanceTolM);
+    if (p.min_distance_m < floor_m) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Decision ApplyResumption(const ConflictGraph& graph, const Traffic& traffic, Decision decision,
+                         const ResumeOptions& options) {
+  if (decision.uavs.size() != traffic.uavs.size()) {
+    throw std::logic_error("ApplyResumption: decision has " + std::to_string(decision.uavs.size()) +
+                           " entries for " + std::to_string(traffic.uavs.size()) + " UAVs");
+  }
+  for (int i = 0; i < traffic.size(); ++i) {
+    const UavState& u = traffic.uavs[i];
+    if (!u.cooperative || OnRoute(u, options.tolerance_deg) || !ConflictsBehind(graph, i)) {
+      continue;
+    }
+    const double track = RouteTrack(u);
+    double min_m = 0.0;
+    if (!WayBackFree(graph, traffic, decision, i, track, options, &min_m)) continue;
+    UavDecision d;
+    d.advised = true;
+    d.resume = true;
+    d.action = Action::kNone;
+    d.target_track_deg = track;
+    d.predicted_min_separation_m = min_m;
+    decision.uavs[i] = d;
+  }
+  return decision;
+}
+
+int CountResumes(const Decision& decision) {
+  int n = 0;
+  for (const UavDecision& d : decision.uavs) n += d.resume ? 1 : 0;
+  return n;
+}
+
+ResumePolicy::ResumePolicy(std::shared_ptr<const Policy> inner, ResumeOptions options)
+    : inner_(std::move(inner)), options_(options) {
+  if (!inner_) throw std::invalid_argument("ResumePolicy: null inner policy");
+  if (!(options_.horizon_s > 0.0) || !(options_.yaw_rate_deg_per_s > 0.0) ||
+      !(options_.clearance_m >= 0.0) || !(options_.tolerance_deg >= 0.0)) {
+    throw std::invalid_argument(
+        "ResumePolicy: horizon and yaw rate must be positive, clearance and tolerance "
+        "non-negative");
+  }
+}
+
+std::string ResumePolicy::Name() const { return inner_->Name() + std::string(kResumeSuffix); }
+
+Decision ResumePolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) const {
+  return ApplyResumption(graph, traffic, inner_->Decide(graph, traffic), options_);
+}
+
+}  // namespace uavcr
