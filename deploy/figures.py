@@ -25,7 +25,10 @@ def run_eval(build, model, agents, episodes, seed, non_cooperative=0, extra=()):
         out = f.name
     cmd = [os.path.join(build, "bin", "uavcr-train"), "eval", "--model", model,
            "--agents", str(agents), "--episodes", str(episodes), "--seed", str(seed),
-           "--non-cooperative", str(non_cooperative), "--json", out, *extra]
+           "--non-cooperative", str(non_cooperative), "--json", out,
+           # The method's figures: the policies alone (README "Routes and resumption" has
+           # theirs with resumption).
+           "--resume", "off", *extra]
     print("figures: " + " ".join(cmd[1:]), file=sys.stderr)
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     with open(out) as f:
