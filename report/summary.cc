@@ -50,6 +50,12 @@ void WriteSummaryFields(const Summary& s, JsonWriter* json) {
   j.Field("total_actions", static_cast<int64_t>(s.total_actions));
   j.Field("shield_overrides", static_cast<int64_t>(s.shield_overrides));
   j.Field("unresolvable_components", static_cast<int64_t>(s.unresolvable_components));
+  j.Field("resumes", static_cast<int64_t>(s.resumes));
+  j.Field("advised_uavs", static_cast<int64_t>(s.advised_uavs));
+  j.Field("back_on_route_rate", s.back_on_route_rate);  // NaN (no UAV advised): null
+  j.Field("time_to_route_s", s.time_to_route_s);
+  j.Field("extra_path_fraction", s.extra_path_fraction);
+  j.Field("final_abs_deviation_deg", s.final_abs_deviation_deg);
 }
 
 std::string EvalReportsJson(const std::vector<EvalReport>& reports) {
@@ -59,6 +65,7 @@ std::string EvalReportsJson(const std::vector<EvalReport>& reports) {
     j.BeginObject();
     j.Field("agents", r.agents);
     j.Field("episodes", r.episodes);
+    j.Field("resume", r.resume);
     j.Field("seed", r.seed);
     j.Field("non_cooperative", r.non_cooperative);
     j.Field("scenarios", r.scenarios);

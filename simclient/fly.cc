@@ -20,6 +20,7 @@ absl::StatusOr<v1::GetAdvisoriesResponse> RemoteDecider::Call(const Traffic& tra
   request.mutable_options()->set_policy(options_.policy);
   request.mutable_options()->set_omit_graph(options_.omit_graph);
   request.mutable_options()->set_shield(options_.shield);
+  request.mutable_options()->set_resume(options_.resume);
   *request.mutable_options()->mutable_frame_origin() = io::GeoToProto(traffic.origin);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() +

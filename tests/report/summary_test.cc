@@ -29,6 +29,12 @@ Summary SomeSummary() {
   s.total_actions = 29;
   s.shield_overrides = 4;
   s.unresolvable_components = 1;
+  s.resumes = 5;
+  s.advised_uavs = 6;
+  s.back_on_route_rate = 5.0 / 6.0;
+  s.time_to_route_s = 4.25;
+  s.extra_path_fraction = 0.1337;
+  s.final_abs_deviation_deg = 7.125;
   return s;
 }
 
@@ -53,7 +59,21 @@ void ExpectSummary(const Json& j, const Summary& s) {
   EXPECT_EQ(j["total_actions"].AsNumber(), s.total_actions);
   EXPECT_EQ(j["shield_overrides"].AsNumber(), s.shield_overrides);
   EXPECT_EQ(j["unresolvable_components"].AsNumber(), s.unresolvable_components);
-  EXPECT_EQ(j.AsObject().size(), 13u);
+  EXPECT_EQ(j["resumes"].AsNumber(), s.resumes);
+  EXPECT_EQ(j["advised_uavs"].AsNumber(), s.advised_uavs);
+  // Undefined route figures (no UAV advised) are null.
+  const auto expect_number_or_null = [&j](const char* key, double v) {
+    if (std::isfinite(v)) {
+      EXPECT_EQ(j[key].AsNumber(), v) << key;
+    } else {
+      EXPECT_TRUE(j[key].is_null()) << key;
+    }
+  };
+  expect_number_or_null("back_on_route_rate", s.back_on_route_rate);
+  expect_number_or_null("time_to_route_s", s.time_to_route_s);
+  expect_number_or_null("extra_path_fraction", s.extra_path_fraction);
+  expect_number_or_null("final_abs_deviation_deg", s.final_abs_deviation_deg);
+  EXPECT_EQ(j.AsObject().size(), 19u);
 }
 
 TEST(SummaryJsonTest, SummaryFieldsRoundTripExactly) {
@@ -93,6 +113,7 @@ TEST(SummaryJsonTest, OneReportIsAnObjectAndSeveralAnArray) {
   EXPECT_EQ(one["episodes"].AsNumber(), 3);
   EXPECT_EQ(one["seed"].AsNumber(), 18446744073709551615.0);
   EXPECT_EQ(one["non_cooperative"].AsNumber(), 1);
+  EXPECT_FALSE(one["resume"].AsBool());
   EXPECT_EQ(one["scenarios"].AsString(), "set \"x\".json");
   ASSERT_EQ(one["policies"].AsObject().size(), 2u);
   EXPECT_EQ(one["policies"].AsObject()[0].first, "dgn");  // in the order given
