@@ -100,7 +100,7 @@ def main():
                        extra=("--baseline-lookahead", "8"))
         measured[f"detail/{agents}"] = pol
         for name, p in pol.items():
-            label = "**dgn** (v2)" if name == "dgn" else name.replace("mvp_la8s", "mvp @8s")
+            label = "**dgn** (v2)" if name == "dgn" else name.replace("_la8s", " @8s")
             lines.append(detail_row(agents, label, p))
     print("\n".join(lines) + "\n")
 
