@@ -76,6 +76,10 @@ cli::FlagTable<Config> MakeTable() {
             "The verifying shield checks every policy's decision before it is sent; a "
             "request's RequestOptions.shield overrides this.",
             &Config::shield, {true, false}, [](bool on) { return on ? "on" : "off"; })
+      .Enum("resume",
+            "Resumption tells advised UAVs whose conflicts are behind them to fly back to their "
+            "route (ADVISORY_ACTION_RESUME); a request's RequestOptions.resume overrides this.",
+            &Config::resume, {true, false}, [](bool on) { return on ? "on" : "off"; })
       .Int("threads", "N",
            "Worker threads for large snapshots (more than --inline-max-uavs UAVs). Smaller "
            "ones are answered on gRPC's own threads with no thread hop, as health checks are; "

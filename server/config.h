@@ -28,6 +28,9 @@ struct ServerConfig {
   // The verifying shield checks every decision unless a request turns it off (and the
   // reverse when false): RequestOptions.shield overrides it per request.
   bool shield = true;
+  // Resumption hands UAVs back to their routes unless a request turns it off (and the
+  // reverse when false): RequestOptions.resume overrides it per request.
+  bool resume = true;
   // Worker threads for snapshots of more than inline_max_uavs UAVs (smaller ones are
   // answered on gRPC's own threads); 0 = one per core.
   int threads = 0;

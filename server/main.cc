@@ -24,6 +24,7 @@ int Run(const ServerConfig& config, std::ostream& /*out*/, std::ostream& /*err*/
       .Kv("model_dir", config.model_dir)
       .Kv("fallback", FallbackPolicyName(config.fallback))
       .Kv("shield", config.shield ? "on" : "off")
+      .Kv("resume", config.resume ? "on" : "off")
       .Kv("pid", static_cast<int64_t>(getpid()));
 
   Server::Options options;

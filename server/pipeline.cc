@@ -74,6 +74,18 @@ absl::Status Guarded(std::string_view method, F&& body) {
   }
 }
 
+// Whether a request is resumed: RequestOptions.resume when set, else the server's default.
+bool ResumeOn(uavcr::v1::ResumeMode requested, bool server_default) {
+  switch (requested) {
+    case uavcr::v1::RESUME_MODE_ON:
+      return true;
+    case uavcr::v1::RESUME_MODE_OFF:
+      return false;
+    default:
+      return server_default;
+  }
+}
+
 }  // namespace
 
 absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
@@ -83,10 +95,14 @@ absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
   PolicyChoice c;
   if (requested.empty() || requested == kDgnPolicyName) {
     if (model) {
+      if (model->policy == nullptr || model->shielded_policy == nullptr) {
+        return absl::InternalError(absl::StrCat("model ", model->id.ToString(),
+                                                " was loaded without its policy or its shield"));
+      }
       c.policy = model->policy.get();
       c.name = c.policy->Name();
       c.defaults = model->separation;
-      c.shielded = model->shielded_policy ? model->shielded_policy : MakeShielded(model->policy);
+      c.shielded = model->shielded_policy;
       c.model = std::move(model);
       return c;
     }
@@ -171,7 +187,7 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   absl::StatusOr<StagedDecision> staged =
       DecideInStages(*policy, shield, choice->name, graph, traffic);
   if (!staged.ok()) return staged.status();
-  const bool resume_on = options.resume() != uavcr::v1::RESUME_MODE_OFF;
+  const bool resume_on = ResumeOn(options.resume(), options_.resume);
   double resume_s = 0.0;
   if (resume_on) {
     const Clock::time_point t2 = Clock::now();

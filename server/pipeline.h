@@ -59,6 +59,8 @@ class AdvisoryPipeline {
     FallbackPolicy fallback = FallbackPolicy::kMvp;
     // Whether requests that do not say (RequestOptions.shield unset) are shielded.
     bool shield = true;
+    // Whether requests that do not say (RequestOptions.resume unset) are resumed.
+    bool resume = true;
     // Server clock (injected for tests); null = absl::Now.
     std::function<absl::Time()> clock;
   };

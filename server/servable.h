@@ -65,8 +65,9 @@ struct ServableModel {
   uavcr::v1::ModelInfo info;
   // The standard the model was trained for: the defaults of requests it serves.
   SeparationParams separation;
-  // The DGN (thread-safe, const), and the same wrapped by the shield (core MakeShielded; null
-  // only in servables built by hand, which then get a request-local one).
+  // The DGN (thread-safe, const), and the same wrapped by the shield (core MakeShielded). The
+  // loader sets both; a servable missing either is refused per request (INTERNAL), so that
+  // no request builds a shield of its own.
   std::shared_ptr<const Policy> policy;
   std::shared_ptr<const ShieldPolicy> shielded_policy;
 };

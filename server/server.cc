@@ -178,6 +178,7 @@ void Server::CreateAdvisoryService() {
   pipeline_options.limits = config.limits;
   pipeline_options.fallback = config.fallback;
   pipeline_options.shield = config.shield;
+  pipeline_options.resume = config.resume;
   pipeline_options.clock = options_.clock;
   pipeline_ = std::make_unique<AdvisoryPipeline>(pipeline_options, registry_.get(), metrics_.get());
   const int threads = config.threads > 0

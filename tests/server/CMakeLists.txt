@@ -7,6 +7,7 @@ endif()
 set(UAVCR_SERVER_TEST_SOURCES
   admin_service_test.cc
   advisory_service_test.cc
+  choose_policy_test.cc
   config_test.cc
   convert_test.cc
   hot_swap_test.cc

@@ -138,8 +138,8 @@ TEST_F(AdvisoryServiceTest, ARequestWithoutRoutesIsAnsweredAsWithResumptionOff) 
   }
 }
 
-TEST_F(AdvisoryServiceTest, AUavPastItsConflictIsToldToResumeTowardItsWaypoint) {
-  // A flies 30 deg right of its route north; B has passed it, 300 m west, flying south.
+// A flies 30 deg right of its route north; B has passed it, 300 m west, flying south.
+GetAdvisoriesRequest PastItsConflictRequest() {
   GetAdvisoriesRequest req;
   auto* a = req.mutable_snapshot()->add_uavs();
   a->set_id("A");
@@ -160,6 +160,11 @@ TEST_F(AdvisoryServiceTest, AUavPastItsConflictIsToldToResumeTowardItsWaypoint) 
   b->set_longitude_deg(2.15 - 300.0 / 83500.0);
   b->set_track_deg(180);
   b->set_intended_track_deg(180);
+  return req;
+}
+
+TEST_F(AdvisoryServiceTest, AUavPastItsConflictIsToldToResumeTowardItsWaypoint) {
+  GetAdvisoriesRequest req = PastItsConflictRequest();
   GetAdvisoriesResponse r;
   ASSERT_TRUE(Advise(req, &r).ok());
   ASSERT_EQ(r.advisories_size(), 1);
@@ -173,6 +178,28 @@ TEST_F(AdvisoryServiceTest, AUavPastItsConflictIsToldToResumeTowardItsWaypoint) 
   ASSERT_TRUE(Advise(req, &r).ok());
   EXPECT_EQ(r.advisories_size(), 0);
   EXPECT_EQ(r.resumes(), 0);
+}
+
+TEST(AdvisoryServiceResumeDefaultTest, ServerResumeOffLeavesUnsetRequestsUnresumed) {
+  server::ServerConfig config = TestServerConfig();
+  config.resume = false;
+  auto s = TestServer::Start(config);
+  ASSERT_TRUE(s.ok()) << s.status();
+  ASSERT_TRUE((*s)->WaitServing());
+  GetAdvisoriesRequest req = PastItsConflictRequest();
+  GetAdvisoriesResponse r;
+  auto ctx = ContextWithDeadline();
+  ASSERT_TRUE((*s)->Advisory()->GetAdvisories(ctx.get(), req, &r).ok());
+  EXPECT_EQ(r.advisories_size(), 0);
+  EXPECT_EQ(r.resumes(), 0);
+  // A request that asks for it is still resumed.
+  req.mutable_options()->set_resume(uavcr::v1::RESUME_MODE_ON);
+  r.Clear();
+  auto ctx2 = ContextWithDeadline();
+  ASSERT_TRUE((*s)->Advisory()->GetAdvisories(ctx2.get(), req, &r).ok());
+  ASSERT_EQ(r.advisories_size(), 1);
+  EXPECT_EQ(r.resumes(), 1);
+  EXPECT_EQ(r.advisories(0).action(), uavcr::v1::ADVISORY_ACTION_RESUME);
 }
 
 TEST_F(AdvisoryServiceTest, EmptySnapshotIsAnsweredEmpty) {
