@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 #include "core/angles.h"
 #include "core/flight_path.h"
@@ -25,32 +27,70 @@ double BeliefTrack(const UavState& uav, const UavDecision& d) {
   return d.advised && uav.cooperative ? d.target_track_deg : uav.track_deg;
 }
 
+// The UAVs of `traffic` ordered by east coordinate, so that the candidates a way back can
+// meet are a window of it: O(N log N) once per decision instead of every pair.
+class EastIndex {
+ public:
+  explicit EastIndex(const Traffic& traffic) : traffic_(traffic) {
+    order_.resize(traffic.uavs.size());
+    for (int i = 0; i < traffic.size(); ++i) {
+      order_[i] = i;
+      max_speed_mps_ = std::max(max_speed_mps_, traffic.uavs[i].speed_mps);
+    }
+    std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+      const double ea = traffic.uavs[a].east_m, eb = traffic.uavs[b].east_m;
+      return ea != eb ? ea < eb : a < b;
+    });
+  }
+  double max_speed_mps() const { return max_speed_mps_; }
+  // Calls f(j) for every UAV whose east coordinate lies within [east - reach, east + reach].
+  template <typename F>
+  void ForEachWithin(double east_m, double reach_m, F&& f) const {
+    auto it = std::lower_bound(order_.begin(), order_.end(), east_m - reach_m,
+                               [&](int j, double e) { return traffic_.uavs[j].east_m < e; });
+    for (; it != order_.end() && traffic_.uavs[*it].east_m <= east_m + reach_m; ++it) f(*it);
+  }
+
+ private:
+  const Traffic& traffic_;
+  std::vector<int> order_;
+  double max_speed_mps_ = 0.0;
+};
+
 // Whether the way back is free (see the header); the smallest predicted distance in *min_m.
-bool WayBackFree(const ConflictGraph& graph, const Traffic& traffic, const Decision& decision,
-                 int i, double track_deg, const ResumeOptions& o, double* min_m) {
+// The answer does not depend on the order in which the others are looked at.
+bool WayBackFree(const ConflictGraph& graph, const Traffic& traffic, const EastIndex& index,
+                 const Decision& decision, int i, double track_deg, const ResumeOptions& o,
+                 double* min_m) {
   const SeparationParams& sep = graph.separation();
   const UavState& ui = traffic.uavs[i];
   const double horizon_s = std::max(o.horizon_s, sep.lookahead_s);
   const FlightPath pi = PlanFlight(ui, track_deg, o.yaw_rate_deg_per_s, horizon_s);
   const double wanted_m = sep.radius_m + o.clearance_m;
   *min_m = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < traffic.size(); ++j) {
-    if (j == i) continue;
+  bool free = true;
+  // Nobody further east or west than this can come within wanted_m over the horizon.
+  const double reach_m = (ui.speed_mps + index.max_speed_mps()) * horizon_s + wanted_m + 1.0;
+  index.ForEachWithin(ui.east_m, reach_m, [&](int j) {
+    if (!free || j == i) return;
     const UavState& uj = traffic.uavs[j];
     // Neither can close faster than the sum of the speeds.
     const double d0 = std::hypot(uj.east_m - ui.east_m, uj.north_m - ui.north_m);
-    if (d0 - (ui.speed_mps + uj.speed_mps) * horizon_s > wanted_m + 1.0) continue;
+    if (d0 - (ui.speed_mps + uj.speed_mps) * horizon_s > wanted_m + 1.0) return;
     const FlightPath pj =
         PlanFlight(uj, BeliefTrack(uj, decision.uavs[j]), o.yaw_rate_deg_per_s, horizon_s);
     const PairPassage p = PassPair(pi, pj, sep);
     *min_m = std::min(*min_m, p.min_distance_m);
-    if (p.los_entries > 0 || p.nmac) return false;
-    if (!std::isfinite(p.min_distance_m)) continue;  // never overlaps vertically
+    if (p.los_entries > 0 || p.nmac) {
+      free = false;
+      return;
+    }
+    if (!std::isfinite(p.min_distance_m)) return;  // never overlaps vertically
     // Closer than now counts only beyond the arc tolerance of PassPair.
     const double floor_m = std::min(wanted_m, d0 - kArcDistanceTolM);
-    if (p.min_distance_m < floor_m) return false;
-  }
-  return true;
+    if (p.min_distance_m < floor_m) free = false;
+  });
+  return free;
 }
 
 }  // namespace
@@ -61,6 +101,7 @@ Decision ApplyResumption(const ConflictGraph& graph, const Traffic& traffic, Dec
     throw std::logic_error("ApplyResumption: decision has " + std::to_string(decision.uavs.size()) +
                            " entries for " + std::to_string(traffic.uavs.size()) + " UAVs");
   }
+  std::optional<EastIndex> index;  // built at the first candidate: most decisions have none
   for (int i = 0; i < traffic.size(); ++i) {
     const UavState& u = traffic.uavs[i];
     if (!u.cooperative || OnRoute(u, options.tolerance_deg) || !ConflictsBehind(graph, i)) {
@@ -68,7 +109,8 @@ Decision ApplyResumption(const ConflictGraph& graph, const Traffic& traffic, Dec
     }
     const double track = RouteTrack(u);
     double min_m = 0.0;
-    if (!WayBackFree(graph, traffic, decision, i, track, options, &min_m)) continue;
+    if (!index) index.emplace(traffic);
+    if (!WayBackFree(graph, traffic, *index, decision, i, track, options, &min_m)) continue;
     UavDecision d;
     d.advised = true;
     d.resume = true;

@@ -1,5 +1,5 @@
 # One benchmark binary, <build>/bin/uavcr-bench; each component adds a *_bench.cc here.
-set(UAVCR_BENCH_SOURCES core_detect_bench.cc core_shield_bench.cc)
+set(UAVCR_BENCH_SOURCES core_detect_bench.cc core_resume_bench.cc core_shield_bench.cc)
 set(UAVCR_BENCH_LIBS uavcr::core)
 # The DGN benchmarks compare the Eigen inference with LibTorch's.
 if(TARGET uavcr::model_torch)
