@@ -147,6 +147,14 @@ Metrics::Metrics(std::shared_ptr<prometheus::Registry> registry)
                   .Help("1 while the health service reports SERVING, else 0.")
                   .Register(*registry_)
                   .Add({});
+  model_root_usable_ = &prometheus::BuildGauge()
+                            .Name(std::string(kMetricModelRootUsable))
+                            .Help("0 while the last poll of the model root found no complete "
+                                  "version (missing, unreadable or empty), else 1.")
+                            .Register(*registry_)
+                            .Add({});
+  // Nothing is known to be wrong before the first poll.
+  model_root_usable_->Set(1.0);
 }
 
 void Metrics::RecordRequest(Method method, grpc::StatusCode code, double seconds) {
@@ -194,6 +202,7 @@ void Metrics::RecordResumes(int resumes) {
   if (resumes > 0) resumes_->Increment(resumes);
 }
 void Metrics::SetServing(bool serving) { serving_->Set(serving ? 1.0 : 0.0); }
+void Metrics::SetModelRootUsable(bool usable) { model_root_usable_->Set(usable ? 1.0 : 0.0); }
 
 std::string Metrics::TextExposition() const {
   return prometheus::TextSerializer().Serialize(registry_->Collect());

@@ -26,6 +26,11 @@
 //   uavcr_inflight_requests                      gauge     requests being processed (a stream
 //                                                          message until its answer is sent)
 //   uavcr_serving                                gauge     1 when health says SERVING
+//   uavcr_model_root_usable                      gauge     0 while the last poll of the model
+//                                                          root found no complete version
+//                                                          (missing, unreadable or empty);
+//                                                          1 otherwise (no root configured
+//                                                          included)
 //
 // method is GetAdvisories | StreamAdvisories | DetectConflicts; code is the canonical gRPC
 // code name (OK, INVALID_ARGUMENT, ...). No per-UAV or per-request labels. Every series of
@@ -69,6 +74,7 @@ inline constexpr std::string_view kMetricUnresolvableComponents =
 inline constexpr std::string_view kMetricResumes = "uavcr_resumes_total";
 inline constexpr std::string_view kMetricInflight = "uavcr_inflight_requests";
 inline constexpr std::string_view kMetricServing = "uavcr_serving";
+inline constexpr std::string_view kMetricModelRootUsable = "uavcr_model_root_usable";
 
 enum class Method : int { kGetAdvisories = 0, kStreamAdvisories = 1, kDetectConflicts = 2 };
 inline constexpr int kNumMethods = 3;
@@ -103,6 +109,7 @@ class Metrics {
   // Resume advisories of one request.
   void RecordResumes(int resumes);
   void SetServing(bool serving);
+  void SetModelRootUsable(bool usable);
   void IncInflight() { inflight_->Increment(); }
   void DecInflight() { inflight_->Decrement(); }
 
@@ -144,6 +151,7 @@ class Metrics {
   prometheus::Counter* unresolvable_components_ = nullptr;
   prometheus::Gauge* inflight_ = nullptr;
   prometheus::Gauge* serving_ = nullptr;
+  prometheus::Gauge* model_root_usable_ = nullptr;
 };
 
 }  // namespace uavcr::server

@@ -126,6 +126,7 @@ void ModelSource::Report(const Scan& scan) {
     }
   }
   const bool changed = before.state != scan.state || before.reason != reason;
+  if (options_.on_root_state) options_.on_root_state(scan.state);
   switch (scan.state) {
     case RootState::kNotPolled:
     case RootState::kNotConfigured:  // the operator's choice; "serving" names the fallback

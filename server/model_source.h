@@ -68,6 +68,9 @@ class ModelSource {
     // Called once, on the poll thread, after the first poll has been handed over (the
     // initial model, if any, is active or refused by then).
     std::function<void()> on_first_poll;
+    // Called on the poll thread after every poll with the state it found (the server sets
+    // uavcr_model_root_usable from it).
+    std::function<void(RootState)> on_root_state;
     // Repeat of an unchanged model_root_unusable warning, at most this often.
     absl::Duration warn_every = absl::Minutes(1);
     // Times RootStatus::since and the warnings (not the poll interval). Null = absl::Now.

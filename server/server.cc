@@ -168,6 +168,13 @@ void Server::CreateModelLifecycle() {
   source_options.clock = options_.clock;
   ServingState* serving = serving_.get();
   source_options.on_first_poll = [serving] { serving->SetInitialPollDone(); };
+  if (Metrics* metrics = metrics_.get()) {
+    source_options.on_root_state = [metrics](ModelSource::RootState state) {
+      metrics->SetModelRootUsable(state != ModelSource::RootState::kMissing &&
+                                  state != ModelSource::RootState::kUnreadable &&
+                                  state != ModelSource::RootState::kNoCompleteVersion);
+    };
+  }
   source_ = std::make_unique<ModelSource>(source_options, registry_.get(), options_.scan);
 }
 

@@ -110,3 +110,22 @@ groups:
           summary: "Replicas serve {{ $value }} different versions of model {{ $labels.name }}"
           description: "For 15 minutes not every replica has served the same version: a rollout is stuck or a replica refused the new version (see UavcrModelLoadRefused)."
           runbook: "README.md#metrics-and-alerts"
+
+      - alert: UavcrModelRootUnusable
+        expr: uavcr_model_root_usable == 0
+        for: 5m
+        labels:
+          severity: warning
+        annotations:
+          summary: "uavcr-server {{ $labels.instance }} finds no model version in its model root"
+          description: "For 5 minutes every poll of the model root found it missing, unreadable or without a complete version: the instance serves its active version (or the fallback policy) and cannot load a new one. The server log (event=model_root_unusable) and `uavcr-sim admin status` give the reason."
+          runbook: "README.md#metrics-and-alerts"
+
+      - alert: UavcrUnresolvableConflicts
+        expr: sum by (job, instance) (increase(uavcr_unresolvable_components_total[5m])) > 0
+        labels:
+          severity: warning
+        annotations:
+          summary: "uavcr-server {{ $labels.instance }}: about {{ $value | printf \"%.0f\" }} conflict components unresolvable in 5 minutes"
+          description: "The verifying shield predicted a loss of separation for every plan it examined in these conflict components: the traffic was closer or denser than the advisories could resolve at decision time. Each is a safety event for the traffic operator to review."
+          runbook: "README.md#metrics-and-alerts"

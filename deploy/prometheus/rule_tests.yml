@@ -228,3 +228,47 @@ tests:
       - eval_time: 25m
         alertname: UavcrModelVersionSkew
         exp_alerts: []
+
+  # The model root found empty from 2m on: fires after 5 minutes of it, clears once usable.
+  - interval: 1m
+    input_series:
+      - series: 'uavcr_model_root_usable{job="uavcr", instance="a:9464"}'
+        values: '1 1 0 0 0 0 0 0 0 0 1 1 1'
+    alert_rule_test:
+      - eval_time: 5m
+        alertname: UavcrModelRootUnusable
+        exp_alerts: []
+      - eval_time: 8m
+        alertname: UavcrModelRootUnusable
+        exp_alerts:
+          - exp_labels: {severity: warning, job: uavcr, instance: "a:9464"}
+            exp_annotations:
+              summary: "uavcr-server a:9464 finds no model version in its model root"
+              description: "For 5 minutes every poll of the model root found it missing, unreadable or without a complete version: the instance serves its active version (or the fallback policy) and cannot load a new one. The server log (event=model_root_unusable) and `uavcr-sim admin status` give the reason."
+              runbook: "README.md#metrics-and-alerts"
+      - eval_time: 11m
+        alertname: UavcrModelRootUnusable
+        exp_alerts: []
+
+  # Three unresolvable components at 3m on one instance: fires at once, clears after 5 minutes.
+  - interval: 1m
+    input_series:
+      - series: 'uavcr_unresolvable_components_total{job="uavcr", instance="a:9464"}'
+        values: '0 0 0 3 3 3 3 3 3 3 3 3 3 3 3'
+      - series: 'uavcr_unresolvable_components_total{job="uavcr", instance="b:9464"}'
+        values: '0x14'
+    alert_rule_test:
+      - eval_time: 2m
+        alertname: UavcrUnresolvableConflicts
+        exp_alerts: []
+      - eval_time: 4m
+        alertname: UavcrUnresolvableConflicts
+        exp_alerts:
+          - exp_labels: {severity: warning, job: uavcr, instance: "a:9464"}
+            exp_annotations:
+              summary: "uavcr-server a:9464: about 3 conflict components unresolvable in 5 minutes"
+              description: "The verifying shield predicted a loss of separation for every plan it examined in these conflict components: the traffic was closer or denser than the advisories could resolve at decision time. Each is a safety event for the traffic operator to review."
+              runbook: "README.md#metrics-and-alerts"
+      - eval_time: 14m
+        alertname: UavcrUnresolvableConflicts
+        exp_alerts: []

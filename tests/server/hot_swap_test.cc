@@ -329,8 +329,15 @@ TEST(HealthTransitions, NotServingUntilAModelIsActiveWhenThereIsNoFallback) {
   EXPECT_EQ(test_support::ParsePrometheusText(server.server().metrics().TextExposition())
                 .at("uavcr_serving"),
             0.0);
+  // The root exists but holds no complete version.
+  EXPECT_EQ(test_support::ParsePrometheusText(server.server().metrics().TextExposition())
+                .at("uavcr_model_root_usable"),
+            0.0);
   ASSERT_TRUE(test_support::WriteRandomModel(root, "dgn", 4, 404).ok());
   ASSERT_TRUE(server.WaitServing());
+  EXPECT_EQ(test_support::ParsePrometheusText(server.server().metrics().TextExposition())
+                .at("uavcr_model_root_usable"),
+            1.0);
   auto ctx = ContextWithDeadline();
   uavcr::v1::GetAdvisoriesResponse r;
   ASSERT_TRUE(server.Advisory()->GetAdvisories(ctx.get(), FourUavRequest(), &r).ok());

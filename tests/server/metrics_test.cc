@@ -66,10 +66,12 @@ TEST_F(MetricsTest, EveryNamedSeriesExistsFromTheStart) {
                            "uavcr_model_swaps_total", "uavcr_model_refused_loads_total",
                            "uavcr_fallback_decisions_total", "uavcr_inflight_requests",
                            "uavcr_shield_overrides_total",
-                           "uavcr_unresolvable_components_total"}) {
+                           "uavcr_unresolvable_components_total", "uavcr_resumes_total"}) {
     EXPECT_EQ(m.at(name), 0.0) << name;
   }
   EXPECT_EQ(m.at("uavcr_serving"), 1.0);
+  // No model root configured: the fallback is the operator's choice, nothing to warn of.
+  EXPECT_EQ(m.at("uavcr_model_root_usable"), 1.0);
   // No model: no info series.
   for (const auto& [key, value] : m) EXPECT_NE(key.rfind("uavcr_model_info", 0), 0u) << key;
   // Explicit latency buckets from 100 us to 1 s.
@@ -181,7 +183,7 @@ TEST_F(MetricsTest, EveryFamilyIsAUavcrMetricAndOnlyMetricsIsServed) {
     ++families;
     EXPECT_TRUE(absl::StartsWith(line, "# TYPE uavcr_")) << line;
   }
-  EXPECT_EQ(families, 13);  // the 14 of server/metrics.h but uavcr_model_info: no model
+  EXPECT_EQ(families, 14);  // the 15 of server/metrics.h but uavcr_model_info: no model
   auto other = test_support::HttpGet("127.0.0.1", server_->server().metrics_port(), "/");
   ASSERT_TRUE(other.ok()) << other.status();
   EXPECT_EQ(other->status, 404);
