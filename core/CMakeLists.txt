@@ -2,6 +2,7 @@
 add_library(uavcr_core STATIC
   angles.cc
   city.cc
+  city_patch.cc
   conflict_graph.cc
   cpa.cc
   detection.cc

@@ -19,6 +19,14 @@ constexpr std::array<double, 8> kConflictAnglesDeg = {0, 45, 90, 135, 180, -45, 
 // for minutes, and CRECONF's placement degenerates.
 constexpr double kMinRelativeSpeedMps = 0.5;
 
+constexpr uint64_t kTopBit = 1ULL << 63;
+// The validation block: seeds whose top 24 bits are kValidationPrefix.
+constexpr int kValidationLowBits = 40;
+constexpr uint64_t kValidationPrefix = 0x7fffffULL;
+constexpr uint64_t kValidationLowMask = (1ULL << kValidationLowBits) - 1;
+
+bool InValidationBlock(uint64_t seed) { return (seed >> kValidationLowBits) == kValidationPrefix; }
+
 void Validate(const ScenarioParams& p) {
   auto fail = [](const std::string& what) {
     throw std::invalid_argument("ScenarioParams: " + what);
@@ -47,20 +55,46 @@ void Validate(const ScenarioParams& p) {
 }  // namespace
 
 uint64_t ScenarioSeed(SeedDomain domain, uint64_t base_seed, uint64_t episode_index) {
-  constexpr uint64_t kTopBit = 1ULL << 63;
   const uint64_t h = SplitMix64Hash(SplitMix64Hash(base_seed) ^ episode_index);
-  return domain == SeedDomain::kEval ? (h | kTopBit) : (h & ~kTopBit);
+  switch (domain) {
+    case SeedDomain::kEval:
+      return h | kTopBit;
+    case SeedDomain::kValidate:
+      return (kValidationPrefix << kValidationLowBits) | (h & kValidationLowMask);
+    case SeedDomain::kTrain:
+      break;
+  }
+  uint64_t seed = h & ~kTopBit;
+  while (InValidationBlock(seed)) seed = SplitMix64Hash(seed) & ~kTopBit;
+  return seed;
 }
 
-std::vector<Scenario> EvalScenarios(int agents, int count, uint64_t seed, int non_cooperative) {
+SeedDomain SeedDomainOf(uint64_t seed) {
+  if ((seed & kTopBit) != 0) return SeedDomain::kEval;
+  return InValidationBlock(seed) ? SeedDomain::kValidate : SeedDomain::kTrain;
+}
+
+const char* SeedDomainName(SeedDomain domain) {
+  switch (domain) {
+    case SeedDomain::kTrain:
+      return "train";
+    case SeedDomain::kValidate:
+      return "validate";
+    case SeedDomain::kEval:
+      return "evaluate";
+  }
+  return "?";
+}
+
+std::vector<Scenario> EvalScenarios(int agents, int count, uint64_t seed, int non_cooperative,
+                                    SeedDomain domain) {
   ScenarioParams params;
   params.target = agents;
   params.non_cooperative = non_cooperative;
   std::vector<Scenario> out;
   out.reserve(count > 0 ? count : 0);
   for (int i = 0; i < count; ++i) {
-    out.push_back(
-        GenerateScenario(params, ScenarioSeed(SeedDomain::kEval, seed, static_cast<uint64_t>(i))));
+    out.push_back(GenerateScenario(params, ScenarioSeed(domain, seed, static_cast<uint64_t>(i))));
   }
   return out;
 }

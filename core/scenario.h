@@ -73,16 +73,32 @@ inline constexpr double kScenarioRouteLegM = 10000.0;
 // std::runtime_error when max_attempts proposals in a row are rejected.
 Scenario GenerateScenario(const ScenarioParams& params, uint64_t seed);
 
-// Seeds of training and evaluation never overlap: the seed is
-// SplitMix64Hash(SplitMix64Hash(base) ^ index) (core/random.h) with the top bit cleared for
-// training and set for evaluation.
-enum class SeedDomain { kTrain, kEval };
+// Three seed domains that never share a seed: training episodes; validation, the scenarios
+// every choice made about training reads (stage-end figures, hyper-parameters, the version to
+// serve); and evaluation, the held-out scenarios whose figures are reported. The seed of
+// episode `index` starts from h = SplitMix64Hash(SplitMix64Hash(base) ^ index)
+// (core/random.h):
+//   evaluation  h with the top bit set;
+//   validation  the block of seeds whose top 24 bits are 0x7fffff (2^40 seeds), h's low 40
+//               bits in it;
+//   training    h with the top bit cleared, outside the validation block: the one h in 2^23
+//               that lands in it is hashed again (SplitMix64Hash, top bit cleared) until it
+//               leaves it.
+// So evaluation and training seeds keep the values they had before validation had a domain of
+// its own, but for that one in 2^23.
+enum class SeedDomain { kTrain, kEval, kValidate };
 uint64_t ScenarioSeed(SeedDomain domain, uint64_t base_seed, uint64_t episode_index);
+// The domain `seed` belongs to (every seed belongs to exactly one).
+SeedDomain SeedDomainOf(uint64_t seed);
+// "train", "validate", "evaluate": the names model.json and the flags use.
+const char* SeedDomainName(SeedDomain domain);
 
 // The held-out set every front door flies for `seed`: scenario i is GenerateScenario of
 // `agents` UAVs (`non_cooperative` of them taking no advice) with
-// ScenarioSeed(kEval, seed, i), i in [0, count).
-std::vector<Scenario> EvalScenarios(int agents, int count, uint64_t seed, int non_cooperative);
+// ScenarioSeed(domain, seed, i), i in [0, count). The reported figures use kEval; the
+// trainer's choices kValidate.
+std::vector<Scenario> EvalScenarios(int agents, int count, uint64_t seed, int non_cooperative,
+                                    SeedDomain domain = SeedDomain::kEval);
 
 }  // namespace uavcr
 

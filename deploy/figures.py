@@ -20,12 +20,13 @@ MODELS = [2, 3, 4]  # the versions the README compares
 SERVED = 4
 
 
-def run_eval(build, model, agents, episodes, seed, non_cooperative=0, extra=()):
+def run_eval(build, model, agents, episodes, seed, non_cooperative=0, extra=(),
+             domain="evaluate"):
     with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as f:
         out = f.name
     cmd = [os.path.join(build, "bin", "uavcr-train"), "eval", "--model", model,
            "--agents", str(agents), "--episodes", str(episodes), "--seed", str(seed),
-           "--non-cooperative", str(non_cooperative), "--json", out,
+           "--non-cooperative", str(non_cooperative), "--domain", domain, "--json", out,
            # The method's figures: the policies alone (README "Routes and resumption" has
            # theirs with resumption).
            "--resume", "off", *extra]
@@ -64,10 +65,18 @@ def update_model_json(build, models):
             info = json.load(f)
         cache = {}
         for fig in info.get("evaluation", []):
-            key = (fig["agents"], fig["episodes"], fig["seed"], fig.get("non_cooperative", 0))
-            if key not in cache:
-                cache[key] = run_eval(build, os.path.dirname(path), *key)
-            measured = cache[key][fig["policy"]]
+            if fig.get("stage"):
+                # A mixed stage's validation set: the trainer draws it, eval cannot.
+                print(f"figures: {path}: kept {fig['policy']} on {fig['stage']} as trained",
+                      file=sys.stderr)
+                continue
+            # Files from before the validation domain hold evaluation-domain figures.
+            domain = fig.get("domain") or "evaluate"
+            key = (fig["agents"], fig["episodes"], int(fig["seed"]), fig.get("non_cooperative", 0))
+            if (key, domain) not in cache:
+                cache[(key, domain)] = run_eval(build, os.path.dirname(path), *key,
+                                                domain=domain)
+            measured = cache[(key, domain)][fig["policy"]]
             for k in FIGURE_KEYS:
                 fig[k] = measured[k]
         with open(path, "w") as f:

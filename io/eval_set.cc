@@ -16,6 +16,7 @@ absl::StatusOr<EvalSet> MakeEvalSet(const EvalSetSpec& spec) {
   }
   EvalSet set;
   set.seed = spec.seed;
+  set.domain = spec.domain;
   if (spec.scenarios_file.empty()) {
     if (spec.agents < 2) {
       return absl::InvalidArgumentError(absl::StrCat("--agents=", spec.agents, " is below 2"));
@@ -25,8 +26,12 @@ absl::StatusOr<EvalSet> MakeEvalSet(const EvalSetSpec& spec) {
           "--non-cooperative=", spec.non_cooperative, " must be in [0, --agents=", spec.agents,
           "): a scenario needs a UAV that takes advice"));
     }
+    if (spec.domain == SeedDomain::kTrain) {
+      return absl::InvalidArgumentError("an evaluation set never flies training seeds");
+    }
     try {
-      set.scenarios = EvalScenarios(spec.agents, spec.episodes, spec.seed, spec.non_cooperative);
+      set.scenarios =
+          EvalScenarios(spec.agents, spec.episodes, spec.seed, spec.non_cooperative, spec.domain);
     } catch (const std::exception& e) {
       return absl::InternalError(absl::StrCat("scenario generation failed: ", e.what()));
     }

@@ -1,6 +1,7 @@
 // The evaluation set of every front door (`uavcr-train eval`, `uavcr-baselines`,
 // `uavcr-sim fly` and `uavcr-sim scenarios`): generated from a seed (core's EvalScenarios:
-// the held-out seed domain) or read from a scenario file (io/scenario_file.h).
+// the held-out evaluation seed domain, or the validation domain when asked) or read from a
+// scenario file (io/scenario_file.h).
 //
 // One rule for both sources: every scenario holds at least one UAV that takes advice. For a
 // generated set that is agents >= 2 and 0 <= non_cooperative < agents; for a file, every
@@ -30,6 +31,9 @@ struct EvalSetSpec {
   int episodes = 1000;
   uint64_t seed = 1;
   int non_cooperative = 0;
+  // Of a generated set: kEval for the figures that are reported, kValidate for choices
+  // (hyper-parameters, the version to serve). Never kTrain.
+  SeedDomain domain = SeedDomain::kEval;
   std::string scenarios_file;  // empty: generated
   // The flag that sets `episodes`, as its error names it (`uavcr-sim scenarios`: "count").
   std::string episodes_flag = "episodes";
@@ -44,6 +48,7 @@ struct EvalSet {
   int agents = 0;
   int non_cooperative = 0;
   uint64_t seed = 0;  // the spec's (unused by a file)
+  SeedDomain domain = SeedDomain::kEval;  // the spec's (unused by a file)
 };
 
 // INVALID_ARGUMENT when the spec or the file breaks the rule; the file's own errors

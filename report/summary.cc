@@ -69,6 +69,7 @@ std::string EvalReportsJson(const std::vector<EvalReport>& reports) {
     j.Field("seed", r.seed);
     j.Field("non_cooperative", r.non_cooperative);
     j.Field("scenarios", r.scenarios);
+    if (!r.domain.empty()) j.Field("domain", r.domain);
     j.Key("policies").BeginObject();
     for (const PolicyResult& p : r.policies) {
       j.Key(p.policy).BeginObject();

@@ -28,6 +28,7 @@ add_library(uavcr_trainer_train STATIC
   eigen_learner.cc
   environment.cc
   episode_log.cc
+  episode_mix.cc
   eval_command.cc
   gloo_rank_group.cc
   learner.cc

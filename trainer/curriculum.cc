@@ -1,8 +1,9 @@
 #include "trainer/curriculum.h"
 
+#include <charconv>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <set>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -12,33 +13,116 @@
 namespace uavcr::trainer {
 namespace {
 
-absl::Status CheckStage(const Stage& s, const std::string& where) {
-  if (s.agents < 2) {
-    return absl::InvalidArgumentError(absl::StrCat(where, ": agents=", s.agents, " is below 2"));
+constexpr char kKnownFields[] = "K, nc=K, nc-share=P, city=P, density=D";
+
+absl::Status Error(const std::string& where, const std::string& what) {
+  return absl::InvalidArgumentError(absl::StrCat(where, ": ", what));
+}
+
+// The shortest text that reads back as the same double.
+std::string Number(double v) {
+  char buf[32];
+  const auto end = std::to_chars(buf, buf + sizeof(buf), v).ptr;
+  return std::string(buf, end);
+}
+
+absl::Status ParseAgents(absl::string_view field, const std::string& where, Stage* s) {
+  std::vector<absl::string_view> range = absl::StrSplit(field, '-');
+  if (range.size() > 2 || !absl::SimpleAtoi(range[0], &s->agents) ||
+      !absl::SimpleAtoi(range.back(), &s->agents_max)) {
+    return Error(where, absl::StrCat("agents \"", field, "\" is neither N nor LO-HI"));
   }
+  if (s->agents < 2) return Error(where, absl::StrCat("agents=", s->agents, " is below 2"));
+  if (s->agents_max < s->agents) {
+    return Error(where, absl::StrCat("agents ", field, ": the range's end is below its start"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ParseShare(absl::string_view key, absl::string_view value, bool below_one,
+                        const std::string& where, double* share) {
+  if (!absl::SimpleAtod(value, share) || !(*share >= 0.0) ||
+      (below_one ? !(*share < 1.0) : !(*share <= 1.0))) {
+    return Error(where,
+                 absl::StrCat(key, "=", value, " must be a share in [0, 1", below_one ? ")" : "]"));
+  }
+  return absl::OkStatus();
+}
+
+// One FIELD of the grammar (curriculum.h); `index` is its position after EPISODES.
+absl::Status ParseField(absl::string_view field, int index, const std::string& where,
+                        std::set<std::string>* seen, Stage* s) {
+  const size_t eq = field.find('=');
+  if (eq == absl::string_view::npos) {
+    if (index != 0) {
+      return Error(where, absl::StrCat("\"", field,
+                                       "\": a bare count of non-cooperative UAVs "
+                                       "goes right after the episodes (else write nc=K)"));
+    }
+    if (!absl::SimpleAtoi(field, &s->non_cooperative)) {
+      return Error(where,
+                   absl::StrCat("\"", field, "\" is not an integer (fields: ", kKnownFields, ")"));
+    }
+    seen->insert("nc");
+    return absl::OkStatus();
+  }
+  const std::string key(field.substr(0, eq));
+  const absl::string_view value = field.substr(eq + 1);
+  if (!seen->insert(key).second) return Error(where, absl::StrCat(key, "= is given twice"));
+  if (key == "nc") {
+    if (!absl::SimpleAtoi(value, &s->non_cooperative)) {
+      return Error(
+          where, absl::StrCat("nc=", value, ": a count is a whole number (a share is nc-share=P)"));
+    }
+    return absl::OkStatus();
+  }
+  if (key == "nc-share") return ParseShare(key, value, true, where, &s->non_cooperative_share);
+  if (key == "city") return ParseShare(key, value, false, where, &s->city_share);
+  if (key == "density") {
+    if (!absl::SimpleAtod(value, &s->density_per_km2) ||
+        !(s->density_per_km2 > 0.0 && s->density_per_km2 <= kPatchMaxDensityPerKm2)) {
+      return Error(where, absl::StrCat("density=", value, " must be in (0, ",
+                                       Number(kPatchMaxDensityPerKm2), "] UAVs per km^2"));
+    }
+    return absl::OkStatus();
+  }
+  return Error(where, absl::StrCat("unknown field \"", field, "\" (fields: ", kKnownFields, ")"));
+}
+
+// Checks across fields.
+absl::Status CheckStage(const Stage& s, const std::set<std::string>& seen,
+                        const std::string& where) {
   if (s.episodes <= 0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(where, ": episodes=", s.episodes, " must be positive"));
+    return Error(where, absl::StrCat("episodes=", s.episodes, " must be positive"));
   }
   if (s.non_cooperative < 0 || s.non_cooperative >= s.agents) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(where, ": non_cooperative=", s.non_cooperative, " must be in [0, agents)"));
+    return Error(where, absl::StrCat("non_cooperative=", s.non_cooperative, " must be in [0, ",
+                                     s.agents, "): every episode needs a UAV that takes advice"));
+  }
+  if (seen.count("nc") > 0 && seen.count("nc-share") > 0) {
+    return Error(where, "a count and a share of non-cooperative UAVs: give one of them");
+  }
+  if (seen.count("density") > 0 && !(s.city_share > 0.0)) {
+    return Error(where, "density= sets the city patches: it needs city=P with P > 0");
   }
   return absl::OkStatus();
 }
 
 absl::StatusOr<Stage> ParseFields(const std::vector<std::string>& fields,
                                   const std::string& where) {
-  if (fields.size() < 2 || fields.size() > 3) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(where, ": expected agents, episodes[, non_cooperative]"));
-  }
+  if (fields.size() < 2) return Error(where, "expected agents:episodes[:field]...");
   Stage s;
-  if (!absl::SimpleAtoi(fields[0], &s.agents) || !absl::SimpleAtoi(fields[1], &s.episodes) ||
-      (fields.size() == 3 && !absl::SimpleAtoi(fields[2], &s.non_cooperative))) {
-    return absl::InvalidArgumentError(absl::StrCat(where, ": not an integer"));
+  if (auto st = ParseAgents(fields[0], where, &s); !st.ok()) return st;
+  if (!absl::SimpleAtoi(fields[1], &s.episodes)) {
+    return Error(where, absl::StrCat("episodes \"", fields[1], "\" is not an integer"));
   }
-  if (auto st = CheckStage(s, where); !st.ok()) return st;
+  std::set<std::string> seen;
+  for (size_t i = 2; i < fields.size(); ++i) {
+    if (auto st = ParseField(fields[i], static_cast<int>(i - 2), where, &seen, &s); !st.ok()) {
+      return st;
+    }
+  }
+  if (auto st = CheckStage(s, seen, where); !st.ok()) return st;
   return s;
 }
 
@@ -88,12 +172,28 @@ absl::StatusOr<std::vector<Stage>> CurriculumFromArg(const std::string& arg) {
   return ParseCurriculum(arg);
 }
 
+std::string StageToString(const Stage& s) {
+  std::string out = absl::StrCat(s.agents);
+  if (s.agents_max != s.agents) absl::StrAppend(&out, "-", s.agents_max);
+  absl::StrAppend(&out, ":", s.episodes);
+  if (s.non_cooperative > 0) absl::StrAppend(&out, ":", s.non_cooperative);
+  if (s.non_cooperative_share > 0.0) {
+    absl::StrAppend(&out, ":nc-share=", Number(s.non_cooperative_share));
+  }
+  if (s.city_share > 0.0) {
+    absl::StrAppend(&out, ":city=", Number(s.city_share));
+    if (s.density_per_km2 != kPatchDensityPerKm2) {
+      absl::StrAppend(&out, ":density=", Number(s.density_per_km2));
+    }
+  }
+  return out;
+}
+
 std::string CurriculumToString(const std::vector<Stage>& stages) {
   std::string out;
   for (size_t i = 0; i < stages.size(); ++i) {
     if (i > 0) out += ",";
-    absl::StrAppend(&out, stages[i].agents, ":", stages[i].episodes);
-    if (stages[i].non_cooperative > 0) absl::StrAppend(&out, ":", stages[i].non_cooperative);
+    out += StageToString(stages[i]);
   }
   return out;
 }

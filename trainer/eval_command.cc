@@ -29,7 +29,7 @@ using E = EvalCommandOptions;
 absl::Status CheckEval(const cli::ParseContext& context, E& o) {
   if (o.model_dir.empty()) return absl::InvalidArgumentError("--model DIR is required");
   if (!o.scenarios_path.empty()) {
-    o.ignored = context.GivenAmong({"agents", "non-cooperative", "seed"});
+    o.ignored = context.GivenAmong({"agents", "non-cooperative", "seed", "domain"});
   }
   return absl::OkStatus();
 }
@@ -44,6 +44,10 @@ cli::FlagTable<E> MakeEvalFlags() {
       .Int("episodes", "E", "held-out scenarios (with --scenarios: at most this many)",
            &E::episodes, {.lo = 1})
       .Int("seed", "S", "evaluation seed (evaluation seed domain: never a training seed)", &E::seed)
+      .Enum("domain",
+            "seed domain of the generated scenarios: evaluate (the figures to report) or "
+            "validate (for choosing hyper-parameters and versions)",
+            &E::domain, {SeedDomain::kEval, SeedDomain::kValidate}, SeedDomainName)
       .Int("non-cooperative", "K", "UAVs of each scenario that take no advice", &E::non_cooperative)
       .Double("lookahead", "SECONDS", "look-ahead of the conflict graph, seconds", &E::lookahead_s)
       .DefaultMeans("(the model's)")
@@ -156,9 +160,12 @@ absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
   report.policies = results;
   report.resume = o.resume;
   out << report::FormatEvalTable({report});
-  out << absl::StrFormat("(%d policies x %d episodes of %s in %.2f s)\n", results.size(),
-                         scenarios.size(),
-                         o.scenarios_path.empty() ? "generated scenarios" : set.source, wall);
+  out << absl::StrFormat(
+      "(%d policies x %d episodes of %s in %.2f s)\n", results.size(), scenarios.size(),
+      o.scenarios_path.empty()
+          ? absl::StrCat("generated scenarios (", SeedDomainName(set.domain), " domain)")
+          : set.source,
+      wall);
   if (!o.svg_dir.empty()) {
     const auto dgn = MakeEvaluated(policies, kDgnPolicyName, model->separation, o.resume);
     if (auto st = WriteEpisodeSvgs(*dgn, scenarios, sim, o, out); !st.ok()) return st;
@@ -181,6 +188,7 @@ int RunEvalCommand(const EvalCommandOptions& options, std::ostream& out, std::os
   spec.agents = options.agents;
   spec.episodes = options.episodes;
   spec.seed = options.seed;
+  spec.domain = options.domain;
   spec.non_cooperative = options.non_cooperative;
   spec.scenarios_file = options.scenarios_path;
   absl::StatusOr<io::EvalSet> set = io::MakeEvalSet(spec);

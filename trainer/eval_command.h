@@ -1,10 +1,11 @@
 // `uavcr-train eval`: greedy evaluation of a model directory (loaded through
 // model::LoadModel: the same Eigen DgnPolicy the service serves) against `mvp`,
 // `mvp_continuous` and `none` on the same held-out scenarios: generated ones of the
-// evaluation seed domain, or those of a scenario file (--scenarios, the JSON that
+// evaluation seed domain (--domain validate: of the validation domain, for choices that must
+// not read the reported figures), or those of a scenario file (--scenarios, the JSON that
 // `uavcr-sim scenarios` writes and `uavcr-sim fly --scenarios` flies). Prints the table of
 // report/summary.h; --json writes its JSON (keys agents, episodes, seed, non_cooperative,
-// scenarios,
+// scenarios, domain (generated sets),
 // policies.{dgn,mvp,mvp_continuous,none}.{solved_rate, los_per_episode,
 // los_steps_per_episode, nmac_episodes, mean_abs_deviation_deg, ...}).
 #ifndef UAVCR_TRAINER_EVAL_COMMAND_H_
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "cli/flag_table.h"
+#include "core/scenario.h"
 
 namespace uavcr::trainer {
 
@@ -24,6 +26,7 @@ struct EvalCommandOptions {
   int agents = 3;
   int episodes = 1000;  // with a file: at most this many of its scenarios
   uint64_t seed = 1;
+  SeedDomain domain = SeedDomain::kEval;  // kEval or kValidate
   int non_cooperative = 0;
   double lookahead_s = 0.0;           // 0: the model's
   double baseline_lookahead_s = 0.0;  // > 0: also mvp at this look-ahead

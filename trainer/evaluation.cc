@@ -9,6 +9,7 @@ report::EvalReport ReportOf(const io::EvalSet& set) {
   report.seed = set.seed;
   report.non_cooperative = set.non_cooperative;
   report.scenarios = set.source;
+  if (set.source == "generated") report.domain = SeedDomainName(set.domain);
   return report;
 }
 

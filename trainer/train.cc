@@ -19,9 +19,9 @@
 #include "core/params.h"
 #include "core/random.h"
 #include "core/scenario.h"
-#include "io/eval_set.h"
 #include "model/model_writer.h"
 #include "trainer/episode_log.h"
+#include "trainer/episode_mix.h"
 #include "trainer/evaluation.h"
 #include "trainer/plots.h"
 #include "trainer/replay_buffer.h"
@@ -120,18 +120,27 @@ double Epsilon(const TrainOptions& o, int stage, int stage_episode) {
   return std::max(o.eps_end, start + (o.eps_end - start) * f);
 }
 
-uavcr::v1::EvaluationFigures Figures(const report::PolicyResult& r, const io::EvalSetSpec& setup) {
+// The validation set of a stage's end: episodes 0..stage.episodes-1 of the stage's mix in the
+// validation domain.
+struct StageValidation {
+  Stage stage;  // its episodes: the set's size
+  uint64_t seed = 0;
+};
+
+uavcr::v1::EvaluationFigures Figures(const report::PolicyResult& r, const StageValidation& setup) {
   uavcr::v1::EvaluationFigures f;
   f.set_policy(r.policy);
-  f.set_agents(setup.agents);
-  f.set_episodes(setup.episodes);
+  f.set_agents(setup.stage.agents);
+  f.set_episodes(setup.stage.episodes);
   f.set_seed(setup.seed);
+  f.set_domain(SeedDomainName(SeedDomain::kValidate));
+  if (setup.stage.Mixed()) f.set_stage(StageToString(setup.stage));
   f.set_solved_rate(r.summary.solved_rate);
   f.set_los_per_episode(r.summary.los_per_episode);
   f.set_los_steps_per_episode(r.summary.los_steps_per_episode);
   f.set_nmac_episodes(r.summary.nmac_episodes);
   f.set_mean_abs_deviation_deg(r.summary.mean_abs_deviation_deg);
-  f.set_non_cooperative(setup.non_cooperative);
+  f.set_non_cooperative(setup.stage.non_cooperative);
   return f;
 }
 
@@ -181,12 +190,12 @@ class Trainer {
 
   absl::Status FinishStage(int stage_index);
   // FinishStage's steps, in order.
-  io::EvalSetSpec StageEvalSetup(int stage_index) const;
-  std::vector<report::PolicyResult> EvaluateStage(const io::EvalSetSpec& setup);
+  StageValidation StageEvalSetup(int stage_index) const;
+  std::vector<report::PolicyResult> EvaluateStage(const StageValidation& setup);
   int SolvedInTraining(int stage_index) const;
-  void ReportStage(int stage_index, const io::EvalSetSpec& setup,
+  void ReportStage(int stage_index, const StageValidation& setup,
                    const std::vector<report::PolicyResult>& results, int solved_in_training);
-  absl::Status PublishStage(int stage_index, const io::EvalSetSpec& setup,
+  absl::Status PublishStage(int stage_index, const StageValidation& setup,
                             const std::vector<report::PolicyResult>& results,
                             int solved_in_training);
   void SetProvenance(int stage_index, uavcr::v1::ModelInfo* info) const;
@@ -429,20 +438,19 @@ void Trainer::FlyEpisode(int s, int offset, bool learn_inline, EpisodeUpdates* u
   }
 }
 
-// The stage's scenario for episode p_.global_episode + offset, with o_.non_cooperative UAVs
-// in a share of the episodes when the stage has none of its own.
+// The stage's scenario for episode p_.global_episode + offset (trainer/episode_mix.h), with
+// o_.non_cooperative UAVs in a share of the episodes when the stage has none of its own.
 Scenario Trainer::DrawScenario(const Stage& stage, int offset, int* non_cooperative) {
-  ScenarioParams sp;
-  sp.target = stage.agents;
-  sp.non_cooperative = stage.non_cooperative;
-  if (stage.non_cooperative == 0 && o_.non_cooperative > 0 &&
+  Scenario scenario =
+      StageScenario(stage, SeedDomain::kTrain, o_.seed,
+                    static_cast<uint64_t>(p_.global_episode) + static_cast<uint64_t>(offset));
+  // The draw from rng_ as it always was: only for stages without non-cooperative UAVs.
+  if (stage.non_cooperative == 0 && stage.non_cooperative_share == 0.0 && o_.non_cooperative > 0 &&
       UniformReal(rng_, 0.0, 1.0) < o_.non_cooperative_share) {
-    sp.non_cooperative = std::min(o_.non_cooperative, stage.agents - 1);
+    SetNonCooperative(std::min(o_.non_cooperative, scenario.traffic.size() - 1), &scenario.traffic);
   }
-  *non_cooperative = sp.non_cooperative;
-  return GenerateScenario(
-      sp, ScenarioSeed(SeedDomain::kTrain, o_.seed,
-                       static_cast<uint64_t>(p_.global_episode) + static_cast<uint64_t>(offset)));
+  *non_cooperative = scenario.traffic.non_cooperative();
+  return scenario;
 }
 
 EpisodeRow Trainer::StartRow(int s, int offset, double eps, const Scenario& scenario,
@@ -453,7 +461,7 @@ EpisodeRow Trainer::StartRow(int s, int offset, double eps, const Scenario& scen
   EpisodeRow row;
   row.episode = p_.global_episode + offset;
   row.stage = s;
-  row.agents = o_.curriculum[s].agents;
+  row.agents = scenario.traffic.size();
   row.non_cooperative = non_cooperative;
   row.epsilon = eps;
   row.unmitigated_los = unmitigated.los_events;
@@ -583,7 +591,7 @@ absl::Status Trainer::Checkpoint() {
 }
 
 absl::Status Trainer::FinishStage(int s) {
-  const io::EvalSetSpec setup = StageEvalSetup(s);
+  const StageValidation setup = StageEvalSetup(s);
   const std::vector<report::PolicyResult> results = EvaluateStage(setup);
   const int solved_in_training = SolvedInTraining(s);
   ReportStage(s, setup, results, solved_in_training);
@@ -591,26 +599,24 @@ absl::Status Trainer::FinishStage(int s) {
   return PublishStage(s, setup, results, solved_in_training);
 }
 
-io::EvalSetSpec Trainer::StageEvalSetup(int s) const {
-  const Stage& stage = o_.curriculum[s];
-  io::EvalSetSpec setup;
-  setup.agents = stage.agents;
-  setup.episodes = o_.stage_eval_episodes;
-  setup.seed = o_.eval_seed;
-  setup.non_cooperative = stage.non_cooperative;
+StageValidation Trainer::StageEvalSetup(int s) const {
+  StageValidation setup;
+  setup.stage = o_.curriculum[s];
+  setup.stage.episodes = o_.stage_eval_episodes;
+  setup.seed = o_.validation_seed;
   return setup;
 }
 
-// Quick greedy evaluation on held-out seeds (the same DgnPolicy the loader builds), beside
-// mvp and none; nothing with no episodes.
-std::vector<report::PolicyResult> Trainer::EvaluateStage(const io::EvalSetSpec& setup) {
+// Quick greedy validation (the same DgnPolicy the loader builds), beside mvp and none, on the
+// stage's mix in the validation domain; nothing with no episodes.
+std::vector<report::PolicyResult> Trainer::EvaluateStage(const StageValidation& setup) {
   SimOptions sim = env_.sim_options();
   const std::vector<Scenario> scenarios =
-      EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
+      StageScenarios(setup.stage, SeedDomain::kValidate, setup.seed, setup.stage.episodes);
   DgnPolicy dgn(acting_, o_.env.features, o_.env.separation);
   const MvpPolicy mvp;
   std::vector<report::PolicyResult> results;
-  if (setup.episodes > 0) {
+  if (setup.stage.episodes > 0) {
     results.push_back(EvaluatePolicy(dgn, scenarios, sim));
     results.push_back(EvaluatePolicy(mvp, scenarios, sim));
     results.push_back(EvaluatePolicy(none_, scenarios, sim));
@@ -628,13 +634,13 @@ int Trainer::SolvedInTraining(int s) const {
 }
 
 // The stage's summary on stderr and in <out>/stage<k>_eval.txt.
-void Trainer::ReportStage(int s, const io::EvalSetSpec& setup,
+void Trainer::ReportStage(int s, const StageValidation& setup,
                           const std::vector<report::PolicyResult>& results,
                           int solved_in_training) {
   const Stage& stage = o_.curriculum[s];
-  std::string summary =
-      absl::StrFormat("stage %d (%d UAVs, %d episodes) greedy eval on %d held-out scenarios:\n",
-                      s + 1, stage.agents, stage.episodes, setup.episodes);
+  std::string summary = absl::StrFormat(
+      "stage %d (%s) greedy validation on %d scenarios of the validation domain (seed %d):\n",
+      s + 1, StageToString(stage), setup.stage.episodes, setup.seed);
   for (const report::PolicyResult& r : results) {
     absl::StrAppendFormat(&summary,
                           "  %-5s solved %.3f  LoS/ep %.3f  LoS steps/ep %.2f  NMAC eps %d  "
@@ -651,7 +657,7 @@ void Trainer::ReportStage(int s, const io::EvalSetSpec& setup,
 
 // The stage's model as the next version under the model root: architecture, features,
 // action set and separation of the acting network, provenance, the stage's evaluation.
-absl::Status Trainer::PublishStage(int s, const io::EvalSetSpec& setup,
+absl::Status Trainer::PublishStage(int s, const StageValidation& setup,
                                    const std::vector<report::PolicyResult>& results,
                                    int solved_in_training) {
   const Stage& stage = o_.curriculum[s];
@@ -681,10 +687,10 @@ absl::Status Trainer::PublishStage(int s, const io::EvalSetSpec& setup,
   SetProvenance(s, &info);
   for (const report::PolicyResult& r : results) *info.add_evaluation() = Figures(r, setup);
   info.set_description(absl::StrFormat(
-      "DGN trained by uavcr-train: stage %d of %d (%d UAVs), %d episodes in total; %d / %d "
+      "DGN trained by uavcr-train: stage %d of %d (%s), %d episodes in total; %d / %d "
       "training episodes of this stage without LoS",
-      s + 1, o_.curriculum.size(), stage.agents, info.training().episodes(), solved_in_training,
-      stage.episodes));
+      s + 1, o_.curriculum.size(), StageToString(stage), info.training().episodes(),
+      solved_in_training, stage.episodes));
   model::WriteModelOptions wo;
   wo.overwrite = o_.first_version > 0;
   auto dir = model::WriteModelVersion(o_.model_root, info, learner_->Export(), wo);
@@ -695,17 +701,24 @@ absl::Status Trainer::PublishStage(int s, const io::EvalSetSpec& setup,
   return absl::OkStatus();
 }
 
-// How the model of stage `s` was trained: seed, curriculum up to it, revision, command,
-// hyperparameters, parent version.
+// How the model of stage `s` was trained: the training and validation seeds, curriculum up
+// to it, revision, command, hyperparameters, parent version.
 void Trainer::SetProvenance(int s, uavcr::v1::ModelInfo* info) const {
   auto* tr = info->mutable_training();
   tr->set_seed(o_.seed);
+  tr->set_validation_seed(o_.validation_seed);
   int episodes = 0;
   for (int k = 0; k <= s; ++k) {
     auto* cs = tr->add_curriculum();
     cs->set_agents(o_.curriculum[k].agents);
     cs->set_episodes(o_.curriculum[k].episodes);
     cs->set_non_cooperative(o_.curriculum[k].non_cooperative);
+    cs->set_agents_max(o_.curriculum[k].agents_max);
+    cs->set_non_cooperative_share(o_.curriculum[k].non_cooperative_share);
+    cs->set_city_share(o_.curriculum[k].city_share);
+    if (o_.curriculum[k].city_share > 0.0) {
+      cs->set_patch_density_per_km2(o_.curriculum[k].density_per_km2);
+    }
     episodes += o_.curriculum[k].episodes;
   }
   tr->set_episodes(episodes);

@@ -1,10 +1,13 @@
 // `uavcr-train train`: DQN training of the DGN over a curriculum (SPEC §8, §9). Each stage
 // starts from the previous stage's weights and ends by publishing its model as the next
-// consecutive version under <model_root>/<name>/, after a quick greedy evaluation.
+// consecutive version under <model_root>/<name>/, after a quick greedy validation: the
+// stage's own mix (trainer/episode_mix.h) drawn from the validation seed domain, never from
+// the evaluation domain whose figures are reported (core/scenario.h).
 //
 // Reproducible: the same options and seed give the same episodes (torch::manual_seed for
 // the initial weights; our own generator for epsilon-greedy and replay sampling; scenarios
-// from the training seed domain). Acting uses the Eigen forward on exported weights.
+// from the training seed domain, trainer/episode_mix.h). Acting uses the Eigen forward on
+// exported weights.
 #ifndef UAVCR_TRAINER_TRAIN_H_
 #define UAVCR_TRAINER_TRAIN_H_
 
@@ -40,13 +43,15 @@ struct TrainOptions {
   double eps_end = 0.05;
   int eps_decay_episodes = 2000;    // linear, per stage
   double eps_start_finetune = 0.3;  // stages after the first start here
-  int non_cooperative = 0;          // mixed into episodes with probability non_coop_share
+  // Mixed into the episodes of stages with no non-cooperative UAVs of their own (neither a
+  // count nor a share), with probability non_cooperative_share.
+  int non_cooperative = 0;
   double non_cooperative_share = 0.5;
   int checkpoint_every = 0;      // episodes; 0: only at stage ends
   std::filesystem::path resume;  // a previous --out dir to continue from
   int max_episodes = 0;          // > 0: checkpoint and stop after this many episodes of this run
-  int stage_eval_episodes = 200;
-  uint64_t eval_seed = 1;
+  int stage_eval_episodes = 200;  // of the validation set at each stage's end
+  uint64_t validation_seed = 1;   // base seed of the validation domain
   bool progress = true;
   std::string command_line;
   std::vector<std::string> hyperparameters;  // key=value, recorded in the model

@@ -125,7 +125,10 @@ cli::FlagTable<O> MakeTable() {
   cli::FlagTable<O> t("uavcr-train train", kAbout, "", Defaults());
   t.Custom(
        "curriculum", "STAGES",
-       "stages agents:episodes[:non_cooperative],... or a file of such lines",
+       "stages AGENTS:EPISODES[:FIELD]... joined by commas, or a file of such lines; AGENTS N "
+       "or LO-HI (drawn per episode); FIELD K or nc=K (non-cooperative UAVs), nc-share=P "
+       "(drawn per episode), city=P (share of city patches), density=D (their UAVs/km^2); "
+       "e.g. 3:10000,2-10:5000:nc-share=0.3:city=0.5",
        [](absl::string_view v, O& o) -> absl::Status {
          auto stages = CurriculumFromArg(std::string(v));
          if (!stages.ok()) return stages.status();
@@ -133,7 +136,9 @@ cli::FlagTable<O> MakeTable() {
          return absl::OkStatus();
        },
        [](const O& o) { return CurriculumToString(o.train.curriculum); })
-      .Int("seed", "S", "seed of scenarios, initial weights, exploration and replay sampling",
+      .Int("seed", "S",
+           "seed of the training scenarios (training seed domain), initial weights, "
+           "exploration and replay sampling",
            Train(&TrainOptions::seed))
       .String("out", "DIR", "directory for episodes.csv, plots, checkpoints",
               Train(&TrainOptions::out_dir))
@@ -197,7 +202,8 @@ cli::FlagTable<O> MakeTable() {
       .Double("lookahead", "SECONDS", "look-ahead of the conflict graph, seconds (> 0)",
               Separation(&SeparationParams::lookahead_s))
       .Provenance()
-      .Int("non-cooperative", "K", "mix in K non-cooperative UAVs",
+      .Int("non-cooperative", "K",
+           "mix in K non-cooperative UAVs (stages with no non-cooperative UAVs of their own)",
            Train(&TrainOptions::non_cooperative))
       .Provenance()
       .Double("non-cooperative-share", "P", "share of episodes with the K non-cooperative UAVs",
@@ -233,10 +239,13 @@ cli::FlagTable<O> MakeTable() {
               Train(&TrainOptions::resume))
       .Int("max-episodes", "N", "stop (with a checkpoint) after N episodes of this run (0: no)",
            Train(&TrainOptions::max_episodes))
-      .Int("stage-eval-episodes", "N", "greedy held-out episodes at the end of each stage",
+      .Int("stage-eval-episodes", "N",
+           "greedy validation episodes of the stage's mix at the end of each stage",
            Train(&TrainOptions::stage_eval_episodes))
-      .Int("eval-seed", "S", "seed of the held-out evaluation scenarios",
-           Train(&TrainOptions::eval_seed))
+      .Int("validation-seed", "S",
+           "seed of the stage-end validation scenarios (validation seed domain: never a "
+           "training or an evaluation seed)",
+           Train(&TrainOptions::validation_seed))
       .Switch("progress", "live progress line on stderr (--progress=false: none)",
               Train(&TrainOptions::progress))
       .Int("ranks", "N",

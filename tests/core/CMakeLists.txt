@@ -1,6 +1,7 @@
 # One test binary per file of core/.
 foreach(stem
     angles_test
+    city_patch_test
     bluesky_vectors_test
     conflict_graph_test
     cpa_test

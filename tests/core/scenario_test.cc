@@ -34,6 +34,47 @@ TEST(ScenarioSeedTest, TrainAndEvalDomainsAreDisjoint) {
   EXPECT_EQ(seen.size(), 6000u);
 }
 
+// Issue 13: a seed belongs to one domain, so training, validation and evaluation never fly
+// the same scenario, whatever the base seeds and indices.
+TEST(ScenarioSeedTest, TheThreeDomainsNeverShareASeed) {
+  const SeedDomain domains[] = {SeedDomain::kTrain, SeedDomain::kValidate, SeedDomain::kEval};
+  std::set<uint64_t> seen;
+  int drawn = 0;
+  for (uint64_t base : {0ULL, 1ULL, 2ULL, 12345ULL, ~0ULL}) {
+    for (uint64_t i = 0; i < 2000; ++i) {
+      for (SeedDomain d : domains) {
+        const uint64_t seed = ScenarioSeed(d, base, i);
+        EXPECT_EQ(SeedDomainOf(seed), d) << SeedDomainName(d) << " base " << base << " i " << i;
+        seen.insert(seed);
+        ++drawn;
+      }
+    }
+  }
+  EXPECT_EQ(static_cast<int>(seen.size()), drawn);
+}
+
+// The training domain keeps the values it had before validation had a domain: the seed of
+// the scenarios every training run flew (checked against the formula of the two-domain days).
+TEST(ScenarioSeedTest, TrainingAndEvaluationSeedsKeepTheirValues) {
+  for (uint64_t base : {1ULL, 7ULL}) {
+    for (uint64_t i = 0; i < 1000; ++i) {
+      const uint64_t h = SplitMix64Hash(SplitMix64Hash(base) ^ i);
+      EXPECT_EQ(ScenarioSeed(SeedDomain::kTrain, base, i), h & ~(1ULL << 63));
+      EXPECT_EQ(ScenarioSeed(SeedDomain::kEval, base, i), h | (1ULL << 63));
+    }
+  }
+}
+
+TEST(ScenarioSeedTest, ValidationSetsDifferFromEvaluationSets) {
+  const std::vector<Scenario> eval = EvalScenarios(4, 20, 1, 0);
+  const std::vector<Scenario> validate = EvalScenarios(4, 20, 1, 0, SeedDomain::kValidate);
+  ASSERT_EQ(validate.size(), 20u);
+  for (size_t i = 0; i < eval.size(); ++i) {
+    EXPECT_EQ(SeedDomainOf(validate[i].seed), SeedDomain::kValidate);
+    EXPECT_NE(eval[i].traffic.uavs[0].speed_mps, validate[i].traffic.uavs[0].speed_mps);
+  }
+}
+
 TEST(CreConfTest, BlueSkyCheckCase) {
   // SPEC §11: target 52N 4E, track 0, 100 m/s, R = 5 NM, dpsi 90, cpa 0.5 NM, t_loss 120 s.
   const LocalFrame frame(GeoPoint{52.0, 4.0, 0.0});

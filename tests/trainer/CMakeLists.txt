@@ -10,3 +10,5 @@ uavcr_add_test(trainer_train_run_test SOURCES train_run_test.cc LIBS uavcr::trai
 uavcr_add_test(trainer_train_command_test SOURCES train_command_test.cc LIBS uavcr::trainer_train)
 uavcr_add_test(trainer_ranks_test SOURCES ranks_test.cc
   LIBS uavcr::trainer_train uavcr::test_process)
+uavcr_add_test(trainer_curriculum_test SOURCES curriculum_test.cc LIBS uavcr::trainer_train)
+uavcr_add_test(trainer_episode_mix_test SOURCES episode_mix_test.cc LIBS uavcr::trainer_train)

@@ -11,6 +11,7 @@
 #include <iterator>
 #include <mutex>
 #include <random>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -188,6 +189,45 @@ TEST(Ranks, TwoRanksOfATrainingRunEndWithTheSameCheckpoint) {
   EXPECT_FALSE(std::filesystem::exists(o.out_dir / "rank1" / "episodes.csv"));
   // The updates happened (the run is not a trivially equal no-op).
   EXPECT_FALSE(std::isnan((*rows)[20].loss));
+}
+
+// Issue 13: an episode's scenario depends on its index alone (trainer/episode_mix.h), so two
+// ranks of a mixed stage fly between them exactly the episodes one process flies, each once.
+TEST(Ranks, TwoRanksOfAMixedStageFlyTheEpisodesOfOneProcess) {
+  test_support::ScopedTempDir dir("uavcr-ranks-mix");
+  TrainOptions o;
+  o.curriculum = *ParseCurriculum("2-6:11:nc-share=0.3:city=0.5");
+  o.seed = 6;
+  o.env.separation.lookahead_s = 20.0;
+  o.learner = SmallNet();
+  o.learner.config.obs_dim = FeatureDim(o.env.features);
+  o.learn_start = 60;
+  o.batch = 16;
+  o.stage_eval_episodes = 0;
+  o.progress = false;
+  TrainOptions single = o;
+  single.out_dir = dir.path() / "single";
+  ASSERT_TRUE(RunTraining(single).ok());
+  o.out_dir = dir.path() / "ranks";
+  OnTwoRanks([&](int, RankGroup* group) {
+    const absl::Status st = RunTraining(o, group);
+    EXPECT_TRUE(st.ok()) << st;
+  });
+  auto one = ReadEpisodeCsv(single.out_dir / "episodes.csv");
+  auto two = ReadEpisodeCsv(o.out_dir / "episodes.csv");
+  ASSERT_TRUE(one.ok()) << one.status();
+  ASSERT_TRUE(two.ok()) << two.status();
+  ASSERT_EQ(one->size(), 11u);
+  ASSERT_EQ(two->size(), 11u);
+  std::set<int> sizes;
+  for (size_t i = 0; i < one->size(); ++i) {
+    EXPECT_EQ((*two)[i].episode, static_cast<int>(i));
+    EXPECT_EQ((*two)[i].agents, (*one)[i].agents) << i;
+    EXPECT_EQ((*two)[i].non_cooperative, (*one)[i].non_cooperative) << i;
+    EXPECT_EQ((*two)[i].unmitigated_los_steps, (*one)[i].unmitigated_los_steps) << i;
+    sizes.insert((*one)[i].agents);
+  }
+  EXPECT_GT(sizes.size(), 1u);
 }
 
 TEST(Ranks, RanksOfDifferentRunsAreRefusedAtTheStart) {

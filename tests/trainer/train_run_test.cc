@@ -5,8 +5,9 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <filesystem>
-#include <memory>
 #include <fstream>
+#include <memory>
+#include <set>
 #include <sstream>
 
 #include "core/mvp.h"
@@ -18,6 +19,7 @@
 #include "io/text_file.h"
 #include "model/model_store.h"
 #include "trainer/episode_log.h"
+#include "trainer/episode_mix.h"
 #include "trainer/eval_command.h"
 #include "trainer/evaluation.h"
 #include "trainer/train.h"
@@ -139,6 +141,86 @@ TEST(TrainRun, ResumeContinuesWhereTheCheckpointStopped) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 13: a mixed stage trains, flies its range and share, validates on its own mix in the
+// validation domain, and its model.json says which seeds and domains it used.
+TEST(TrainRun, AMixedStageTrainsAndRecordsItsSeedDomains) {
+  const auto dir = TempDir("mixed");
+  TrainOptions o = Tiny(dir, "3:20,2-6:40:nc-share=0.3:city=0.5");
+  o.validation_seed = 7;
+  ASSERT_TRUE(RunTraining(o).ok());
+
+  auto rows = ReadEpisodeCsv(dir / "episodes.csv");
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  ASSERT_EQ(rows->size(), 60u);
+  std::set<int> sizes;
+  int non_cooperative = 0;
+  for (const EpisodeRow& r : *rows) {
+    if (r.stage == 0) {
+      EXPECT_EQ(r.agents, 3);
+      EXPECT_EQ(r.non_cooperative, 0);
+      continue;
+    }
+    EXPECT_GE(r.agents, 2);
+    EXPECT_LE(r.agents, 6);
+    EXPECT_LT(r.non_cooperative, r.agents);
+    sizes.insert(r.agents);
+    non_cooperative += r.non_cooperative;
+  }
+  EXPECT_GT(sizes.size(), 2u);
+  EXPECT_GT(non_cooperative, 0);
+  for (const char* png : {"reward.png", "los.png", "los_steps.png", "actions.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / png)) << png;
+  }
+  for (const char* stage : {"stage1_eval.txt", "stage2_eval.txt"}) {
+    auto text = io::ReadTextFile(dir / stage);
+    ASSERT_TRUE(text.ok()) << stage;
+    EXPECT_NE(text->find("validation domain (seed 7)"), std::string::npos) << *text;
+  }
+
+  auto model = model::LoadModel(dir / "models" / "dgn" / "2");
+  ASSERT_TRUE(model.ok()) << model.status();
+  const auto& training = model->info.training();
+  EXPECT_EQ(training.seed(), 3u);
+  EXPECT_EQ(training.validation_seed(), 7u);
+  ASSERT_EQ(training.curriculum_size(), 2);
+  const auto& mixed = training.curriculum(1);
+  EXPECT_EQ(mixed.agents(), 2);
+  EXPECT_EQ(mixed.agents_max(), 6);
+  EXPECT_EQ(mixed.non_cooperative_share(), 0.3);
+  EXPECT_EQ(mixed.city_share(), 0.5);
+  EXPECT_EQ(mixed.patch_density_per_km2(), kPatchDensityPerKm2);
+  EXPECT_EQ(training.curriculum(0).agents_max(), 3);
+  EXPECT_EQ(training.curriculum(0).city_share(), 0.0);
+
+  // The stage-end figures are those of the stage's own mix in the validation domain: `none`
+  // on StageScenarios(kValidate, 7) gives them exactly.
+  ASSERT_EQ(model->info.evaluation_size(), 3);
+  const Stage validated = *ParseCurriculum("2-6:20:nc-share=0.3:city=0.5")->begin();
+  SimOptions sim;
+  sim.separation.lookahead_s = 20.0;
+  const report::PolicyResult none =
+      EvaluatePolicy(NonePolicy(), StageScenarios(validated, SeedDomain::kValidate, 7, 20), sim);
+  for (const auto& f : model->info.evaluation()) {
+    EXPECT_EQ(f.domain(), "validate") << f.policy();
+    EXPECT_EQ(f.seed(), 7u);
+    EXPECT_EQ(f.episodes(), 20);
+    EXPECT_EQ(f.agents(), 2);
+    EXPECT_EQ(f.stage(), "2-6:20:nc-share=0.3:city=0.5");
+    if (f.policy() == "none") {
+      EXPECT_EQ(f.los_per_episode(), none.summary.los_per_episode);
+      EXPECT_EQ(f.solved_rate(), none.summary.solved_rate);
+    }
+  }
+  auto first = model::LoadModel(dir / "models" / "dgn" / "1");
+  ASSERT_TRUE(first.ok()) << first.status();
+  for (const auto& f : first->info.evaluation()) {
+    EXPECT_EQ(f.domain(), "validate");
+    EXPECT_EQ(f.stage(), "");  // an Algorithm 1 set of 3 UAVs
+    EXPECT_EQ(f.agents(), 3);
+  }
+  std::filesystem::remove_all(dir);
+}
+
 struct EvalRun {
   int code = -1;
   std::string out;
@@ -175,6 +257,7 @@ TEST(TrainRun, EvalWritesTheJsonKeys) {
   EXPECT_EQ(f.at("agents").number_value(), 4);
   EXPECT_EQ(f.at("episodes").number_value(), 30);
   EXPECT_EQ(f.at("seed").number_value(), 5);
+  EXPECT_EQ(f.at("domain").string_value(), "evaluate");
   const auto& policies = f.at("policies").struct_value().fields();
   for (const char* p : {"dgn", "mvp", "mvp_continuous", "none"}) {
     ASSERT_TRUE(policies.count(p)) << p;
@@ -185,6 +268,42 @@ TEST(TrainRun, EvalWritesTheJsonKeys) {
     }
   }
   EXPECT_EQ(policies.at("none").struct_value().fields().at("solved_rate").number_value(), 0.0);
+  std::filesystem::remove_all(dir);
+}
+
+// --domain validate: the same command on the validation domain's scenarios, for choices that
+// must not read the figures to be reported.
+TEST(TrainRun, EvalFliesTheValidationDomainWhenAsked) {
+  const auto dir = TempDir("eval_domain");
+  ASSERT_TRUE(RunTraining(Tiny(dir, "3:20")).ok());
+  const std::string model = (dir / "models" / "dgn" / "1").string();
+  google::protobuf::Struct docs[2];
+  const char* domains[2] = {"evaluate", "validate"};
+  for (int d = 0; d < 2; ++d) {
+    const std::string json = (dir / (std::string(domains[d]) + ".json")).string();
+    const EvalRun run = Eval({"--model", model, "--agents", "4", "--episodes", "30", "--seed", "5",
+                              "--domain", domains[d], "--json", json, "--resume", "off"});
+    ASSERT_EQ(run.code, 0) << run.err;
+    EXPECT_NE(run.out.find(std::string(domains[d]) + " domain"), std::string::npos) << run.out;
+    ASSERT_TRUE(
+        google::protobuf::util::JsonStringToMessage(*io::ReadTextFile(json), &docs[d]).ok());
+    EXPECT_EQ(docs[d].fields().at("domain").string_value(), domains[d]);
+  }
+  // `none` on the validation domain's scenarios, exactly.
+  SimOptions sim;
+  sim.separation.lookahead_s = 20.0;
+  const report::PolicyResult none =
+      EvaluatePolicy(NonePolicy(), EvalScenarios(4, 30, 5, 0, SeedDomain::kValidate), sim);
+  const auto& validated =
+      docs[1].fields().at("policies").struct_value().fields().at("none").struct_value().fields();
+  EXPECT_EQ(validated.at("los_steps_per_episode").number_value(),
+            none.summary.los_steps_per_episode);
+  const auto& evaluated =
+      docs[0].fields().at("policies").struct_value().fields().at("none").struct_value().fields();
+  EXPECT_NE(evaluated.at("los_steps_per_episode").number_value(),
+            none.summary.los_steps_per_episode);
+  const EvalRun train = Eval({"--model", model, "--domain", "train"});
+  EXPECT_NE(train.code, 0);
   std::filesystem::remove_all(dir);
 }
 

@@ -1,0 +1,125 @@
+// The curriculum grammar of trainer/curriculum.h: mixed stages, the original form unchanged,
+// round trips, and errors that say what is wrong with which stage.
+#include "trainer/curriculum.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "gtest/gtest.h"
+
+namespace uavcr::trainer {
+namespace {
+
+TEST(CurriculumGrammar, ParsesAMixedStage) {
+  auto stages = ParseCurriculum("3:100,2-10:5000:nc-share=0.3:city=0.5:density=6");
+  ASSERT_TRUE(stages.ok()) << stages.status();
+  ASSERT_EQ(stages->size(), 2u);
+  EXPECT_FALSE((*stages)[0].Mixed());
+  const Stage& s = (*stages)[1];
+  EXPECT_TRUE(s.Mixed());
+  EXPECT_EQ(s.agents, 2);
+  EXPECT_EQ(s.agents_max, 10);
+  EXPECT_EQ(s.episodes, 5000);
+  EXPECT_EQ(s.non_cooperative, 0);
+  EXPECT_EQ(s.non_cooperative_share, 0.3);
+  EXPECT_EQ(s.city_share, 0.5);
+  EXPECT_EQ(s.density_per_km2, 6.0);
+}
+
+TEST(CurriculumGrammar, TheOriginalFormMeansWhatItAlwaysMeant) {
+  auto stages = ParseCurriculum("4:8000:1");
+  ASSERT_TRUE(stages.ok()) << stages.status();
+  const Stage& s = (*stages)[0];
+  EXPECT_EQ(s.agents, 4);
+  EXPECT_EQ(s.agents_max, 4);
+  EXPECT_EQ(s.non_cooperative, 1);
+  EXPECT_FALSE(s.Mixed());
+  // By name, the same stage; printed in the original form.
+  auto named = ParseCurriculum("4:8000:nc=1");
+  ASSERT_TRUE(named.ok()) << named.status();
+  EXPECT_EQ((*named)[0], s);
+  EXPECT_EQ(CurriculumToString(*named), "4:8000:1");
+}
+
+TEST(CurriculumGrammar, FieldsComeInAnyOrder) {
+  auto a = ParseCurriculum("2-6:10:city=1:nc=1");
+  auto b = ParseCurriculum("2-6:10:nc=1:city=1");
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_EQ(*a, *b);
+}
+
+TEST(CurriculumGrammar, PrintingAndParsingAgain) {
+  for (const char* text : {"3:10000,4:10000", "4:8000:1", "2-10:5000:nc-share=0.3:city=0.5",
+                           "5-7:20:2:city=0.25:density=7.5", "2-10:1:nc-share=0.123456789",
+                           "3:10,3-3:20", "6:100:city=1"}) {
+    auto stages = ParseCurriculum(text);
+    ASSERT_TRUE(stages.ok()) << text << ": " << stages.status();
+    const std::string printed = CurriculumToString(*stages);
+    auto again = ParseCurriculum(printed);
+    ASSERT_TRUE(again.ok()) << printed << ": " << again.status();
+    EXPECT_EQ(*again, *stages) << text << " -> " << printed;
+  }
+  // A range of one is no range: printed as the fixed count.
+  EXPECT_EQ(CurriculumToString(*ParseCurriculum("3-3:20")), "3:20");
+  EXPECT_EQ(CurriculumToString(*ParseCurriculum("2-10:5000:city=0.5:nc-share=0.3")),
+            "2-10:5000:nc-share=0.3:city=0.5");
+}
+
+TEST(CurriculumGrammar, AFileHoldsMixedStages) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("uavcr_curriculum_grammar_" + std::to_string(::getpid()) + ".txt");
+  std::ofstream(path) << "# agents episodes fields\n3 50\n2-10 60 nc-share=0.3 city=0.5\n"
+                         "4:70:1  # the colon form too\n";
+  auto stages = CurriculumFromArg(path.string());
+  ASSERT_TRUE(stages.ok()) << stages.status();
+  EXPECT_EQ(CurriculumToString(*stages), "3:50,2-10:60:nc-share=0.3:city=0.5,4:70:1");
+  std::ofstream(path) << "3 50\n2-10 60 city=2\n";
+  auto bad = CurriculumFromArg(path.string());
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find(path.string() + ":2"), std::string::npos) << bad.status();
+  std::filesystem::remove(path);
+}
+
+struct BadStage {
+  const char* text;
+  const char* message;  // a part of the error
+};
+
+class CurriculumErrors : public testing::TestWithParam<BadStage> {};
+
+TEST_P(CurriculumErrors, NameTheStageAndWhatIsWrong) {
+  auto stages = ParseCurriculum(std::string("3:10,") + GetParam().text);
+  ASSERT_FALSE(stages.ok()) << GetParam().text;
+  const std::string message(stages.status().message());
+  EXPECT_NE(message.find("curriculum stage 1"), std::string::npos) << message;
+  EXPECT_NE(message.find(GetParam().message), std::string::npos) << message;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Grammar, CurriculumErrors,
+    testing::Values(
+        BadStage{"1:100", "agents=1 is below 2"}, BadStage{"1-4:100", "agents=1 is below 2"},
+        BadStage{"5-3:100", "below its start"}, BadStage{"2-x:100", "neither N nor LO-HI"},
+        BadStage{"2-3-4:100", "neither N nor LO-HI"}, BadStage{"3", "expected agents:episodes"},
+        BadStage{"3:0", "episodes=0 must be positive"},
+        BadStage{"3:x", "episodes \"x\" is not an integer"},
+        BadStage{"3:10:3", "every episode needs a UAV that takes advice"},
+        BadStage{"2-10:10:2", "must be in [0, 2)"},
+        BadStage{"3:10:city=0.5:1", "goes right after the episodes"},
+        BadStage{"3:10:nc=0.3", "a count is a whole number"},
+        BadStage{"3:10:nc-share=1", "must be a share in [0, 1)"},
+        BadStage{"3:10:nc-share=-0.1", "must be a share in [0, 1)"},
+        BadStage{"3:10:city=1.5", "must be a share in [0, 1]"},
+        BadStage{"3:10:city=0.5:density=0", "must be in (0, 8]"},
+        BadStage{"3:10:city=0.5:density=9", "must be in (0, 8]"},
+        BadStage{"3:10:density=5", "it needs city=P"},
+        BadStage{"3:10:1:nc-share=0.2", "give one of them"},
+        BadStage{"3:10:city=0.5:city=0.2", "city= is given twice"},
+        BadStage{"3:10:speed=4", "unknown field \"speed=4\""}));
+
+}  // namespace
+}  // namespace uavcr::trainer
