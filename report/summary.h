@@ -43,7 +43,7 @@ struct EvalReport {
   uint64_t seed = 0;
   int non_cooperative = 0;
   std::string scenarios = "generated";  // or the scenario file they came from
-  std::string domain;  // of generated scenarios: "evaluate" or "validate"; "" for a file
+  std::string domain{};  // of generated scenarios: "evaluate" or "validate"; "" for a file
   std::vector<PolicyResult> policies;
   bool resume = false;  // every policy followed by resumption (core/resume.h)
 };

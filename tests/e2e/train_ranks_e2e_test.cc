@@ -1,7 +1,7 @@
 // `uavcr-train train --ranks 2` on the real binary: the launcher starts its second rank
 // itself, both end with the same checkpoint bit for bit (also under --preset), and rank 0 alone
-// writes the log, the figures and the published model. A rank that loses its peer fails with
-// exit 1.
+// writes the log, the figures and the published model, also of a mixed stage. A rank that
+// loses its peer fails with exit 1.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -65,6 +65,31 @@ TEST_F(TrainRanksTest, TwoLocalRanksEndWithTheSameWeights) {
   EXPECT_TRUE(fs::exists(out / "episodes.csv"));
   EXPECT_FALSE(fs::exists(out / "rank1" / "episodes.csv"));
   EXPECT_TRUE(absl::StrContains(Bytes(out / "speed.txt"), "with 2 rank(s)"));
+}
+
+// Issue 13: a mixed stage through the binary on two ranks (the launched rank parses the same
+// curriculum), validated on the validation domain, which the published model.json names.
+TEST_F(TrainRanksTest, TwoLocalRanksTrainAMixedStageAndRecordItsDomains) {
+  test_support::ScopedTempDir dir("uavcr-ranks-mix-e2e");
+  const fs::path out = dir.path() / "out";
+  std::string err;
+  ASSERT_EQ(Run({"--ranks=2", "--curriculum=2-5:12:nc-share=0.3:city=0.5", "--hidden=16",
+                 "--encoder-hidden=0", "--heads=2", "--head-dim=8", "--learn-start=60",
+                 "--batch=16", "--lookahead=20", "--stage-eval-episodes=2",
+                 "--validation-seed=4", "--progress=false", "--out=" + out.string(),
+                 "--model-root=" + (dir.path() / "models").string()},
+                &err),
+            0)
+      << err;
+  const std::string rank0 = Bytes(out / "checkpoint" / "learner.bin");
+  ASSERT_FALSE(rank0.empty()) << err;
+  EXPECT_TRUE(rank0 == Bytes(out / "rank1" / "checkpoint" / "learner.bin"));
+  const std::string json = Bytes(dir.path() / "models" / "dgn" / "1" / "model.json");
+  EXPECT_TRUE(absl::StrContains(json, "\"validation_seed\": \"4\"")) << json;
+  EXPECT_TRUE(absl::StrContains(json, "\"domain\": \"validate\"")) << json;
+  EXPECT_TRUE(absl::StrContains(json, "\"stage\": \"2-5:2:nc-share=0.3:city=0.5\"")) << json;
+  EXPECT_TRUE(absl::StrContains(json, "\"agents_max\": 5")) << json;
+  EXPECT_TRUE(absl::StrContains(Bytes(out / "stage1_eval.txt"), "validation domain (seed 4)"));
 }
 
 TEST_F(TrainRanksTest, ARankWhosePeerNeverComesTimesOut) {

@@ -89,37 +89,40 @@ struct BadStage {
   const char* message;  // a part of the error
 };
 
-class CurriculumErrors : public testing::TestWithParam<BadStage> {};
-
-TEST_P(CurriculumErrors, NameTheStageAndWhatIsWrong) {
-  auto stages = ParseCurriculum(std::string("3:10,") + GetParam().text);
-  ASSERT_FALSE(stages.ok()) << GetParam().text;
-  const std::string message(stages.status().message());
-  EXPECT_NE(message.find("curriculum stage 1"), std::string::npos) << message;
-  EXPECT_NE(message.find(GetParam().message), std::string::npos) << message;
+// One table, one test: every mistake is refused naming the stage and what is wrong with it.
+TEST(CurriculumGrammar, ErrorsNameTheStageAndWhatIsWrong) {
+  const BadStage cases[] = {
+      {"1:100", "agents=1 is below 2"},
+      {"1-4:100", "agents=1 is below 2"},
+      {"5-3:100", "below its start"},
+      {"2-x:100", "neither N nor LO-HI"},
+      {"2-3-4:100", "neither N nor LO-HI"},
+      {"3", "expected agents:episodes"},
+      {"3:0", "episodes=0 must be positive"},
+      {"3:x", "episodes \"x\" is not an integer"},
+      {"3:10:3", "every episode needs a UAV that takes advice"},
+      {"2-10:10:2", "must be in [0, 2)"},
+      {"3:10:city=0.5:1", "goes right after the episodes"},
+      {"3:10:nc=0.3", "a count is a whole number"},
+      {"3:10:nc-share=1", "must be a share in [0, 1)"},
+      {"3:10:nc-share=-0.1", "must be a share in [0, 1)"},
+      {"3:10:city=1.5", "must be a share in [0, 1]"},
+      {"3:10:city=0.5:density=0", "must be in (0, 8]"},
+      {"3:10:city=0.5:density=9", "must be in (0, 8]"},
+      {"3:10:density=5", "it needs city=P"},
+      {"3:10:1:nc-share=0.2", "give one of them"},
+      {"3:10:city=0.5:city=0.2", "city= is given twice"},
+      {"3:10:speed=4", "unknown field \"speed=4\""},
+  };
+  for (const BadStage& c : cases) {
+    auto stages = ParseCurriculum(std::string("3:10,") + c.text);
+    ASSERT_FALSE(stages.ok()) << c.text;
+    const std::string message(stages.status().message());
+    EXPECT_NE(message.find(std::string("curriculum stage 1 \"") + c.text + "\""), std::string::npos)
+        << message;
+    EXPECT_NE(message.find(c.message), std::string::npos) << c.text << ": " << message;
+  }
 }
-
-INSTANTIATE_TEST_SUITE_P(
-    Grammar, CurriculumErrors,
-    testing::Values(
-        BadStage{"1:100", "agents=1 is below 2"}, BadStage{"1-4:100", "agents=1 is below 2"},
-        BadStage{"5-3:100", "below its start"}, BadStage{"2-x:100", "neither N nor LO-HI"},
-        BadStage{"2-3-4:100", "neither N nor LO-HI"}, BadStage{"3", "expected agents:episodes"},
-        BadStage{"3:0", "episodes=0 must be positive"},
-        BadStage{"3:x", "episodes \"x\" is not an integer"},
-        BadStage{"3:10:3", "every episode needs a UAV that takes advice"},
-        BadStage{"2-10:10:2", "must be in [0, 2)"},
-        BadStage{"3:10:city=0.5:1", "goes right after the episodes"},
-        BadStage{"3:10:nc=0.3", "a count is a whole number"},
-        BadStage{"3:10:nc-share=1", "must be a share in [0, 1)"},
-        BadStage{"3:10:nc-share=-0.1", "must be a share in [0, 1)"},
-        BadStage{"3:10:city=1.5", "must be a share in [0, 1]"},
-        BadStage{"3:10:city=0.5:density=0", "must be in (0, 8]"},
-        BadStage{"3:10:city=0.5:density=9", "must be in (0, 8]"},
-        BadStage{"3:10:density=5", "it needs city=P"},
-        BadStage{"3:10:1:nc-share=0.2", "give one of them"},
-        BadStage{"3:10:city=0.5:city=0.2", "city= is given twice"},
-        BadStage{"3:10:speed=4", "unknown field \"speed=4\""}));
 
 }  // namespace
 }  // namespace uavcr::trainer

@@ -117,6 +117,24 @@ TEST(TrainCommand, BadValuesAreNamed) {
   EXPECT_EQ(Parse({"--lookahead=0"}).status().message(), "--lookahead must be positive");
 }
 
+TEST(TrainCommand, MixedStagesAndTheValidationSeedParse) {
+  const auto o = Parse({"--curriculum", "3:100,2-10:50:nc-share=0.3:city=0.5", "--validation-seed",
+                        "9", "--stage-eval-episodes", "40"});
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(CurriculumToString(o->train.curriculum), "3:100,2-10:50:nc-share=0.3:city=0.5");
+  EXPECT_EQ(o->train.validation_seed, 9u);
+  EXPECT_EQ(o->train.stage_eval_episodes, 40);
+  // A curriculum's error reaches the user with the stage and the field named.
+  const auto bad = Parse({"--curriculum", "3:100,2-10:50:city=2"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("curriculum stage 1"), std::string::npos) << bad.status();
+  EXPECT_NE(bad.status().message().find("city=2 must be a share in [0, 1]"), std::string::npos)
+      << bad.status();
+  // The stage-end figures come from the validation domain: the evaluation seed is no flag of
+  // training.
+  EXPECT_FALSE(Parse({"--eval-seed", "1"}).ok());
+}
+
 std::string Recorded(const TrainCommandOptions& o, const std::string& name) {
   for (const std::string& h : o.train.hyperparameters) {
     if (h.rfind(name + "=", 0) == 0) return h.substr(name.size() + 1);
