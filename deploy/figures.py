@@ -21,12 +21,15 @@ SERVED = 4
 
 
 def run_eval(build, model, agents, episodes, seed, non_cooperative=0, extra=(),
-             domain="evaluate"):
+             domain="evaluate", stage=""):
+    """A stage (curriculum grammar) replaces agents, episodes and non_cooperative."""
     with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as f:
         out = f.name
-    cmd = [os.path.join(build, "bin", "uavcr-train"), "eval", "--model", model,
-           "--agents", str(agents), "--episodes", str(episodes), "--seed", str(seed),
-           "--non-cooperative", str(non_cooperative), "--domain", domain, "--json", out,
+    scenarios = (["--stage", stage] if stage else
+                 ["--agents", str(agents), "--episodes", str(episodes),
+                  "--non-cooperative", str(non_cooperative)])
+    cmd = [os.path.join(build, "bin", "uavcr-train"), "eval", "--model", model, *scenarios,
+           "--seed", str(seed), "--domain", domain, "--json", out,
            # The method's figures: the policies alone (README "Routes and resumption" has
            # theirs with resumption).
            "--resume", "off", *extra]
@@ -65,18 +68,15 @@ def update_model_json(build, models):
             info = json.load(f)
         cache = {}
         for fig in info.get("evaluation", []):
-            if fig.get("stage"):
-                # A mixed stage's validation set: the trainer draws it, eval cannot.
-                print(f"figures: {path}: kept {fig['policy']} on {fig['stage']} as trained",
-                      file=sys.stderr)
-                continue
-            # Files from before the validation domain hold evaluation-domain figures.
+            # Files from before the validation domain hold evaluation-domain figures; a
+            # mixed set names the stage it drew.
             domain = fig.get("domain") or "evaluate"
+            stage = fig.get("stage", "")
             key = (fig["agents"], fig["episodes"], int(fig["seed"]), fig.get("non_cooperative", 0))
-            if (key, domain) not in cache:
-                cache[(key, domain)] = run_eval(build, os.path.dirname(path), *key,
-                                                domain=domain)
-            measured = cache[(key, domain)][fig["policy"]]
+            if (key, domain, stage) not in cache:
+                cache[(key, domain, stage)] = run_eval(build, os.path.dirname(path), *key,
+                                                       domain=domain, stage=stage)
+            measured = cache[(key, domain, stage)][fig["policy"]]
             for k in FIGURE_KEYS:
                 fig[k] = measured[k]
         with open(path, "w") as f:

@@ -18,6 +18,8 @@
 #include "model/model_store.h"
 #include "report/episode_svg.h"
 #include "report/summary.h"
+#include "trainer/curriculum.h"
+#include "trainer/episode_mix.h"
 #include "trainer/evaluation.h"
 
 namespace uavcr::trainer {
@@ -28,9 +30,13 @@ using E = EvalCommandOptions;
 // The rest of the checks are the evaluation set's (io/eval_set.h), made in RunEvalCommand.
 absl::Status CheckEval(const cli::ParseContext& context, E& o) {
   if (o.model_dir.empty()) return absl::InvalidArgumentError("--model DIR is required");
+  if (!o.scenarios_path.empty() && !o.stage.empty()) {
+    return absl::InvalidArgumentError("--scenarios and --stage: give one of them");
+  }
   if (!o.scenarios_path.empty()) {
     o.ignored = context.GivenAmong({"agents", "non-cooperative", "seed", "domain"});
   }
+  if (!o.stage.empty()) o.ignored = context.GivenAmong({"agents", "non-cooperative", "episodes"});
   return absl::OkStatus();
 }
 
@@ -54,6 +60,12 @@ cli::FlagTable<E> MakeEvalFlags() {
       .Double("baseline-lookahead", "SECONDS",
               "also run mvp at this look-ahead, reported as mvp_la<S>s", &E::baseline_lookahead_s)
       .DefaultMeans("(no)")
+      .String("stage", "STAGE",
+              "evaluate on the episodes of a curriculum stage's mix (uavcr-train train "
+              "--curriculum grammar, e.g. 2-10:1000:nc-share=0.3:city=0.5; its episodes the "
+              "set's size) instead of --agents UAVs",
+              &E::stage)
+      .DefaultMeans("(none)")
       .String("scenarios", "FILE",
               "evaluate on the scenarios of this file (JSON of uavcr.v1.ScenarioSet, as "
               "`uavcr-sim scenarios` writes it) instead of generated ones",
@@ -134,6 +146,13 @@ std::vector<report::PolicyResult> EvaluateAll(const PolicyRegistry& policies,
   return results;
 }
 
+// What the summary line calls the set.
+std::string SetName(const E& o, const io::EvalSet& set) {
+  if (!o.scenarios_path.empty()) return set.source;
+  const std::string domain = absl::StrCat(" (", SeedDomainName(set.domain), " domain)");
+  return o.stage.empty() ? "generated scenarios" + domain : "stage " + o.stage + domain;
+}
+
 absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
   auto model = model::LoadModel(o.model_dir);
   if (!model.ok()) return model.status();
@@ -160,12 +179,8 @@ absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
   report.policies = results;
   report.resume = o.resume;
   out << report::FormatEvalTable({report});
-  out << absl::StrFormat(
-      "(%d policies x %d episodes of %s in %.2f s)\n", results.size(), scenarios.size(),
-      o.scenarios_path.empty()
-          ? absl::StrCat("generated scenarios (", SeedDomainName(set.domain), " domain)")
-          : set.source,
-      wall);
+  out << absl::StrFormat("(%d policies x %d episodes of %s in %.2f s)\n", results.size(),
+                         scenarios.size(), SetName(o, set), wall);
   if (!o.svg_dir.empty()) {
     const auto dgn = MakeEvaluated(policies, kDgnPolicyName, model->separation, o.resume);
     if (auto st = WriteEpisodeSvgs(*dgn, scenarios, sim, o, out); !st.ok()) return st;
@@ -176,6 +191,47 @@ absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
   return absl::OkStatus();
 }
 
+// The set of --stage: episodes 0..EPISODES-1 of the stage's mix in --domain. Its agents and
+// non_cooperative are the largest of its scenarios', as for a file.
+absl::StatusOr<io::EvalSet> StageSet(const E& o) {
+  auto stages = ParseCurriculum(o.stage);
+  if (!stages.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("--stage: ", stages.status().message()));
+  }
+  if (stages->size() != 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--stage ", o.stage, ": one stage, not ", stages->size()));
+  }
+  const Stage& stage = stages->front();
+  io::EvalSet set;
+  try {
+    set.scenarios = StageScenarios(stage, o.domain, o.seed, stage.episodes);
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrCat("scenario generation failed: ", e.what()));
+  }
+  for (const Scenario& s : set.scenarios) {
+    set.agents = std::max(set.agents, s.traffic.size());
+    set.non_cooperative = std::max(set.non_cooperative, s.traffic.non_cooperative());
+  }
+  set.source = "generated";
+  set.seed = o.seed;
+  set.domain = o.domain;
+  return set;
+}
+
+// The set the flags ask for: a stage's, a file's or generated Algorithm 1 encounters.
+absl::StatusOr<io::EvalSet> MakeSet(const E& o) {
+  if (!o.stage.empty()) return StageSet(o);
+  io::EvalSetSpec spec;
+  spec.agents = o.agents;
+  spec.episodes = o.episodes;
+  spec.seed = o.seed;
+  spec.domain = o.domain;
+  spec.non_cooperative = o.non_cooperative;
+  spec.scenarios_file = o.scenarios_path;
+  return io::MakeEvalSet(spec);
+}
+
 }  // namespace
 
 const cli::FlagTable<EvalCommandOptions>& EvalFlags() {
@@ -184,20 +240,14 @@ const cli::FlagTable<EvalCommandOptions>& EvalFlags() {
 }
 
 int RunEvalCommand(const EvalCommandOptions& options, std::ostream& out, std::ostream& err) {
-  io::EvalSetSpec spec;
-  spec.agents = options.agents;
-  spec.episodes = options.episodes;
-  spec.seed = options.seed;
-  spec.domain = options.domain;
-  spec.non_cooperative = options.non_cooperative;
-  spec.scenarios_file = options.scenarios_path;
-  absl::StatusOr<io::EvalSet> set = io::MakeEvalSet(spec);
+  absl::StatusOr<io::EvalSet> set = MakeSet(options);
   // A generated set the rule refuses is a matter of the flags alone.
-  if (!set.ok() && spec.scenarios_file.empty() && absl::IsInvalidArgument(set.status())) {
+  if (!set.ok() && options.scenarios_path.empty() && absl::IsInvalidArgument(set.status())) {
     return EvalFlags().UsageError(set.status().message(), err);
   }
   for (const std::string& flag : options.ignored) {
-    err << "uavcr-train eval: --" << flag << " is ignored with --scenarios\n";
+    err << "uavcr-train eval: --" << flag << " is ignored with "
+        << (options.stage.empty() ? "--scenarios" : "--stage") << "\n";
   }
   absl::Status status = set.ok() ? Evaluate(options, *set, out) : set.status();
   if (!status.ok()) {

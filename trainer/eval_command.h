@@ -2,7 +2,8 @@
 // model::LoadModel: the same Eigen DgnPolicy the service serves) against `mvp`,
 // `mvp_continuous` and `none` on the same held-out scenarios: generated ones of the
 // evaluation seed domain (--domain validate: of the validation domain, for choices that must
-// not read the reported figures), or those of a scenario file (--scenarios, the JSON that
+// not read the reported figures; --stage: a curriculum stage's mix, trainer/episode_mix.h), or
+// those of a scenario file (--scenarios, the JSON that
 // `uavcr-sim scenarios` writes and `uavcr-sim fly --scenarios` flies). Prints the table of
 // report/summary.h; --json writes its JSON (keys agents, episodes, seed, non_cooperative,
 // scenarios, domain (generated sets),
@@ -30,13 +31,15 @@ struct EvalCommandOptions {
   int non_cooperative = 0;
   double lookahead_s = 0.0;           // 0: the model's
   double baseline_lookahead_s = 0.0;  // > 0: also mvp at this look-ahead
+  // A curriculum stage (trainer/curriculum.h): its mix, its EPISODES the set's size.
+  std::string stage;
   std::string scenarios_path;
   std::string json_path;
   std::string svg_dir;
   int svg_episodes = 20;
   // Every policy followed by resumption (core/resume.h); the policies keep their names.
   bool resume = true;
-  std::vector<std::string> ignored;  // flags given that --scenarios leaves unused
+  std::vector<std::string> ignored;  // flags given that --scenarios or --stage leaves unused
 };
 
 const cli::FlagTable<EvalCommandOptions>& EvalFlags();

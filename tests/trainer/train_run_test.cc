@@ -141,6 +141,25 @@ TEST(TrainRun, ResumeContinuesWhereTheCheckpointStopped) {
   std::filesystem::remove_all(dir);
 }
 
+struct EvalRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+// `uavcr-train eval` in process, with `args` as its flags.
+EvalRun Eval(std::vector<std::string> args) {
+  args.insert(args.begin(), "eval");
+  std::vector<const char*> argv;
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  std::ostringstream out, err;
+  EvalRun run;
+  run.code = EvalCommand(static_cast<int>(argv.size()), argv.data(), out, err);
+  run.out = out.str();
+  run.err = err.str();
+  return run;
+}
+
 // Issue 13: a mixed stage trains, flies its range and share, validates on its own mix in the
 // validation domain, and its model.json says which seeds and domains it used.
 TEST(TrainRun, AMixedStageTrainsAndRecordsItsSeedDomains) {
@@ -211,6 +230,31 @@ TEST(TrainRun, AMixedStageTrainsAndRecordsItsSeedDomains) {
       EXPECT_EQ(f.solved_rate(), none.summary.solved_rate);
     }
   }
+  // `eval --stage` on the validation domain flies the same set: the recorded figures again.
+  const std::string json = (dir / "stage.json").string();
+  const EvalRun run = Eval({"--model", (dir / "models" / "dgn" / "2").string(), "--stage",
+                            model->info.evaluation(0).stage(), "--seed", "7", "--domain",
+                            "validate", "--resume", "off", "--json", json});
+  ASSERT_EQ(run.code, 0) << run.err;
+  google::protobuf::Struct doc;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(*io::ReadTextFile(json), &doc).ok());
+  EXPECT_EQ(doc.fields().at("episodes").number_value(), 20);
+  EXPECT_EQ(doc.fields().at("domain").string_value(), "validate");
+  const auto& measured = doc.fields().at("policies").struct_value().fields();
+  for (const auto& f : model->info.evaluation()) {
+    const auto& m = measured.at(f.policy()).struct_value().fields();
+    EXPECT_EQ(m.at("solved_rate").number_value(), f.solved_rate()) << f.policy();
+    EXPECT_EQ(m.at("los_per_episode").number_value(), f.los_per_episode()) << f.policy();
+  }
+  const EvalRun both = Eval(
+      {"--model", (dir / "models" / "dgn" / "2").string(), "--stage", "3:10", "--scenarios", json});
+  EXPECT_NE(both.code, 0);
+  EXPECT_NE(both.err.find("give one of them"), std::string::npos) << both.err;
+  const EvalRun bad =
+      Eval({"--model", (dir / "models" / "dgn" / "2").string(), "--stage", "3:10,4:10"});
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("one stage, not 2"), std::string::npos) << bad.err;
+
   auto first = model::LoadModel(dir / "models" / "dgn" / "1");
   ASSERT_TRUE(first.ok()) << first.status();
   for (const auto& f : first->info.evaluation()) {
@@ -219,25 +263,6 @@ TEST(TrainRun, AMixedStageTrainsAndRecordsItsSeedDomains) {
     EXPECT_EQ(f.agents(), 3);
   }
   std::filesystem::remove_all(dir);
-}
-
-struct EvalRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-// `uavcr-train eval` in process, with `args` as its flags.
-EvalRun Eval(std::vector<std::string> args) {
-  args.insert(args.begin(), "eval");
-  std::vector<const char*> argv;
-  for (const std::string& a : args) argv.push_back(a.c_str());
-  std::ostringstream out, err;
-  EvalRun run;
-  run.code = EvalCommand(static_cast<int>(argv.size()), argv.data(), out, err);
-  run.out = out.str();
-  run.err = err.str();
-  return run;
 }
 
 TEST(TrainRun, EvalWritesTheJsonKeys) {
