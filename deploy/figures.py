@@ -20,12 +20,16 @@ MODELS = [2, 3, 4]  # the versions the README compares
 SERVED = 4
 
 
-def run_eval(build, model, agents, episodes, seed, non_cooperative=0, extra=()):
+def run_eval(build, model, agents, episodes, seed, non_cooperative=0, extra=(),
+             domain="evaluate", stage=""):
+    """A stage (curriculum grammar) replaces agents, episodes and non_cooperative."""
     with tempfile.NamedTemporaryFile(suffix=".json", delete=False) as f:
         out = f.name
-    cmd = [os.path.join(build, "bin", "uavcr-train"), "eval", "--model", model,
-           "--agents", str(agents), "--episodes", str(episodes), "--seed", str(seed),
-           "--non-cooperative", str(non_cooperative), "--json", out,
+    scenarios = (["--stage", stage] if stage else
+                 ["--agents", str(agents), "--episodes", str(episodes),
+                  "--non-cooperative", str(non_cooperative)])
+    cmd = [os.path.join(build, "bin", "uavcr-train"), "eval", "--model", model, *scenarios,
+           "--seed", str(seed), "--domain", domain, "--json", out,
            # The method's figures: the policies alone (README "Routes and resumption" has
            # theirs with resumption).
            "--resume", "off", *extra]
@@ -64,10 +68,15 @@ def update_model_json(build, models):
             info = json.load(f)
         cache = {}
         for fig in info.get("evaluation", []):
-            key = (fig["agents"], fig["episodes"], fig["seed"], fig.get("non_cooperative", 0))
-            if key not in cache:
-                cache[key] = run_eval(build, os.path.dirname(path), *key)
-            measured = cache[key][fig["policy"]]
+            # Files from before the validation domain hold evaluation-domain figures; a
+            # mixed set names the stage it drew.
+            domain = fig.get("domain") or "evaluate"
+            stage = fig.get("stage", "")
+            key = (fig["agents"], fig["episodes"], int(fig["seed"]), fig.get("non_cooperative", 0))
+            if (key, domain, stage) not in cache:
+                cache[(key, domain, stage)] = run_eval(build, os.path.dirname(path), *key,
+                                                       domain=domain, stage=stage)
+            measured = cache[(key, domain, stage)][fig["policy"]]
             for k in FIGURE_KEYS:
                 fig[k] = measured[k]
         with open(path, "w") as f:

@@ -1,10 +1,12 @@
 // `uavcr-train eval`: greedy evaluation of a model directory (loaded through
 // model::LoadModel: the same Eigen DgnPolicy the service serves) against `mvp`,
 // `mvp_continuous` and `none` on the same held-out scenarios: generated ones of the
-// evaluation seed domain, or those of a scenario file (--scenarios, the JSON that
+// evaluation seed domain (--domain validate: of the validation domain, for choices that must
+// not read the reported figures; --stage: a curriculum stage's mix, trainer/episode_mix.h), or
+// those of a scenario file (--scenarios, the JSON that
 // `uavcr-sim scenarios` writes and `uavcr-sim fly --scenarios` flies). Prints the table of
 // report/summary.h; --json writes its JSON (keys agents, episodes, seed, non_cooperative,
-// scenarios,
+// scenarios, domain (generated sets),
 // policies.{dgn,mvp,mvp_continuous,none}.{solved_rate, los_per_episode,
 // los_steps_per_episode, nmac_episodes, mean_abs_deviation_deg, ...}).
 #ifndef UAVCR_TRAINER_EVAL_COMMAND_H_
@@ -16,6 +18,7 @@
 #include <vector>
 
 #include "cli/flag_table.h"
+#include "core/scenario.h"
 
 namespace uavcr::trainer {
 
@@ -24,16 +27,19 @@ struct EvalCommandOptions {
   int agents = 3;
   int episodes = 1000;  // with a file: at most this many of its scenarios
   uint64_t seed = 1;
+  SeedDomain domain = SeedDomain::kEval;  // kEval or kValidate
   int non_cooperative = 0;
   double lookahead_s = 0.0;           // 0: the model's
   double baseline_lookahead_s = 0.0;  // > 0: also mvp at this look-ahead
+  // A curriculum stage (trainer/curriculum.h): its mix, its EPISODES the set's size.
+  std::string stage;
   std::string scenarios_path;
   std::string json_path;
   std::string svg_dir;
   int svg_episodes = 20;
   // Every policy followed by resumption (core/resume.h); the policies keep their names.
   bool resume = true;
-  std::vector<std::string> ignored;  // flags given that --scenarios leaves unused
+  std::vector<std::string> ignored;  // flags given that --scenarios or --stage leaves unused
 };
 
 const cli::FlagTable<EvalCommandOptions>& EvalFlags();
