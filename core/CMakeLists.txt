@@ -1,5 +1,6 @@
 # uavcr::core: the domain library. Eigen and the standard library only (ARCHITECTURE.md).
 add_library(uavcr_core STATIC
+  action_set.cc
   angles.cc
   city.cc
   conflict_graph.cc

@@ -473,23 +473,27 @@ void DgnEigen::ForwardInto(const FeatureMatrix& obs, const FeatureMatrix& adjace
 }
 
 DgnPolicy::DgnPolicy(std::shared_ptr<const DgnEigen> net, FeatureSet features,
-                     SeparationParams separation)
-    : net_(std::move(net)), features_(features), separation_(separation) {
+                     SeparationParams separation, ActionSet actions)
+    : net_(std::move(net)),
+      features_(features),
+      separation_(separation),
+      actions_(std::move(actions)) {
   if (net_ == nullptr) throw std::invalid_argument("DgnPolicy: null network");
   if (net_->config().obs_dim != FeatureDim(features_)) {
     throw std::invalid_argument("DgnPolicy: obs_dim=" + std::to_string(net_->config().obs_dim) +
                                 " but feature set \"" + std::string(FeatureSetName(features_)) +
                                 "\" has " + std::to_string(FeatureDim(features_)) + " features");
   }
-  if (net_->config().num_actions != kNumActions) {
+  if (net_->config().num_actions != actions_.size()) {
     throw std::invalid_argument(
         "DgnPolicy: num_actions=" + std::to_string(net_->config().num_actions) + ", expected " +
-        std::to_string(kNumActions));
+        std::to_string(actions_.size()) + " (the action set's)");
   }
 }
 
 Decision DgnPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) const {
-  Decision decision = HoldAll(traffic);
+  const int num_actions = actions_.size();
+  Decision decision = HoldAll(traffic, num_actions);
   const std::vector<bool> advised = AdvisedMask(graph, traffic);
   FeatureMatrix q;
   for (const std::vector<int>& component : graph.Components()) {
@@ -499,13 +503,11 @@ Decision DgnPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) c
     for (size_t r = 0; r < component.size(); ++r) {
       const int node = component[r];
       if (!advised[node]) continue;
-      const float* row = q.data() + r * kNumActions;
-      const Action action = static_cast<Action>(ArgmaxAction(row, kNumActions));
+      const float* row = q.data() + r * num_actions;
       UavDecision& uav = decision.uavs[node];
       uav.advised = true;
-      uav.action = action;
-      uav.target_track_deg = ActionTrackDeg(traffic.uavs[node].track_deg, action);
-      std::copy(row, row + kNumActions, uav.scores.begin());
+      SetAction(actions_, traffic.uavs[node], ArgmaxAction(row, num_actions), &uav);
+      std::copy(row, row + num_actions, uav.scores.begin());
     }
   }
   return decision;

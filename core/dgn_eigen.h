@@ -105,14 +105,16 @@ inline constexpr char kDgnPolicyName[] = "dgn";
 // Features are normalised by the standard the policy was built with (the model's: what it was
 // trained for), whatever standard the graph was detected with.
 // Scores are the component's Q values; ties go to the lowest action index; the target track
-// is ActionTrackDeg(track, action).
+// (and speed, vertical speed) is what the action set's action commands (core/action_set.h).
 class DgnPolicy final : public Policy {
  public:
   // Precondition (throws std::invalid_argument otherwise): net is non-null and
-  // net->config().obs_dim == FeatureDim(features) and num_actions == kNumActions.
-  DgnPolicy(std::shared_ptr<const DgnEigen> net, FeatureSet features, SeparationParams separation);
+  // net->config().obs_dim == FeatureDim(features) and num_actions == actions.size().
+  DgnPolicy(std::shared_ptr<const DgnEigen> net, FeatureSet features, SeparationParams separation,
+            ActionSet actions = ActionSet::Paper());
   std::string Name() const override { return kDgnPolicyName; }
   bool continuous() const override { return false; }
+  const ActionSet& actions() const override { return actions_; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
   const SeparationParams& separation() const { return separation_; }
   FeatureSet features() const { return features_; }
@@ -122,6 +124,7 @@ class DgnPolicy final : public Policy {
   std::shared_ptr<const DgnEigen> net_;
   FeatureSet features_;
   SeparationParams separation_;
+  ActionSet actions_;
 };
 
 }  // namespace uavcr

@@ -41,15 +41,17 @@ EpisodeResult RunEpisode(const Traffic& initial, const Policy& policy, const Sim
       options, keep_trace);
 }
 
-Summary Summarize(const std::vector<EpisodeStats>& episodes) {
+Summary Summarize(const std::vector<EpisodeStats>& episodes, const ActionSet& action_set) {
   Summary s;
+  const int num_actions = action_set.size();
+  for (const ActionSpec& a : action_set.specs()) s.action_names.push_back(a.name);
   s.episodes = static_cast<int>(episodes.size());
   if (episodes.empty()) return s;
   long los_events = 0;
   long los_steps = 0;
   double deviation_sum = 0.0;
   long deviation_samples = 0;
-  std::array<long, kNumActions> actions{};
+  std::array<long, kMaxActions> actions{};
   long back = 0;
   double to_route_s = 0.0, flown_m = 0.0, progress_m = 0.0, final_dev = 0.0;
   long final_samples = 0;
@@ -62,7 +64,7 @@ Summary Summarize(const std::vector<EpisodeStats>& episodes) {
     deviation_sum += e.deviation_sum_deg;
     deviation_samples += e.deviation_samples;
     s.min_separation_m = std::min(s.min_separation_m, e.min_separation_m);
-    for (int a = 0; a < kNumActions; ++a) actions[a] += e.action_counts[a];
+    for (int a = 0; a < num_actions; ++a) actions[a] += e.action_counts[a];
     s.shield_overrides += e.shield_overrides;
     s.unresolvable_components += e.unresolvable_components;
     s.resumes += e.resumes;
@@ -84,8 +86,8 @@ Summary Summarize(const std::vector<EpisodeStats>& episodes) {
   s.los_per_episode = los_events / n;
   s.los_steps_per_episode = los_steps / n;
   s.mean_abs_deviation_deg = deviation_samples > 0 ? deviation_sum / deviation_samples : 0.0;
-  for (int a = 0; a < kNumActions; ++a) s.total_actions += actions[a];
-  for (int a = 0; a < kNumActions; ++a) {
+  for (int a = 0; a < num_actions; ++a) s.total_actions += actions[a];
+  for (int a = 0; a < num_actions; ++a) {
     s.action_frequency[a] =
         s.total_actions > 0 ? static_cast<double>(actions[a]) / s.total_actions : 0.0;
   }

@@ -54,7 +54,10 @@ struct Summary {
   // Smallest over the episodes; +infinity when no pair ever overlapped vertically (or no
   // episode), written as null in JSON.
   double min_separation_m = std::numeric_limits<double>::infinity();
-  std::array<double, kNumActions> action_frequency{};  // shares of advised actions
+  // Shares of advised actions, by Action index, and the names of the set's actions
+  // (Summarize's `actions`; action_frequency[a] for a < action_names.size()).
+  std::array<double, kMaxActions> action_frequency{};
+  std::vector<std::string> action_names;
   long total_actions = 0;
   // Totals over the episodes (EpisodeStats): advisories the shield changed, and components
   // unresolvable at decision time. Zero for unshielded policies.
@@ -76,7 +79,9 @@ struct Summary {
 // Means per episode; mean_abs_deviation_deg pools every (UAV, step) sample; action
 // frequencies pool every advised action. All zeros for no episodes (and no minimum
 // separation).
-Summary Summarize(const std::vector<EpisodeStats>& episodes);
+// Actions are those of `actions` (the episodes' policy's set).
+Summary Summarize(const std::vector<EpisodeStats>& episodes,
+                  const ActionSet& actions = ActionSet::Paper());
 
 }  // namespace uavcr
 

@@ -26,18 +26,40 @@ class PathEval {
     w_rad_ = turning ? p.turn_rate_deg_per_s * kDegToRad : 0.0;
     psi0_rad_ = p.track_deg * kDegToRad;
     turn_end_m_ = Arc(turn_s_);
-    velocity_mps_ = VelocityFromTrack(p.track_deg + p.turn_rate_deg_per_s * turn_s_, p.speed_mps);
+    const double track_end = p.track_deg + p.turn_rate_deg_per_s * turn_s_;
+    velocity_mps_ = VelocityFromTrack(track_end, p.speed_mps);
+    accelerating_ = p.accel_mps2 != 0.0 && p.accel_s > 0.0;
+    if (accelerating_) {
+      accel_s_ = std::min(p.accel_s, std::max(0.0, p.duration_s - turn_s_));
+      direction_ = VelocityFromTrack(track_end, 1.0);
+      accel_end_m_ = turn_end_m_ + direction_ * Along(accel_s_);
+      end_velocity_mps_ = direction_ * p.end_speed_mps;
+    }
   }
 
   double turn_s() const { return turn_s_; }
   // Magnitude of the acceleration on the arc, v |w| (m/s^2); 0 when straight.
   double ArcAccelerationMps2() const { return p_.speed_mps * std::abs(w_rad_); }
+  // The speed change's window [accel_begin_s, accel_end_s] and its acceleration (m/s^2).
+  bool accelerating() const { return accelerating_; }
+  double accel_begin_s() const { return turn_s_; }
+  double accel_end_s() const { return turn_s_ + accel_s_; }
+  double SpeedChangeMps2() const { return std::abs(p_.accel_mps2); }
+  double level_s() const { return p_.level_s; }
+  double VerticalSpeedAt(double t_s) const {
+    return t_s < p_.level_s ? p_.vertical_speed_mps : 0.0;
+  }
 
   Eigen::Vector2d At(double t_s) const {
     if (t_s <= turn_s_) return Arc(t_s);
-    return turn_end_m_ + velocity_mps_ * (t_s - turn_s_);
+    if (!accelerating_) return turn_end_m_ + velocity_mps_ * (t_s - turn_s_);
+    const double tau = t_s - turn_s_;
+    if (tau <= accel_s_) return turn_end_m_ + direction_ * Along(tau);
+    return accel_end_m_ + end_velocity_mps_ * (tau - accel_s_);
   }
-  double AltAt(double t_s) const { return p_.alt_m + p_.vertical_speed_mps * t_s; }
+  double AltAt(double t_s) const {
+    return p_.alt_m + p_.vertical_speed_mps * std::min(t_s, p_.level_s);
+  }
   double TrackAt(double t_s) const {
     return WrapDeg360(p_.track_deg + p_.turn_rate_deg_per_s * std::clamp(t_s, 0.0, turn_s_));
   }
@@ -51,6 +73,10 @@ class PathEval {
     const double dir = psi0_rad_ + half;
     return p_.start_m + Eigen::Vector2d(chord * std::sin(dir), chord * std::cos(dir));
   }
+  // Distance along the track tau seconds into the speed change.
+  double Along(double tau_s) const {
+    return p_.speed_mps * tau_s + 0.5 * p_.accel_mps2 * tau_s * tau_s;
+  }
 
   FlightPath p_;
   double turn_s_ = 0.0;
@@ -58,6 +84,11 @@ class PathEval {
   double psi0_rad_ = 0.0;
   Eigen::Vector2d turn_end_m_;
   Eigen::Vector2d velocity_mps_;
+  bool accelerating_ = false;
+  double accel_s_ = 0.0;
+  Eigen::Vector2d direction_{0.0, 0.0};
+  Eigen::Vector2d accel_end_m_{0.0, 0.0};
+  Eigen::Vector2d end_velocity_mps_{0.0, 0.0};
 };
 
 // One protected volume: a horizontal radius and the window in which the pair overlaps
@@ -159,10 +190,38 @@ FlightPath PlanFlight(const UavState& uav, double commanded_track_deg, double ya
   p.speed_mps = uav.speed_mps;
   p.vertical_speed_mps = uav.vertical_speed_mps;
   p.duration_s = duration_s;
+  p.end_speed_mps = uav.speed_mps;
   const double delta_deg = AngleDiffDeg(commanded_track_deg, uav.track_deg);
   if (delta_deg != 0.0) {
     p.turn_rate_deg_per_s = delta_deg > 0.0 ? yaw_rate_deg_per_s : -yaw_rate_deg_per_s;
     p.turn_s = std::min(std::abs(delta_deg) / yaw_rate_deg_per_s, duration_s);
+  }
+  return p;
+}
+
+FlightPath PlanFlight(const UavState& uav, const FlightCommand& command, const FlightLimits& limits,
+                      double duration_s) {
+  FlightPath p = PlanFlight(uav, command.track_deg, limits.yaw_rate_deg_per_s, duration_s);
+  const double dv = command.speed_mps - uav.speed_mps;
+  if (dv != 0.0 && limits.acceleration_mps2 > 0.0) {
+    const double needed_s = std::abs(dv) / limits.acceleration_mps2;
+    const double available_s = std::max(0.0, duration_s - p.turn_s);
+    p.accel_mps2 = dv > 0.0 ? limits.acceleration_mps2 : -limits.acceleration_mps2;
+    p.accel_s = std::min(needed_s, available_s);
+    // Reached within the path: exactly the commanded speed, so the next path holds it.
+    p.end_speed_mps =
+        needed_s <= available_s ? command.speed_mps : uav.speed_mps + p.accel_mps2 * p.accel_s;
+  }
+  if (command.vertical_speed_mps) {
+    const double vs = *command.vertical_speed_mps;
+    p.vertical_speed_mps = vs;
+    if (vs > 0.0) {
+      p.level_s = uav.alt_m >= limits.band_max_m ? 0.0 : (limits.band_max_m - uav.alt_m) / vs;
+    } else if (vs < 0.0) {
+      p.level_s = uav.alt_m <= limits.band_min_m ? 0.0 : (limits.band_min_m - uav.alt_m) / vs;
+    }
+    if (p.level_s == 0.0) p.vertical_speed_mps = 0.0;
+    if (p.level_s > duration_s) p.level_s = std::numeric_limits<double>::infinity();
   }
   return p;
 }
@@ -179,6 +238,9 @@ UavState EndState(const UavState& uav, const FlightPath& path) {
   out.north_m = p.y();
   out.alt_m = e.AltAt(path.duration_s);
   out.track_deg = e.TrackAt(path.duration_s);
+  out.speed_mps = path.accel_s > 0.0 ? path.end_speed_mps : path.speed_mps;
+  out.vertical_speed_mps = path.vertical_speed_mps;
+  if (path.level_s <= path.duration_s) out.vertical_speed_mps = 0.0;
   return out;
 }
 
@@ -186,10 +248,10 @@ PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationP
   const PathEval ea(a), eb(b);
   const double dalt = b.alt_m - a.alt_m;
   const double dvs = b.vertical_speed_mps - a.vertical_speed_mps;
-  const Volume los{params.radius_m, params.half_height_m,
-                   VerticalOverlapWindow(dalt, dvs, params.half_height_m)};
-  const Volume nmac{params.nmac_radius_m, params.nmac_half_height_m,
-                    VerticalOverlapWindow(dalt, dvs, params.nmac_half_height_m)};
+  Volume los{params.radius_m, params.half_height_m,
+             VerticalOverlapWindow(dalt, dvs, params.half_height_m)};
+  Volume nmac{params.nmac_radius_m, params.nmac_half_height_m,
+              VerticalOverlapWindow(dalt, dvs, params.nmac_half_height_m)};
 
   PairPassage out;
   out.min_distance_m = kInf;
@@ -201,17 +263,49 @@ PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationP
   VolumeTally los_tally{Inside(prev, los), 0};
   VolumeTally nmac_tally{Inside(prev, nmac), 0};
 
-  // Pieces between the two turn ends; on each, every UAV is either turning or straight.
-  const double t1 = std::min({ea.turn_s(), eb.turn_s(), duration});
-  const double t2 = std::min(std::max(ea.turn_s(), eb.turn_s()), duration);
-  const double piece_end[3] = {t1, t2, duration};
+  // Pieces between the two turn ends; on each, every UAV is either turning or straight. Speed
+  // changes and level-offs add their ends (straight flight with neither keeps the three).
+  double piece_end[7] = {std::min({ea.turn_s(), eb.turn_s(), duration}),
+                         std::min(std::max(ea.turn_s(), eb.turn_s()), duration), duration};
+  int pieces = 3;
+  const bool level_off = a.level_s < duration || b.level_s < duration;
+  for (const PathEval* e : {&ea, &eb}) {
+    if (e->accelerating()) piece_end[pieces++] = std::min(e->accel_end_s(), duration);
+    if (e->level_s() < duration) piece_end[pieces++] = e->level_s();
+  }
+  // Insertion sort: a handful of values, and std::sort trips -Warray-bounds on a fixed array.
+  for (int i = 3; i < pieces; ++i) {
+    for (int j = i; j > 0 && piece_end[j] < piece_end[j - 1]; --j) {
+      std::swap(piece_end[j], piece_end[j - 1]);
+    }
+  }
   double piece_start = 0.0;
-  for (double end : piece_end) {
+  double vertical_from = 0.0;  // start of the vertical phase the windows describe
+  for (int piece = 0; piece < pieces; ++piece) {
+    const double end = piece_end[piece];
     const double tau = end - piece_start;
     if (!(tau > 0.0)) continue;
+    if (level_off && piece_start > vertical_from &&
+        (ea.VerticalSpeedAt(piece_start) != ea.VerticalSpeedAt(vertical_from) ||
+         eb.VerticalSpeedAt(piece_start) != eb.VerticalSpeedAt(vertical_from))) {
+      // A UAV has levelled off: the gap is linear again from here, with new rates.
+      vertical_from = piece_start;
+      const double gap = eb.AltAt(piece_start) - ea.AltAt(piece_start);
+      const double rate = eb.VerticalSpeedAt(piece_start) - ea.VerticalSpeedAt(piece_start);
+      for (Volume* v : {&los, &nmac}) {
+        v->vertical = VerticalOverlapWindow(gap, rate, v->half_height_m);
+        v->vertical.t_in_s += piece_start;
+        v->vertical.t_out_s += piece_start;
+      }
+    }
     double acceleration = 0.0;
     if (ea.turn_s() >= end) acceleration += ea.ArcAccelerationMps2();
     if (eb.turn_s() >= end) acceleration += eb.ArcAccelerationMps2();
+    for (const PathEval* e : {&ea, &eb}) {
+      if (e->accelerating() && e->accel_begin_s() <= piece_start && e->accel_end_s() >= end) {
+        acceleration += e->SpeedChangeMps2();
+      }
+    }
     const int n = ArcSubsteps(tau, acceleration);
     for (int k = 1; k <= n; ++k) {
       const double t = k == n ? end : piece_start + tau * k / n;

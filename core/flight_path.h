@@ -1,6 +1,10 @@
 // Where a UAV is during one stretch of time as the simulator flies it (SPEC §1, §4): a turn
-// toward a commanded track at the yaw-rate limit along a circular arc, then straight at
-// constant speed; altitude changes linearly. This is the one description of motion that the
+// toward a commanded track at the yaw-rate limit along a circular arc, then straight; a
+// commanded speed is reached after the turn, at the acceleration limit, along the new track
+// (the turn is flown at the speed held: turns take at most 2 s, a speed step 2 s); altitude
+// changes linearly at the vertical speed, which a vertical command sets as a step and which
+// levels off at the edge of the altitude band (core/action_set.h: kMaxAccelerationMps2,
+// kAltitudeBandMinM / kAltitudeBandMaxM). This is the one description of motion that the
 // simulator's stepping, its continuous-time separation accounting and the shield's predictor
 // share, so what the shield predicts is what the simulator flies.
 //
@@ -9,8 +13,12 @@
 #define UAVCR_CORE_FLIGHT_PATH_H_
 
 #include <Eigen/Core>
+#include <limits>
+#include <optional>
 
+#include "core/action_set.h"
 #include "core/cpa.h"
+#include "core/params.h"
 #include "core/traffic.h"
 
 namespace uavcr {
@@ -18,7 +26,9 @@ namespace uavcr {
 // One UAV's motion over [0, duration_s] from its state at t = 0: for turn_s seconds it turns
 // at turn_rate_deg_per_s (signed: positive = clockwise = increasing track), then it flies
 // straight on the track reached. turn_s may be 0 (straight all along) and is never longer
-// than duration_s.
+// than duration_s. From turn_s on, for accel_s seconds, the speed changes at accel_mps2
+// (signed) from speed_mps to end_speed_mps; after that it holds end_speed_mps. The vertical
+// speed holds until level_s, then is 0 (+infinity: never levels off).
 struct FlightPath {
   Eigen::Vector2d start_m{0.0, 0.0};  // east, north at t = 0 (local frame)
   double alt_m = 0.0;
@@ -28,11 +38,41 @@ struct FlightPath {
   double turn_rate_deg_per_s = 0.0;
   double turn_s = 0.0;
   double duration_s = 0.0;
+  double accel_mps2 = 0.0;
+  double accel_s = 0.0;
+  double end_speed_mps = 0.0;  // speed_mps when accel_s is 0
+  double level_s = std::numeric_limits<double>::infinity();
+};
+
+// What a UAV is commanded to fly (core/action_set.h's ActionCommand, as the simulator holds
+// it): a track, a speed, and a vertical speed when a vertical action set it (unset: keep the
+// state's vertical speed, outside the band's control).
+struct FlightCommand {
+  double track_deg = 0.0;
+  double speed_mps = 0.0;
+  std::optional<double> vertical_speed_mps;
+
+  bool operator==(const FlightCommand&) const = default;
+};
+
+// The limits commands are flown at.
+struct FlightLimits {
+  double yaw_rate_deg_per_s = kMaxYawRateDegPerS;
+  double acceleration_mps2 = kMaxAccelerationMps2;
+  double band_min_m = kAltitudeBandMinM;
+  double band_max_m = kAltitudeBandMaxM;
 };
 
 // The path `uav` flies over duration_s when commanded to commanded_track_deg with the given
 // yaw-rate limit (deg/s, > 0): the shorter way round, as Simulator::Step flies it.
 FlightPath PlanFlight(const UavState& uav, double commanded_track_deg, double yaw_rate_deg_per_s,
+                      double duration_s);
+// The general form: the track as above; the speed from uav.speed_mps toward command.speed_mps
+// at limits.acceleration_mps2 once the turn is over; with a vertical command, that vertical
+// speed from t = 0, levelling off where the altitude would leave the band (a UAV at or beyond
+// an edge moving further out stays level; one outside moving in flies on to the far edge).
+// With command {track, uav.speed_mps, unset} it is the form above, field for field.
+FlightPath PlanFlight(const UavState& uav, const FlightCommand& command, const FlightLimits& limits,
                       double duration_s);
 
 // Position and track at time t in [0, duration_s] (exact on the arc, in the closed form
@@ -41,7 +81,9 @@ FlightPath PlanFlight(const UavState& uav, double commanded_track_deg, double ya
 // [0, 360). A turn_rate_deg_per_s of 0 or a turn_s of 0 is straight flight.
 Eigen::Vector2d PositionAt(const FlightPath& path, double t_s);
 double TrackAt(const FlightPath& path, double t_s);
-// The state at the end of the path (position, track, altitude; the rest copied from `uav`).
+// The state at the end of the path (position, track, altitude, speed, vertical speed; the
+// rest copied from `uav`). A speed change or level-off completed within the path lands on its
+// target exactly.
 // Its position is PositionAt(path, duration_s) bit for bit, so the next stretch starts where
 // this one's accounting ended.
 UavState EndState(const UavState& uav, const FlightPath& path);
@@ -76,11 +118,12 @@ struct PairPassage {
 // kArcDistanceTolM / 2, and the minimum distance and the LoS/NMAC flags are decided on the
 // sub-stepped path (a pass grazing the boundary by less than the bound during a turn may go
 // either way). Every UAV of the paper (15 m/s, 90 deg/s) needs at most 16 sub-steps in a 1 s
-// arc. n is capped at kMaxArcSubsteps, beyond which ((v_a |w_a| + v_b |w_b|) tau^2 above about
-// 2e11 m, far from any aircraft) the bound no longer holds.
-// Durations must be finite and >= 0; with a duration of 0 only t = 0 is looked at.
-// Non-finite positions give no LoS and an infinite minimum.
-// Symmetric: PassPair(a, b, p) == PassPair(b, a, p), bit for bit.
+// arc. A piece on which a UAV changes speed is sub-stepped the same way, its acceleration
+// |accel_mps2| added to the bound. Pieces also end where a UAV levels off, so the vertical
+// overlap window is exact on each. n is capped at kMaxArcSubsteps, beyond which ((v_a |w_a| + v_b
+// |w_b|) tau^2 above about 2e11 m, far from any aircraft) the bound no longer holds. Durations must
+// be finite and >= 0; with a duration of 0 only t = 0 is looked at. Non-finite positions give no
+// LoS and an infinite minimum. Symmetric: PassPair(a, b, p) == PassPair(b, a, p), bit for bit.
 PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationParams& params);
 
 // Error bound of PassPair's minimum distance while either UAV is on an arc.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "core/angles.h"
 
@@ -18,26 +19,30 @@ constexpr double kMinTcpaS = 1e-3;
 // Continuous mode: at most this change of track per decision.
 constexpr double kMaxContinuousChangeDeg = 90.0;
 
-constexpr Action kActions[kNumActions] = {Action::kLeft, Action::kNone, Action::kRight};
-
 }  // namespace
 
-Action MvpActionOfScores(const std::array<float, kNumActions>& scores) {
-  Action best = Action::kNone;
-  for (Action a : {Action::kLeft, Action::kRight}) {
-    if (scores[static_cast<int>(a)] > scores[static_cast<int>(best)]) best = a;
+Action MvpActionOfScores(const float* scores, int n) {
+  int best = ActionIndex(Action::kNone);
+  for (int a = 0; a < n; ++a) {
+    if (a != best && scores[a] > scores[best]) best = a;
   }
-  return best;
+  return static_cast<Action>(best);
 }
 
+Action MvpActionOfScores(const ActionScores& scores) {
+  return MvpActionOfScores(scores.begin(), scores.size());
+}
+
+NonePolicy::NonePolicy(ActionSet actions) : actions_(std::move(actions)) {}
+
 Decision NonePolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) const {
-  Decision decision = HoldAll(traffic);
+  Decision decision = HoldAll(traffic, actions_.size());
   const std::vector<bool> advised = AdvisedMask(graph, traffic);
   for (size_t i = 0; i < advised.size(); ++i) decision.uavs[i].advised = advised[i];
   return decision;
 }
 
-MvpPolicy::MvpPolicy(MvpOptions options) : options_(options) {
+MvpPolicy::MvpPolicy(MvpOptions options) : options_(std::move(options)) {
   if (!(options_.zone_factor > 0.0)) {
     throw std::invalid_argument("MvpOptions: zone_factor must be positive");
   }
@@ -49,6 +54,14 @@ std::string MvpPolicy::Name() const {
 
 double MvpPolicy::ResolutionTrackDeg(const ConflictGraph& graph, const Traffic& traffic,
                                      int i) const {
+  const Eigen::Vector2d v_new = ResolutionVelocity(graph, traffic, i);
+  // Heading only: the speed is kept, only the direction of the new velocity is used.
+  if (v_new.squaredNorm() < 1e-12) return traffic.uavs[i].track_deg;
+  return TrackFromVelocity(v_new);
+}
+
+Eigen::Vector2d MvpPolicy::ResolutionVelocity(const ConflictGraph& graph, const Traffic& traffic,
+                                              int i) const {
   const UavState& own = traffic.uavs[i];
   const Eigen::Vector2d v_own = own.velocity();
   const double pz = options_.zone_factor * graph.separation().radius_m;
@@ -82,33 +95,42 @@ double MvpPolicy::ResolutionTrackDeg(const ConflictGraph& graph, const Traffic& 
     const double t = std::max(std::abs(t_cpa), kMinTcpaS);
     dv -= push * d_cpa / (t * d_cpa_abs);
   }
-  const Eigen::Vector2d v_new = v_own + dv;
-  // Heading only: the speed is kept, only the direction of the new velocity is used.
-  if (v_new.squaredNorm() < 1e-12) return own.track_deg;
-  return TrackFromVelocity(v_new);
+  return v_own + dv;
 }
 
 Decision MvpPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) const {
-  Decision decision = HoldAll(traffic);
+  const ActionSet& actions = options_.actions;
+  Decision decision = HoldAll(traffic, actions.size());
   const std::vector<bool> advised = AdvisedMask(graph, traffic);
   for (int i = 0; i < traffic.size(); ++i) {
     if (!advised[i]) continue;
     UavDecision& d = decision.uavs[i];
-    const double track = traffic.uavs[i].track_deg;
-    const double mvp_track = ResolutionTrackDeg(graph, traffic, i);
-    for (Action a : kActions) {
-      const double score = -std::abs(AngleDiffDeg(mvp_track, track + ActionDeltaDeg(a)));
-      d.scores[static_cast<int>(a)] = static_cast<float>(score);
+    const UavState& own = traffic.uavs[i];
+    const double track = own.track_deg;
+    const Eigen::Vector2d mvp_velocity = ResolutionVelocity(graph, traffic, i);
+    const double mvp_track =
+        mvp_velocity.squaredNorm() < 1e-12 ? track : TrackFromVelocity(mvp_velocity);
+    for (int a = 0; a < actions.size(); ++a) {
+      double score = 0.0;
+      if (actions.changes_speed()) {
+        // The action whose velocity lands nearest the resolver's (speed included).
+        const Eigen::Vector2d v =
+            VelocityFromTrack(track + actions[a].track_change_deg,
+                              AdvisedSpeedMps(own.speed_mps, actions[a].speed_change_mps));
+        score = -(v - mvp_velocity).norm();
+      } else {
+        score = -std::abs(AngleDiffDeg(mvp_track, track + actions[a].track_change_deg));
+      }
+      d.scores[a] = static_cast<float>(score);
     }
     const Action best = MvpActionOfScores(d.scores);
     d.advised = true;
-    d.action = best;
+    SetAction(actions, own, ActionIndex(best), &d);
     if (options_.continuous) {
       const double change = std::clamp(AngleDiffDeg(mvp_track, track), -kMaxContinuousChangeDeg,
                                        kMaxContinuousChangeDeg);
       d.target_track_deg = WrapDeg360(track + change);
-    } else {
-      d.target_track_deg = ActionTrackDeg(track, best);
+      d.target_speed_mps.reset();
     }
   }
   return decision;

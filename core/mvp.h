@@ -1,5 +1,10 @@
 // Baseline policies: `none` (unmitigated) and a geometric resolver in the spirit of BlueSky's
-// Modified Voltage Potential (bluesky/traffic/asas/mvp.py), heading only.
+// Modified Voltage Potential (bluesky/traffic/asas/mvp.py), heading only. Both act with any
+// action set (core/action_set.h; the paper's by default): mvp picks, among the set's actions,
+// the one whose result is nearest the resolver's: by track (scores = -degrees) in sets that
+// keep the speed, by velocity (scores = -m/s to the MVP velocity, whose speed is not kept) in
+// sets that change it. Vertical actions never move the horizontal velocity, so they score as
+// the turn they carry and lose the tie to it: MVP stays horizontal.
 //   none           : every UAV holds its track; UAVs in conflict are advised NONE (so the
 //                    action frequencies count them).
 //   mvp            : the three actions; picks the one whose track is closest to the MVP
@@ -30,19 +35,27 @@ inline constexpr char kMvpContinuousPolicyName[] = "mvp_continuous";
 
 class NonePolicy final : public Policy {
  public:
+  explicit NonePolicy(ActionSet actions = ActionSet::Paper());
   std::string Name() const override { return kNonePolicyName; }
   bool continuous() const override { return false; }
+  const ActionSet& actions() const override { return actions_; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
+
+ private:
+  ActionSet actions_;
 };
 
 struct MvpOptions {
   bool continuous = false;
   double zone_factor = 1.05;  // protected zone enlarged as in BlueSky
+  ActionSet actions = ActionSet::Paper();
 };
 
-// The discrete action of mvp's scores: the highest, ties going to NONE first, then LEFT. (A
-// client reads the action of an mvp_continuous advisory back from its scores with it.)
-Action MvpActionOfScores(const std::array<float, kNumActions>& scores);
+// The discrete action of mvp's scores: the highest, ties going to NONE first, then the lowest
+// index (LEFT). (A client reads the action of an mvp_continuous advisory back from its scores
+// with it.)
+Action MvpActionOfScores(const float* scores, int n);
+Action MvpActionOfScores(const ActionScores& scores);
 
 class MvpPolicy final : public Policy {
  public:
@@ -50,10 +63,14 @@ class MvpPolicy final : public Policy {
   explicit MvpPolicy(MvpOptions options = {});
   std::string Name() const override;
   bool continuous() const override { return options_.continuous; }
+  const ActionSet& actions() const override { return options_.actions; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
 
   // The MVP resolution track of UAV `i` (local grid), summed over its conflicts.
   double ResolutionTrackDeg(const ConflictGraph& graph, const Traffic& traffic, int i) const;
+  // The velocity behind it (east, north m/s): the ownship's plus the summed pushes.
+  Eigen::Vector2d ResolutionVelocity(const ConflictGraph& graph, const Traffic& traffic,
+                                     int i) const;
 
  private:
   MvpOptions options_;

@@ -35,13 +35,23 @@ std::string_view ActionName(Action action) {
   return "NONE";
 }
 
-Decision HoldAll(const Traffic& traffic) {
+Decision HoldAll(const Traffic& traffic, int num_actions) {
   Decision decision;
   decision.uavs.resize(traffic.uavs.size());
   for (size_t i = 0; i < traffic.uavs.size(); ++i) {
     decision.uavs[i].target_track_deg = traffic.uavs[i].track_deg;
+    if (num_actions != kNumActions) decision.uavs[i].scores.Reset(num_actions);
   }
   return decision;
+}
+
+void SetAction(const ActionSet& actions, const UavState& uav, int a, UavDecision* d) {
+  const ActionCommand c = actions.Command(uav, a);
+  d->action = static_cast<Action>(a);
+  d->target_track_deg = c.track_deg;
+  d->target_speed_mps.reset();
+  if (actions[a].speed_change_mps != 0.0) d->target_speed_mps = c.speed_mps;
+  d->target_vertical_speed_mps = c.vertical_speed_mps;
 }
 
 std::vector<bool> AdvisedMask(const ConflictGraph& graph, const Traffic& traffic) {

@@ -22,6 +22,21 @@ const PolicyRegistry& PolicyRegistry::Baselines() {
   return *baselines;
 }
 
+PolicyRegistry PolicyRegistry::BaselinesFor(const ActionSet& actions) {
+  if (actions == ActionSet::Paper()) return Baselines();
+  PolicyRegistry registry;
+  registry.Register(kNonePolicyName, [actions](const SeparationParams&) {
+    return std::make_unique<NonePolicy>(actions);
+  });
+  registry.Register(kMvpPolicyName, [actions](const SeparationParams&) {
+    return std::make_unique<MvpPolicy>(MvpOptions{.actions = actions});
+  });
+  registry.Register(kMvpContinuousPolicyName, [actions](const SeparationParams&) {
+    return std::make_unique<MvpPolicy>(MvpOptions{.continuous = true, .actions = actions});
+  });
+  return registry;
+}
+
 void PolicyRegistry::Register(std::string name, Factory factory) {
   for (auto& [registered, f] : factories_) {
     if (registered == name) {

@@ -30,6 +30,8 @@ class PolicyRegistry {
   // "none", "mvp" and "mvp_continuous", in this order: one process-wide registry, never
   // changed (copy it to register more).
   static const PolicyRegistry& Baselines();
+  // The same baselines acting with `actions` (core/mvp.h maps the resolver to any set).
+  static PolicyRegistry BaselinesFor(const ActionSet& actions);
 
   // Adds `name` at the end of Names(), or replaces the factory of a registered name.
   void Register(std::string name, Factory factory);

@@ -20,9 +20,12 @@ bool ConflictsBehind(const ConflictGraph& graph, int i) {
   return true;
 }
 
-// The track `uav` is about to fly under `d`.
-double BeliefTrack(const UavState& uav, const UavDecision& d) {
-  return d.advised && uav.cooperative ? d.target_track_deg : uav.track_deg;
+// What `uav` is about to fly under `d`: its target track, speed and vertical speed when
+// advised (speed and vertical speed where the action sets them), else its current ones.
+FlightCommand BeliefCommand(const UavState& uav, const UavDecision& d) {
+  if (!d.advised || !uav.cooperative) return {uav.track_deg, uav.speed_mps, std::nullopt};
+  return {d.target_track_deg, d.target_speed_mps.value_or(uav.speed_mps),
+          d.target_vertical_speed_mps};
 }
 
 // Whether the way back is free (see the header); the smallest predicted distance in *min_m.
@@ -39,9 +42,12 @@ bool WayBackFree(const ConflictGraph& graph, const Traffic& traffic, const Decis
     const UavState& uj = traffic.uavs[j];
     // Neither can close faster than the sum of the speeds.
     const double d0 = std::hypot(uj.east_m - ui.east_m, uj.north_m - ui.north_m);
-    if (d0 - (ui.speed_mps + uj.speed_mps) * horizon_s > wanted_m + 1.0) continue;
+    const FlightCommand cj = BeliefCommand(uj, decision.uavs[j]);
+    if (d0 - (ui.speed_mps + std::max(uj.speed_mps, cj.speed_mps)) * horizon_s > wanted_m + 1.0) {
+      continue;
+    }
     const FlightPath pj =
-        PlanFlight(uj, BeliefTrack(uj, decision.uavs[j]), o.yaw_rate_deg_per_s, horizon_s);
+        PlanFlight(uj, cj, FlightLimits{.yaw_rate_deg_per_s = o.yaw_rate_deg_per_s}, horizon_s);
     const PairPassage p = PassPair(pi, pj, sep);
     *min_m = std::min(*min_m, p.min_distance_m);
     if (p.los_entries > 0 || p.nmac) return false;
@@ -70,6 +76,7 @@ Decision ApplyResumption(const ConflictGraph& graph, const Traffic& traffic, Dec
     double min_m = 0.0;
     if (!WayBackFree(graph, traffic, decision, i, track, options, &min_m)) continue;
     UavDecision d;
+    d.scores.Reset(decision.uavs[i].scores.size());
     d.advised = true;
     d.resume = true;
     d.action = Action::kNone;

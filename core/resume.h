@@ -14,10 +14,10 @@
 //     then straight, core/flight_path.h, the motion the shield predicts and the simulator
 //     flies) over the horizon (ResumeOptions::horizon_s, at least the graph's look-ahead),
 //     against every other UAV flying what it is about to be sent
-//     (its advised target track, a resume decided earlier in this call, else its current
-//     track), no pair is predicted to enter the LoS volume or the NMAC volume (PassPair), and
-//     none comes closer than radius + clearance_m unless it is closer now, in which case it
-//     must not come closer than now.
+//     (its advised target track, speed and vertical speed, a resume decided earlier in this
+//     call, else its current track), no pair is predicted to enter the LoS volume or the NMAC
+//     volume (PassPair), and none comes closer than radius + clearance_m unless it is closer now,
+//     in which case it must not come closer than now.
 // Such a UAV gets UavDecision::resume (advised, action kNone, target RouteTrack, its
 // predicted minimum separation). Anyone else keeps the inner decision: a UAV off its route
 // whose way back is not free keeps its current track (or its advisory) until a later
@@ -71,6 +71,7 @@ class ResumePolicy final : public Policy {
   // The inner policy's name + "+resume", e.g. "dgn+shield+resume".
   std::string Name() const override;
   bool continuous() const override { return inner_->continuous(); }
+  const ActionSet& actions() const override { return inner_->actions(); }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
 
   const Policy& inner() const { return *inner_; }

@@ -76,8 +76,8 @@ class PlanStore {
     return size_++;
   }
 
-  double* cmd(int p) { return &cmd_[static_cast<size_t>(p) * slots_]; }
-  const double* cmd(int p) const { return &cmd_[static_cast<size_t>(p) * slots_]; }
+  FlightCommand* cmd(int p) { return &cmd_[static_cast<size_t>(p) * slots_]; }
+  const FlightCommand* cmd(int p) const { return &cmd_[static_cast<size_t>(p) * slots_]; }
   const FlightPath& seg(int p, int j) const {
     return seg_[static_cast<size_t>(p) * SegStride() + j];
   }
@@ -85,40 +85,56 @@ class PlanStore {
   int settle(int p) const { return settle_[p]; }
   // Whether Fly has run for plan p since Add.
   bool flown(int p) const { return flown_[p] != 0; }
+  // The largest speed the plan flies at.
   double speed_mps(int p) const { return speed_[p]; }
   double alt_m(int p) const { return alt_[p]; }
   double vertical_speed_mps(int p) const { return vs_[p]; }
+  // True when the plan commands no vertical speed: its altitude is alt + vs t throughout.
+  bool vertical_linear(int p) const { return vertical_linear_[p] != 0; }
   const Eigen::Vector2d* positions(int p) const {
     return &position_[static_cast<size_t>(p) * samples_];
   }
+  const double* altitudes(int p) const { return &altitude_[static_cast<size_t>(p) * samples_]; }
 
   // Flies plan p's commands (already in cmd(p)) from `start`, which must carry no id, so the
   // states handed between pieces never allocate.
-  void Fly(int p, const UavState& start, double yaw_rate) {
-    const double* c = cmd(p);
+  void Fly(int p, const UavState& start, const FlightLimits& limits) {
+    const FlightCommand* c = cmd(p);
     int settle = slots_ - 1;
     while (settle > 0 && c[settle - 1] == c[slots_ - 1]) --settle;
     settle_[p] = settle;
     flown_[p] = 1;
-    speed_[p] = start.speed_mps;
+    double max_speed = start.speed_mps;
+    bool linear = true;
+    for (int j = 0; j < slots_; ++j) {
+      max_speed = std::max(max_speed, c[j].speed_mps);
+      linear = linear && !c[j].vertical_speed_mps.has_value();
+    }
+    speed_[p] = max_speed;
+    vertical_linear_[p] = linear ? 1 : 0;
     alt_[p] = start.alt_m;
     vs_[p] = start.vertical_speed_mps;
     FlightPath* seg = &seg_[static_cast<size_t>(p) * SegStride()];
     FlightPath* tail = &tail_[static_cast<size_t>(p) * slots_];
     Eigen::Vector2d* pos = &position_[static_cast<size_t>(p) * samples_];
+    double* alt = &altitude_[static_cast<size_t>(p) * samples_];
     UavState state = start;
     for (int j = 0; j < slots_; ++j) {
       pos[j] = state.position();
-      if (j >= settle) tail[j] = PlanFlight(state, c[j], yaw_rate, horizon_s_ - j * dt_s_);
+      alt[j] = state.alt_m;
+      if (j >= settle) tail[j] = PlanFlight(state, c[j], limits, horizon_s_ - j * dt_s_);
       if (j + 1 < slots_) {
-        seg[j] = PlanFlight(state, c[j], yaw_rate, dt_s_);
+        seg[j] = PlanFlight(state, c[j], limits, dt_s_);
         state = EndState(state, seg[j]);
       }
     }
     // Samples at decision times are the pieces' end states; beyond, along the last tail.
     const double t_last = (slots_ - 1) * dt_s_;
+    const FlightPath& last = tail[slots_ - 1];
     for (int k = slots_; k < samples_; ++k) {
-      pos[k] = PositionAt(tail[slots_ - 1], SampleTime(k) - t_last);
+      const double t = SampleTime(k) - t_last;
+      pos[k] = PositionAt(last, t);
+      alt[k] = last.alt_m + last.vertical_speed_mps * std::min(t, last.level_s);
     }
   }
 
@@ -127,6 +143,8 @@ class PlanStore {
   void Fit(size_t plans) {
     settle_.resize(plans);
     flown_.resize(plans);
+    vertical_linear_.resize(plans);
+    altitude_.resize(plans * samples_);
     speed_.resize(plans);
     alt_.resize(plans);
     vs_.resize(plans);
@@ -143,10 +161,12 @@ class PlanStore {
   int size_ = 0;
   std::vector<int> settle_;
   std::vector<uint8_t> flown_;
+  std::vector<uint8_t> vertical_linear_;
+  std::vector<double> altitude_;
   std::vector<double> speed_;
   std::vector<double> alt_;
   std::vector<double> vs_;
-  std::vector<double> cmd_;
+  std::vector<FlightCommand> cmd_;
   std::vector<FlightPath> seg_;
   std::vector<FlightPath> tail_;
   std::vector<Eigen::Vector2d> position_;
@@ -184,13 +204,18 @@ Bounds PairBounds(const PlanStore& a, int pa, const PlanStore& b, int pb,
   const double speed = a.speed_mps(pa) + b.speed_mps(pb);
   const double dalt = b.alt_m(pb) - a.alt_m(pa);
   const double dvs = b.vertical_speed_mps(pb) - a.vertical_speed_mps(pa);
+  // A plan with a vertical command climbs or levels off: its sampled altitudes then.
+  const bool linear = a.vertical_linear(pa) && b.vertical_linear(pb);
+  const double* za = a.altitudes(pa);
+  const double* zb = b.altitudes(pb);
   Bounds out;
   double d_prev = 0.0;
   bool inside_now = false;
   for (int k = 0; k < a.samples(); ++k) {
     const double t = a.SampleTime(k);
     const double d = (x[k] - y[k]).norm();
-    if (std::abs(dalt + dvs * t) < half_height_m) {
+    const double gap = linear ? dalt + dvs * t : zb[k] - za[k];
+    if (std::abs(gap) < half_height_m) {
       out.upper_m = std::min(out.upper_m, d);
       if (k == 0) inside_now = d < sep.radius_m;
     }
@@ -265,9 +290,9 @@ struct Scratch {
   std::vector<int> near_begin;  // CSR of the broad phase's pairs per advised UAV
   std::vector<int> near;
   std::vector<int> near_fill;
-  std::vector<Outcome> near_outcome;    // per near entry: the proposal check's passage
-  std::vector<double> belief_cmd;       // each UAV's held command as far as this call knows
-  std::vector<FlightPath> belief_path;  // belief_cmd held from t = 0 (valid: belief_path_ok)
+  std::vector<Outcome> near_outcome;      // per near entry: the proposal check's passage
+  std::vector<FlightCommand> belief_cmd;  // each UAV's held command as far as this call knows
+  std::vector<FlightPath> belief_path;    // belief_cmd held from t = 0 (valid: belief_path_ok)
   std::vector<uint8_t> belief_path_ok;
   std::vector<int> belief_plan;   // the same as a plan in `beliefs`, or -1
   std::vector<int> local_of;      // index in the current component's advised list, or -1
@@ -280,8 +305,8 @@ struct Scratch {
   PlanStore plans;
   std::vector<int> plan_begin;  // per local UAV: its plans are plan_begin[u] + [0, plan_count[u])
   std::vector<int> plan_count;
-  std::vector<double> commands;    // one plan's commands being built
-  std::vector<int> discrete_plan;  // per local UAV x (2K + 1) discrete plans: local plan index
+  std::vector<FlightCommand> commands;  // one plan's commands being built
+  std::vector<int> discrete_plan;  // per local UAV x (1 + (A - 1) K) discrete plans: local index
   std::vector<uint8_t> changes;    // per plan: first command differs from the proposal
   std::vector<double> deviation_deg;
   std::vector<Action> first_action;
@@ -317,11 +342,13 @@ UavState Bare(const UavState& u) {
 // Decide's state for one call.
 class Run {
  public:
-  Run(const ShieldOptions& o, const SeparationParams& sep, const Traffic& traffic,
-      Decision& decision, Scratch& s)
-      : o_(o), sep_(sep), traffic_(traffic), decision_(decision), s_(s) {
+  Run(const ShieldOptions& o, const ActionSet& actions, const SeparationParams& sep,
+      const Traffic& traffic, Decision& decision, Scratch& s)
+      : o_(o), actions_(actions), sep_(sep), traffic_(traffic), decision_(decision), s_(s) {
     slots_ = o.max_turns;
     cap_m_ = sep.radius_m + o.comfort_margin_m;
+    limits_.yaw_rate_deg_per_s = o.yaw_rate_deg_per_s;
+    discrete_ = 1 + (actions.size() - 1) * o.max_turns;
   }
 
   void Prepare(const std::vector<std::vector<int>>& components);
@@ -329,6 +356,14 @@ class Run {
 
  private:
   bool Advised(int i) const { return decision_.uavs[i].advised && traffic_.uavs[i].cooperative; }
+  // What UAV i flies under its decision (see the header's prediction).
+  FlightCommand DecisionCommand(int i) const {
+    const UavState& u = traffic_.uavs[i];
+    const UavDecision& d = decision_.uavs[i];
+    if (!Advised(i)) return {u.track_deg, u.speed_mps, std::nullopt};
+    return {d.target_track_deg, d.target_speed_mps.value_or(u.speed_mps),
+            d.target_vertical_speed_mps};
+  }
   int Plan(int u, int pu);
   const FlightPath& BeliefPath(int i);
   int BeliefPlan(int i);
@@ -347,6 +382,9 @@ class Run {
   void Send();
 
   const ShieldOptions& o_;
+  const ActionSet& actions_;
+  FlightLimits limits_;
+  int discrete_ = 1;  // discrete plans per UAV: hold, then K of each other action
   const SeparationParams& sep_;
   const Traffic& traffic_;
   Decision& decision_;
@@ -371,15 +409,20 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
   for (int i = 0; i < n; ++i) {
     const UavState& u = traffic_.uavs[i];
     const bool advised = Advised(i);
-    s_.belief_cmd[i] = advised ? decision_.uavs[i].target_track_deg : u.track_deg;
+    s_.belief_cmd[i] = DecisionCommand(i);
     if (!advised) continue;
     s_.involved[i] = true;
     // A path whose track stays within theta of the straight one drifts from it by at most
     // 2 v t sin(theta / 2): the velocity difference never exceeds 2 v sin(theta / 2).
     const double proposal_deg =
         std::abs(AngleDiffDeg(decision_.uavs[i].target_track_deg, u.track_deg));
-    const double theta_deg = std::min(180.0, std::max(proposal_deg, kTurnStepDeg * o_.max_turns));
-    const double d = 2.0 * u.speed_mps * o_.horizon_s * std::sin(0.5 * theta_deg * kDegToRad);
+    // A speed change adds at most |speed - v| to that difference.
+    const double theta_deg =
+        std::min(180.0, std::max(proposal_deg, actions_.max_track_change_deg() * o_.max_turns));
+    const double dv = std::max(std::abs(s_.belief_cmd[i].speed_mps - u.speed_mps),
+                               actions_.max_speed_change_mps() * o_.max_turns);
+    const double d = 2.0 * u.speed_mps * o_.horizon_s * std::sin(0.5 * theta_deg * kDegToRad) +
+                     dv * o_.horizon_s;
     if (std::isfinite(d)) max_deviation_m = std::max(max_deviation_m, d);
   }
   // Two plans drift at most 2 max_deviation apart from the straight paths, so a pair whose
@@ -388,6 +431,13 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
   SeparationParams reach = sep_;
   reach.radius_m = cap_m_ + 2.0 * max_deviation_m + kReachSlackM;
   reach.lookahead_s = o_.horizon_s;
+  // Vertical plans may close a vertical gap at up to twice the largest commanded rate.
+  if (actions_.commands_vertical()) {
+    double rate = 0.0;
+    for (const ActionSpec& a : actions_.specs())
+      rate = std::max(rate, std::abs(a.vertical_speed_mps));
+    reach.half_height_m += 2.0 * rate * o_.horizon_s + kReachSlackM;
+  }
   const std::vector<Conflict> near = DetectConflictsInvolving(traffic_, s_.involved, reach);
   s_.near_begin.assign(n + 1, 0);
   for (const Conflict& c : near) {
@@ -425,8 +475,7 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
 
 const FlightPath& Run::BeliefPath(int i) {
   if (!s_.belief_path_ok[i]) {
-    s_.belief_path[i] =
-        PlanFlight(traffic_.uavs[i], s_.belief_cmd[i], o_.yaw_rate_deg_per_s, o_.horizon_s);
+    s_.belief_path[i] = PlanFlight(traffic_.uavs[i], s_.belief_cmd[i], limits_, o_.horizon_s);
     s_.belief_path_ok[i] = 1;
   }
   return s_.belief_path[i];
@@ -437,7 +486,7 @@ int Run::BeliefPlan(int i) {
   PlanStore& b = s_.beliefs;
   const int p = b.Add();
   std::fill(b.cmd(p), b.cmd(p) + slots_, s_.belief_cmd[i]);
-  b.Fly(p, Bare(traffic_.uavs[i]), o_.yaw_rate_deg_per_s);
+  b.Fly(p, Bare(traffic_.uavs[i]), limits_);
   s_.belief_plan[i] = p;
   return p;
 }
@@ -467,9 +516,11 @@ bool Run::CheckProposal() {
 
 // Each UAV's plans in enumeration order: the proposal, the discrete plans whose first command
 // is the proposal's (no change), then the other discrete plans, each group in the order hold,
-// L1, R1, L2, R2, ... Plans equal to the proposal are merged into it.
+// then k = 1..K of each other action of the set in set order (paper: L1, R1, L2, R2, ...).
+// Plans equal to the proposal are merged into it.
 void Run::BuildPlans() {
-  const int discrete = 2 * o_.max_turns + 1;
+  const int discrete = discrete_;
+  const int others = actions_.size() - 1;
   PlanStore& st = s_.plans;
   st.Reset(slots_, o_.decision_interval_s, o_.horizon_s);
   s_.plan_begin.resize(n_);
@@ -479,37 +530,52 @@ void Run::BuildPlans() {
   s_.deviation_deg.clear();
   s_.first_action.clear();
   s_.commands.resize(slots_);
-  double* c = s_.commands.data();
+  FlightCommand* c = s_.commands.data();
+  const int none = ActionIndex(Action::kNone);
+  const std::optional<double> level = actions_.commands_vertical()
+                                          ? std::optional<double>(actions_[none].vertical_speed_mps)
+                                          : std::nullopt;
   for (int u = 0; u < n_; ++u) {
     const int i = s_.members[u];
     const UavState& uav = traffic_.uavs[i];
     const UavDecision& proposal = decision_.uavs[i];
+    const FlightCommand proposed = DecisionCommand(i);
     s_.plan_begin[u] = st.size();
     s_.plan_count[u] = 0;
     const auto add = [&](Action first) {
       const int p = st.Add();
       std::copy(c, c + slots_, st.cmd(p));
-      s_.changes.push_back(c[0] != proposal.target_track_deg ? 1 : 0);
-      s_.deviation_deg.push_back(std::abs(AngleDiffDeg(c[slots_ - 1], uav.intended_track_deg)));
+      s_.changes.push_back(c[0] != proposed ? 1 : 0);
+      s_.deviation_deg.push_back(
+          std::abs(AngleDiffDeg(c[slots_ - 1].track_deg, uav.intended_track_deg)));
       s_.first_action.push_back(first);
       return s_.plan_count[u]++;
     };
-    std::fill(c, c + slots_, proposal.target_track_deg);
+    std::fill(c, c + slots_, proposed);
     add(proposal.action);
-    // Discrete plan q: hold (q = 0), then k = 1..K turns left (q = 2k - 1) and right (q = 2k).
+    // Discrete plan q: hold (q = 0), then q = (k - 1) (A - 1) + r: k decisions of the r-th
+    // action other than NONE, then NONE.
     for (int pass = 0; pass < 2; ++pass) {
       for (int q = 0; q < discrete; ++q) {
-        const int k = (q + 1) / 2;
-        const Action side = k == 0 ? Action::kNone : (q % 2 == 1 ? Action::kLeft : Action::kRight);
-        const double step_deg = ActionDeltaDeg(side);
+        const int k = q == 0 ? 0 : (q - 1) / others + 1;
+        const int r = q == 0 ? 0 : (q - 1) % others;
+        const int a = q == 0 ? none : (r < none ? r : r + 1);
+        const ActionSpec& spec = actions_[a];
         bool same = true;
+        double speed = uav.speed_mps;
         for (int j = 0; j < slots_; ++j) {
-          c[j] = WrapDeg360(uav.track_deg + step_deg * std::min(j + 1, k));
-          same = same && c[j] == proposal.target_track_deg;
+          const bool acting = j < k;
+          if (acting) speed = AdvisedSpeedMps(speed, spec.speed_change_mps);
+          c[j].track_deg = WrapDeg360(uav.track_deg + spec.track_change_deg * std::min(j + 1, k));
+          c[j].speed_mps = speed;
+          c[j].vertical_speed_mps =
+              acting && level ? std::optional<double>(spec.vertical_speed_mps) : level;
+          same = same && c[j] == proposed;
         }
-        const bool unchanged_first = c[0] == proposal.target_track_deg;
+        const bool unchanged_first = c[0] == proposed;
         if (unchanged_first != (pass == 0)) continue;
-        s_.discrete_plan[static_cast<size_t>(u) * discrete + q] = same ? 0 : add(side);
+        s_.discrete_plan[static_cast<size_t>(u) * discrete + q] =
+            same ? 0 : add(static_cast<Action>(a));
       }
     }
   }
@@ -574,7 +640,7 @@ void Run::BuildTables() {
 int Run::Plan(int u, int pu) {
   const int g = s_.plan_begin[u] + pu;
   if (!s_.plans.flown(g)) {
-    s_.plans.Fly(g, Bare(traffic_.uavs[s_.members[u]]), o_.yaw_rate_deg_per_s);
+    s_.plans.Fly(g, Bare(traffic_.uavs[s_.members[u]]), limits_);
   }
   return g;
 }
@@ -674,7 +740,7 @@ bool Run::Evaluate(const std::vector<int>& joint, Key* k) {
 // then every UAV on the same discrete plan (hold, all L1, all R1, ...), which often resolves a
 // compound conflict at once (a roundabout), so the search starts from a strong incumbent.
 void Run::Seed(bool uniform) {
-  const int discrete = 2 * o_.max_turns + 1;
+  const int discrete = discrete_;
   best_key_ = WorstKey();
   s_.best_choice.assign(n_, 0);
   s_.trial.assign(n_, 0);
@@ -781,13 +847,12 @@ void Run::Send() {
     }
     UavDecision& d = decision_.uavs[i];
     if (s_.changes[g] != 0) {
-      d.action = s_.first_action[g];
-      d.target_track_deg = WrapDeg360(traffic_.uavs[i].track_deg + ActionDeltaDeg(d.action));
+      SetAction(actions_, traffic_.uavs[i], ActionIndex(s_.first_action[g]), &d);
       d.shield_changed = true;
     }
     d.predicted_min_separation_m = min_m;
     // Components decided later see this UAV fly what was sent.
-    s_.belief_cmd[i] = d.target_track_deg;
+    s_.belief_cmd[i] = DecisionCommand(i);
     s_.belief_path_ok[i] = 0;
     s_.belief_plan[i] = -1;
   }
@@ -888,7 +953,7 @@ Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic
   const SeparationParams& sep = graph.separation();
   // Taken after the inner policy ran, so a shield inside a shield does not share it.
   Scratch& scratch = ThreadScratch();
-  Run run(options_, sep, traffic, decision, scratch);
+  Run run(options_, inner_->actions(), sep, traffic, decision, scratch);
   run.Prepare(components);
   for (int c : scratch.order) run.Component(components[c]);
   return decision;

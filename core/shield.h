@@ -3,11 +3,13 @@
 // decision of the best alternative plan it finds.
 //
 // Prediction. Per connected component of the conflict graph, the component's advised UAVs
-// fly the inner policy's proposal: the proposed target track commanded at t = 0, then held.
+// fly the inner policy's proposal: the proposed target track (and target speed and vertical
+// speed where the decision sets them) commanded at t = 0, then held.
 // Every other UAV flies its current belief, also one command held: the sent command of a
 // component decided earlier in this call, the proposal of one not decided yet, the current
 // track for unadvised and non-cooperative UAVs. Motion is the simulator's own
-// (core/flight_path.h: yaw-rate-limited arcs, then straight) over [0, horizon_s], cut at the
+// (core/flight_path.h: yaw-rate-limited arcs, then straight; speed changes at the acceleration
+// limit, vertical commands levelling off at the altitude band) over [0, horizon_s], cut at the
 // decision times 0, 2, 4, ... s; each pair's passage over every piece comes from PassPair, in
 // continuous time. The traffic looked at is every UAV whose straight path comes within reach
 // of an advised UAV over the horizon: the grid broad phase of core/detection.h
@@ -21,9 +23,11 @@
 //
 // Verdict. The proposal is kept, bit for bit, when no pair with an advised UAV of the
 // component loses separation. Otherwise the shield searches joint plans of the component's
-// advised UAVs. Each UAV's plans: its proposal (one command held), and "k turns of 15 deg to
-// one side, one per decision, then straight" for k = 0..max_turns on both sides (k = 0: hold
-// the track); plans identical to the proposal are merged into it. Joint plans are ranked
+// advised UAVs, with the inner policy's action set (Policy::actions(), core/action_set.h).
+// Each UAV's plans: its proposal (one command held), hold (NONE), and "k decisions of action
+// a, then NONE" for k = 1..max_turns and every action a of the set other than NONE (for the
+// paper's set: k turns of 15 deg to one side, one per decision, then straight); plans
+// identical to the proposal are merged into it. Joint plans are ranked
 // lexicographically:
 //   1. the fewest pairs (with an advised UAV of the component) that lose separation: none
 //      first;
@@ -33,11 +37,13 @@
 //   4. the least deviation: sum over UAVs of |final track - intended track|;
 //   5. ties: the first joint plan the search meets. The search visits the UAVs in
 //      (id, index) order and each UAV's plans in the order: proposal, plans whose first
-//      command is the proposal's, then hold, L1, R1, L2, R2, ... So ties break by UAV id, not
-//      by position in the traffic.
+//      command is the proposal's, then hold, then k = 1, 2, ... of each other action in set
+//      order (paper: L1, R1, L2, R2, ...). So ties break by UAV id, not by position in the
+//      traffic.
 //
-// Search and budget, per component of n advised UAVs with P plans each (P = 2 max_turns + 1,
-// + 1 for a proposal that is not a discrete plan; 9 or 10 by default):
+// Search and budget, per component of n advised UAVs with P plans each (P = 1 + (A - 1)
+// max_turns for a set of A actions, + 1 for a proposal that is not a discrete plan; 9 or 10
+// for the paper's set by default, 17 or 18 for five actions):
 //   - seeds first: the proposal, then "every UAV on the same discrete plan" (all hold, all
 //     L1, all R1, ...), which often solves a compound conflict at once;
 //   - P^n <= search_budget: exhaustive, depth-first over the UAVs with branch and bound (each
@@ -53,8 +59,9 @@
 // plans are flown when first needed. Measured (BM_Shield, BM_ShieldCheck): a kept proposal
 // costs about 1 us per UAV; a search 20-200 us for 2-8 UAVs.
 //
-// Only the first decision of the chosen plan is sent (the next request re-plans): LEFT, NONE
-// or RIGHT with target track WrapDeg360(track + ActionDeltaDeg(action)), also for continuous
+// Only the first decision of the chosen plan is sent (the next request re-plans): an action
+// of the set with what it commands (SetAction: target track WrapDeg360(track +
+// track_change_deg), and speed and vertical speed where it sets them), also for continuous
 // inner policies. When the chosen plan's first command is the proposal's, the proposal's
 // UavDecision is sent unchanged. A component whose best joint plan still loses separation is
 // counted in Decision::unresolvable_components and flies that plan (fewest losses, then the
@@ -120,6 +127,7 @@ class ShieldPolicy final : public Policy {
   std::string Name() const override;
   // The inner policy's: a kept proposal is sent as the inner policy made it.
   bool continuous() const override { return inner_->continuous(); }
+  const ActionSet& actions() const override { return inner_->actions(); }
   // The inner decision with the shield's verdict per component (see above). Every UAV gets
   // an entry; advised UAVs carry shield_changed and predicted_min_separation_m. Throws
   // std::logic_error when the inner policy returns a decision of the wrong size.

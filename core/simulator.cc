@@ -34,6 +34,10 @@ void Validate(const Traffic& traffic, const SimOptions& o) {
   if (!(o.yaw_rate_deg_per_s > 0.0)) {
     fail("yaw_rate_deg_per_s=" + std::to_string(o.yaw_rate_deg_per_s) + " must be positive");
   }
+  if (!(o.acceleration_mps2 > 0.0)) {
+    fail("acceleration_mps2=" + std::to_string(o.acceleration_mps2) + " must be positive");
+  }
+  if (!(o.band_min_m < o.band_max_m)) fail("band_min_m must be below band_max_m");
   const SeparationParams& s = o.separation;
   if (!(s.radius_m > 0.0)) fail("separation.radius_m must be positive");
   // NMAC is looked for among the LoS pairs only.
@@ -56,10 +60,13 @@ Simulator::Simulator(Traffic initial, SimOptions options)
     : traffic_(std::move(initial)), options_(options) {
   Validate(traffic_, options_);
   commanded_track_deg_.reserve(traffic_.uavs.size());
+  commanded_speed_mps_.reserve(traffic_.uavs.size());
   for (UavState& u : traffic_.uavs) {
     u.track_deg = WrapDeg360(u.track_deg);
     commanded_track_deg_.push_back(u.track_deg);
+    commanded_speed_mps_.push_back(u.speed_mps);
   }
+  commanded_vertical_speed_mps_.assign(traffic_.uavs.size(), std::nullopt);
   const size_t n = traffic_.uavs.size();
   navigating_.assign(n, 1);
   ever_advised_.assign(n, 0);
@@ -97,6 +104,10 @@ void Simulator::Apply(const Decision& decision) {
         !d.resume && d.action == Action::kNone && navigating_[i] &&
         std::abs(AngleDiffDeg(d.target_track_deg, traffic_.uavs[i].track_deg)) < 1e-9;
     if (!keep_navigating) commanded_track_deg_[i] = WrapDeg360(d.target_track_deg);
+    if (!d.resume && d.target_speed_mps) commanded_speed_mps_[i] = *d.target_speed_mps;
+    if (!d.resume && d.target_vertical_speed_mps) {
+      commanded_vertical_speed_mps_[i] = *d.target_vertical_speed_mps;
+    }
     if (d.resume) {
       navigating_[i] = 1;
       ++stats_.resumes;
@@ -108,7 +119,8 @@ void Simulator::Apply(const Decision& decision) {
       last_cpa_s_[i] = time_s_;
       off_route_until_s_[i] = time_s_;
     }
-    ++stats_.action_counts[static_cast<int>(d.action)];
+    const int a = static_cast<int>(d.action);
+    if (a >= 0 && a < kMaxActions) ++stats_.action_counts[static_cast<size_t>(a)];
     if (d.shield_changed) ++stats_.shield_overrides;
   }
   stats_.unresolvable_components += decision.unresolvable_components;
@@ -186,10 +198,18 @@ void Simulator::Step(double dt_s) {
     u.north_m = moved.north_m;
     u.alt_m = moved.alt_m;
     u.track_deg = moved.track_deg;
+    u.speed_mps = moved.speed_mps;
+    u.vertical_speed_mps = moved.vertical_speed_mps;
     // A turn that ends within the step lands on the commanded track exactly: track + rate *
     // turn_s may miss it by an ulp, which would leave a turn of 1e-14 deg for the next step.
     if (path.turn_s < dt_s) u.track_deg = commanded_track_deg_[i];
-    flown_m_[i] += u.speed_mps * dt_s;
+    if (path.accel_s > 0.0) {
+      const double turn_s = std::min(path.turn_s, dt_s);
+      flown_m_[i] += path.speed_mps * turn_s + 0.5 * (path.speed_mps + u.speed_mps) * path.accel_s +
+                     u.speed_mps * std::max(0.0, dt_s - turn_s - path.accel_s);
+    } else {
+      flown_m_[i] += u.speed_mps * dt_s;
+    }
     progress_m_[i] += remaining_before - RemainingRouteM(u);
     SequenceWaypoints(&u);
   }
@@ -222,9 +242,12 @@ void Simulator::StepToNextDecision() {
 
 void Simulator::PlanPaths(double dt_s) {
   paths_.resize(traffic_.uavs.size());
+  const FlightLimits limits{options_.yaw_rate_deg_per_s, options_.acceleration_mps2,
+                            options_.band_min_m, options_.band_max_m};
   for (size_t i = 0; i < traffic_.uavs.size(); ++i) {
-    paths_[i] =
-        PlanFlight(traffic_.uavs[i], commanded_track_deg_[i], options_.yaw_rate_deg_per_s, dt_s);
+    const FlightCommand command{commanded_track_deg_[i], commanded_speed_mps_[i],
+                                commanded_vertical_speed_mps_[i]};
+    paths_[i] = PlanFlight(traffic_.uavs[i], command, limits, dt_s);
   }
 }
 
@@ -251,7 +274,11 @@ void Simulator::AccountSeparation(bool count_inside_at_start) {
       for (int b = a + 1; b < n; ++b) {
         if (!PairCounts(traffic_, a, b)) continue;
         const UavState& ub = traffic_.uavs[b];
-        const double reach = (ua.speed_mps + ub.speed_mps) * dt + kBroadPhaseMarginM;
+        // A speed change flies between its start and end speeds.
+        const double reach = (std::max(ua.speed_mps, paths_[a].end_speed_mps) +
+                              std::max(ub.speed_mps, paths_[b].end_speed_mps)) *
+                                 dt +
+                             kBroadPhaseMarginM;
         const double d0 = std::hypot(ub.east_m - ua.east_m, ub.north_m - ua.north_m);
         if (d0 - reach >= std::max(sep.radius_m, stats_.min_separation_m)) continue;
         account(a, b);
@@ -261,9 +288,11 @@ void Simulator::AccountSeparation(bool count_inside_at_start) {
     // City scale: the detection grid, with R and the half-height grown by what two UAVs can
     // close in one step, gives every pair that can be inside the LoS volume during it.
     double max_speed = 0.0, max_vertical_speed = 0.0;
-    for (const UavState& u : traffic_.uavs) {
-      max_speed = std::max(max_speed, u.speed_mps);
-      max_vertical_speed = std::max(max_vertical_speed, std::abs(u.vertical_speed_mps));
+    for (size_t i = 0; i < traffic_.uavs.size(); ++i) {
+      const UavState& u = traffic_.uavs[i];
+      max_speed = std::max({max_speed, u.speed_mps, paths_[i].end_speed_mps});
+      max_vertical_speed = std::max({max_vertical_speed, std::abs(u.vertical_speed_mps),
+                                     std::abs(paths_[i].vertical_speed_mps)});
     }
     SeparationParams reach = sep;
     reach.radius_m += 2.0 * max_speed * dt + kBroadPhaseMarginM;

@@ -16,12 +16,20 @@
 // it is on its route (OnRoute: within kRouteTrackToleranceDeg of RouteTrack).
 // Non-cooperative UAVs navigate too.
 //
+// Speed and altitude (issue 13, core/action_set.h). An advisory that sets a target speed
+// commands it: the UAV reaches it after its turn at acceleration_mps2 (1.5 m/s^2: a 3 m/s
+// step in 2 s). One that sets a target vertical speed commands it as a step, flown inside
+// [band_min_m, band_max_m] (50-150 m), levelling off at the edge (core/flight_path.h). Both
+// hold until another advisory sets them; routes and resumption steer the track only. A UAV
+// never given a vertical command keeps its vertical speed, band or not.
+//
 // Not thread-safe; deterministic (no randomness, no clock).
 #ifndef UAVCR_CORE_SIMULATOR_H_
 #define UAVCR_CORE_SIMULATOR_H_
 
 #include <array>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "core/conflict_graph.h"
@@ -46,6 +54,9 @@ struct SimOptions {
   double decision_interval_s = kDecisionIntervalS;
   double episode_length_s = kEpisodeLengthS;
   double yaw_rate_deg_per_s = kMaxYawRateDegPerS;
+  double acceleration_mps2 = kMaxAccelerationMps2;
+  double band_min_m = kAltitudeBandMinM;
+  double band_max_m = kAltitudeBandMaxM;
   SeparationParams separation{};
 };
 
@@ -63,7 +74,7 @@ struct EpisodeStats {
   // Smallest horizontal distance of a vertically overlapping pair at any instant (see
   // kExactMinSeparationMaxUavs); +infinity when no pair ever overlaps vertically (JSON: null).
   double min_separation_m = std::numeric_limits<double>::infinity();
-  std::array<int, kNumActions> action_counts{};  // advised actions, by Action
+  std::array<int, kMaxActions> action_counts{};  // advised actions, by Action index
   int decisions = 0;                             // decision steps taken
   // Mean and max over cooperative UAVs and steps of |track - intended track|, degrees.
   double mean_abs_deviation_deg = 0.0;
@@ -110,7 +121,8 @@ class Simulator {
   const EpisodeStats& stats() const { return stats_; }
 
   // Applies one decision (one entry per UAV, else std::invalid_argument): advised cooperative
-  // UAVs get their target track, counted in action_counts; everything else keeps its command.
+  // UAVs get their target track (and target speed and vertical speed where set), counted in
+  // action_counts; everything else keeps its command.
   void Apply(const Decision& decision);
   // Commands a track directly (non-counted; e.g. scripted traffic). The UAV stops navigating
   // its route until a resume.
@@ -142,6 +154,8 @@ class Simulator {
   Traffic traffic_;
   SimOptions options_;
   std::vector<double> commanded_track_deg_;
+  std::vector<double> commanded_speed_mps_;
+  std::vector<std::optional<double>> commanded_vertical_speed_mps_;
   std::vector<FlightPath> paths_;  // scratch, reused every step
   // Per UAV: navigating its route (1) or holding an advisory (0); advised at least once;
   // when its last conflict's CPA is predicted and when it was last seen off route; path

@@ -135,8 +135,7 @@ absl::StatusOr<uavcr::v1::ModelInfo> ReadModelInfo(const fs::path& version_dir) 
   if (!json.ok()) return json.status();
   uavcr::v1::ModelInfo info;
   // Newer writers may add fields; the checks below cover every field this reader needs.
-  const absl::Status status =
-      io::JsonToMessage(*json, &info, io::UnknownFields::kIgnore);
+  const absl::Status status = io::JsonToMessage(*json, &info, io::UnknownFields::kIgnore);
   if (!status.ok()) return Invalid(json_path, std::string(status.message()));
   return info;
 }
@@ -164,15 +163,18 @@ absl::StatusOr<LoadedModel> LoadModel(const fs::path& version_dir) {
   if (info.kind() != "dgn") {
     return Invalid(json_path, absl::StrCat("kind=\"", info.kind(), "\", expected \"dgn\""));
   }
+  absl::StatusOr<ActionSet> actions = ActionSetFromInfo(info);
+  if (!actions.ok()) return Invalid(json_path, std::string(actions.status().message()));
+  model.actions = *std::move(actions);
   std::vector<std::string> expected_actions;
-  for (int a = 0; a < kNumActions; ++a) {
-    expected_actions.emplace_back(ActionName(static_cast<Action>(a)));
-  }
+  for (const ActionSpec& a : model.actions.specs()) expected_actions.push_back(a.name);
   if (!std::equal(info.actions().begin(), info.actions().end(), expected_actions.begin(),
                   expected_actions.end())) {
-    return Invalid(json_path,
-                   absl::StrCat("actions=[", absl::StrJoin(info.actions(), ", "), "], expected [",
-                                absl::StrJoin(expected_actions, ", "), "]"));
+    return Invalid(
+        json_path,
+        absl::StrCat("actions=[", absl::StrJoin(info.actions(), ", "), "], expected [",
+                     absl::StrJoin(expected_actions, ", "), "]",
+                     info.action_specs_size() > 0 ? " (the names of action_specs)" : ""));
   }
   const std::optional<FeatureSet> features = ParseFeatureSet(info.feature_set());
   if (!features) {
@@ -189,9 +191,14 @@ absl::StatusOr<LoadedModel> LoadModel(const fs::path& version_dir) {
                    absl::StrCat("architecture.obs_dim=", config.obs_dim, " but feature_set \"",
                                 info.feature_set(), "\" has ", FeatureDim(*features), " features"));
   }
-  if (config.num_actions != kNumActions) {
-    return Invalid(json_path, absl::StrCat("architecture.num_actions=", config.num_actions,
-                                           ", expected ", kNumActions));
+  if (config.num_actions != model.actions.size()) {
+    return Invalid(json_path,
+                   absl::StrCat("architecture.num_actions=", config.num_actions,
+                                " but the action "
+                                "set has ",
+                                model.actions.size(), " actions",
+                                info.action_specs_size() > 0 ? " (action_specs)"
+                                                             : " (no action_specs: the paper's)"));
   }
   const std::pair<const char*, double> separation[] = {{"radius_m", info.radius_m()},
                                                        {"half_height_m", info.half_height_m()},
@@ -267,8 +274,34 @@ absl::StatusOr<LoadedModel> LoadModel(const fs::path& version_dir) {
     }
   }
   model.net = net;
-  model.policy = std::make_shared<DgnPolicy>(std::move(net), *features, model.separation);
+  model.policy =
+      std::make_shared<DgnPolicy>(std::move(net), *features, model.separation, model.actions);
   return model;
+}
+
+absl::StatusOr<ActionSet> ActionSetFromInfo(const uavcr::v1::ModelInfo& info) {
+  if (info.action_specs_size() == 0) return ActionSet::Paper();
+  std::vector<ActionSpec> specs;
+  for (const uavcr::v1::ActionSpec& a : info.action_specs()) {
+    specs.push_back({a.name(), a.track_change_deg(), a.speed_change_mps(), a.vertical_speed_mps()});
+  }
+  if (std::string problem = ActionSet::Validate(specs); !problem.empty()) {
+    return absl::InvalidArgumentError(problem);
+  }
+  return ActionSet(std::move(specs));
+}
+
+void SetActionSet(const ActionSet& actions, uavcr::v1::ModelInfo* info) {
+  info->clear_actions();
+  info->clear_action_specs();
+  for (const ActionSpec& a : actions.specs()) {
+    info->add_actions(a.name);
+    uavcr::v1::ActionSpec* spec = info->add_action_specs();
+    spec->set_name(a.name);
+    spec->set_track_change_deg(a.track_change_deg);
+    spec->set_speed_change_mps(a.speed_change_mps);
+    spec->set_vertical_speed_mps(a.vertical_speed_mps);
+  }
 }
 
 }  // namespace uavcr::model

@@ -55,15 +55,24 @@ struct LoadedModel {
   std::shared_ptr<const uavcr::DgnEigen> net;
   uavcr::FeatureSet feature_set = uavcr::FeatureSet::kRelative;
   uavcr::SeparationParams separation;
+  // The action set (ModelInfo.action_specs; the paper's when absent).
+  uavcr::ActionSet actions = uavcr::ActionSet::Paper();
 };
 
-// Loads and validates <version_dir>: model.json (kind "dgn", actions LEFT/NONE/RIGHT, a
+// Loads and validates <version_dir>: model.json (kind "dgn", a valid action set, see
+// ActionSetFromInfo, whose names are `actions` and whose size is architecture.num_actions, a
 // known feature set whose FeatureDim is obs_dim, positive radius/half-height/look-ahead),
 // the weights file (SHA-256 and size as recorded, shapes of the architecture), then every
 // golden case. Statuses: NotFound (missing file), DataLoss (truncated/corrupted weights or
 // checksum mismatch), InvalidArgument (bad JSON or fields, shape or golden mismatch). Each
 // message names the file and what is wrong.
 absl::StatusOr<LoadedModel> LoadModel(const std::filesystem::path& version_dir);
+
+// The action set of a model.json: action_specs (core/action_set.h's rules, InvalidArgument
+// naming the action otherwise), or the paper's three when it has none.
+absl::StatusOr<uavcr::ActionSet> ActionSetFromInfo(const uavcr::v1::ModelInfo& info);
+// Writes `actions` into info: action_specs and the names in `actions`.
+void SetActionSet(const uavcr::ActionSet& actions, uavcr::v1::ModelInfo* info);
 
 // model.json of <version_dir> parsed (unknown fields ignored), without any other check.
 absl::StatusOr<uavcr::v1::ModelInfo> ReadModelInfo(const std::filesystem::path& version_dir);

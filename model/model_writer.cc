@@ -101,7 +101,9 @@ absl::StatusOr<fs::path> WriteModelVersion(const fs::path& root, uavcr::v1::Mode
   }
   const std::string label = absl::StrCat("model \"", info.name(), "\" version ", info.version());
   if (info.kind().empty()) info.set_kind("dgn");
-  if (info.actions_size() == 0) {
+  if (info.actions_size() == 0 && info.action_specs_size() > 0) {
+    for (const auto& spec : info.action_specs()) info.add_actions(spec.name());
+  } else if (info.actions_size() == 0) {
     for (int a = 0; a < kNumActions; ++a) info.add_actions(std::string(ActionName(Action(a))));
   }
   if (info.turn_step_deg() == 0.0) info.set_turn_step_deg(ActionDeltaDeg(Action::kRight));

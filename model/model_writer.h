@@ -28,7 +28,8 @@ struct WriteModelOptions {
 // `info` must have name (a non-empty directory name: no '/', not "." or "..") and
 // version >= 1 set, and architecture, feature_set and the separation fields filled in.
 // The writer fills weights_file ("weights.bin" unless set), weights_sha256, weights_bytes,
-// kind ("dgn" if empty), actions (LEFT, NONE, RIGHT if empty), turn_step_deg (15 if 0) and
+// kind ("dgn" if empty), actions (the names of action_specs, or LEFT, NONE, RIGHT without
+// them, if empty), turn_step_deg (15 if 0) and
 // the golden cases: the given cases' q_values are recomputed from their observations and
 // adjacency; with none given, deterministic random cases of options.golden_agents agents.
 // Returns the published version directory. AlreadyExists when the version exists and not

@@ -8,9 +8,8 @@ namespace uavcr::report {
 std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
   std::ostringstream out;
   char line[320];
-  std::snprintf(line, sizeof(line),
-                "%-6s %-21s %9s %7s %8s %11s %6s %8s %9s %6s %6s %6s %9s %8s\n", "agents",
-                "policy", "solved", "rate", "LoS/ep", "LoSsteps/ep", "NMAC", "|dev|deg",
+  std::snprintf(line, sizeof(line), "%-6s %-21s %9s %7s %8s %11s %6s %8s %9s %6s %6s %6s %9s %8s\n",
+                "agents", "policy", "solved", "rate", "LoS/ep", "LoSsteps/ep", "NMAC", "|dev|deg",
                 "minsep_m", "LEFT", "NONE", "RIGHT", "shield_ch", "unresolv");
   out << line;
   for (const EvalReport& r : reports) {
@@ -43,8 +42,15 @@ void WriteSummaryFields(const Summary& s, JsonWriter* json) {
   j.Field("mean_abs_deviation_deg", s.mean_abs_deviation_deg);
   j.Field("min_separation_m", s.min_separation_m);  // +infinity: null
   j.Key("action_frequency").BeginObject();
-  for (int a = 0; a < kNumActions; ++a) {
-    j.Field(ActionName(static_cast<Action>(a)), s.action_frequency[a]);
+  // Keyed by the set's action names (the paper's when the summary names none).
+  if (s.action_names.empty()) {
+    for (int a = 0; a < kNumActions; ++a) {
+      j.Field(ActionName(static_cast<Action>(a)), s.action_frequency[a]);
+    }
+  } else {
+    for (size_t a = 0; a < s.action_names.size() && a < s.action_frequency.size(); ++a) {
+      j.Field(s.action_names[a], s.action_frequency[a]);
+    }
   }
   j.EndObject();
   j.Field("total_actions", static_cast<int64_t>(s.total_actions));

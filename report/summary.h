@@ -6,7 +6,8 @@
 //   "episodes", "solved", "solved_rate", "los_per_episode", "los_steps_per_episode",
 //   "nmac_episodes", "nmac_events", "mean_abs_deviation_deg",
 //   "min_separation_m" (null when no pair ever overlapped vertically),
-//   "action_frequency": {"LEFT", "NONE", "RIGHT"}, "total_actions", "shield_overrides",
+//   "action_frequency": {"LEFT", "NONE", "RIGHT", then the action set's further actions by
+//   name}, "total_actions", "shield_overrides",
 //   "unresolvable_components".
 // JSON of one report:
 //   {"agents": K, "episodes": E, "seed": S, "non_cooperative": C, "scenarios": "generated",
@@ -49,7 +50,8 @@ struct EvalReport {
 
 // One row per (report, policy): agents, policy, solved, solved rate, LoS/episode, LoS
 // steps/episode, NMAC episodes, mean |deviation|, minimum separation ("inf" when none),
-// action shares, shield overrides and unresolvable components (totals). Ends with a newline.
+// shares of the paper's three actions (the JSON has every action of the set), shield
+// overrides and unresolvable components (totals). Ends with a newline.
 std::string FormatEvalTable(const std::vector<EvalReport>& reports);
 
 // The figures of `summary` as fields of the writer's current object (see above).

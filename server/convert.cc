@@ -13,6 +13,7 @@ namespace uavcr::server {
 namespace {
 
 uavcr::v1::AdvisoryAction ToProtoAction(Action action) {
+  if (ActionIndex(action) >= kNumActions) return uavcr::v1::ADVISORY_ACTION_SET_ACTION;
   switch (action) {
     case Action::kLeft:
       return uavcr::v1::ADVISORY_ACTION_LEFT;
@@ -131,7 +132,9 @@ void CompoundConflictsToProto(
 void DecisionToProto(const uavcr::v1::TrafficSnapshot& snapshot, const Traffic& traffic,
                      const LocalFrame& frame, const ConflictGraph& graph, const Decision& decision,
                      bool continuous, bool with_conflict_indices,
-                     google::protobuf::RepeatedPtrField<uavcr::v1::Advisory>* out) {
+                     google::protobuf::RepeatedPtrField<uavcr::v1::Advisory>* out,
+                     const ActionSet& actions) {
+  const bool name_actions = !actions.is_paper();
   const int n = std::min<int>(traffic.size(), static_cast<int>(decision.uavs.size()));
   for (int i = 0; i < n; ++i) {
     const UavDecision& d = decision.uavs[static_cast<size_t>(i)];
@@ -144,9 +147,19 @@ void DecisionToProto(const uavcr::v1::TrafficSnapshot& snapshot, const Traffic& 
     // A shield's own advisory is a discrete turn whatever the policy (core/shield.h).
     if (d.resume) {
       a->set_action(uavcr::v1::ADVISORY_ACTION_RESUME);
+    } else if (continuous && !d.shield_changed) {
+      a->set_action(uavcr::v1::ADVISORY_ACTION_TRACK);
     } else {
-      a->set_action(continuous && !d.shield_changed ? uavcr::v1::ADVISORY_ACTION_TRACK
-                                                    : ToProtoAction(d.action));
+      a->set_action(ToProtoAction(d.action));
+      const int index = ActionIndex(d.action);
+      if (name_actions && index >= 0 && index < actions.size()) {
+        a->set_action_name(std::string(actions.Name(index)));
+        a->set_action_index(index);
+      }
+    }
+    if (!d.resume && d.target_speed_mps) a->set_target_speed_mps(*d.target_speed_mps);
+    if (!d.resume && d.target_vertical_speed_mps) {
+      a->set_target_vertical_speed_mps(*d.target_vertical_speed_mps);
     }
     const double target_true = WrapDeg360(frame.TrackToTrue(at, d.target_track_deg));
     a->set_target_track_deg(target_true);

@@ -65,11 +65,16 @@ void CompoundConflictsToProto(const Traffic& traffic,
 // policy whose target track is free (action TRACK), except for advisories the shield changed
 // (discrete turns). The shield's fields (shield_changed, predicted_min_separation_m) are
 // copied from the decision. `with_conflict_indices`: fill conflict_indices
-// (false when the graph is omitted).
+// (false when the graph is omitted). `actions`: the policy's set; beyond the paper's set an
+// action from index 3 is ADVISORY_ACTION_SET_ACTION, and every discrete advisory carries
+// action_name and action_index. target_speed_mps / target_vertical_speed_mps are copied
+// where the decision sets them (never for the paper's set), so a 3-action model's answer
+// is what it always was.
 void DecisionToProto(const uavcr::v1::TrafficSnapshot& snapshot, const Traffic& traffic,
                      const LocalFrame& frame, const ConflictGraph& graph, const Decision& decision,
                      bool continuous, bool with_conflict_indices,
-                     google::protobuf::RepeatedPtrField<uavcr::v1::Advisory>* out);
+                     google::protobuf::RepeatedPtrField<uavcr::v1::Advisory>* out,
+                     const ActionSet& actions = ActionSet::Paper());
 
 }  // namespace uavcr::server
 

@@ -185,7 +185,8 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   response->set_request_id(request.request_id());
   ToProtoTime(prepared->snapshot_time, response->mutable_time());
   DecisionToProto(request.snapshot(), traffic, prepared->frame, graph, decision,
-                  policy->continuous(), graph_out, response->mutable_advisories());
+                  policy->continuous(), graph_out, response->mutable_advisories(),
+                  policy->actions());
   if (graph_out) {
     ConflictsToProto(traffic, graph, response->mutable_conflicts());
     CompoundConflictsToProto(traffic, compounds, response->mutable_compound_conflicts());

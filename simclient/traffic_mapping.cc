@@ -66,14 +66,27 @@ absl::StatusOr<Decision> DecisionFromResponse(const v1::GetAdvisoriesResponse& r
         d.resume = true;
         d.target_track_deg = RouteTrack(uav);
         break;
+      case v1::ADVISORY_ACTION_SET_ACTION: {
+        if (adv.action_index() < kNumActions || adv.action_index() >= kMaxActions) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              "advisory[", k, "] \"", adv.uav_id(), "\": action_index=", adv.action_index(),
+              " of a SET_ACTION must lie in [3, ", kMaxActions, ")"));
+        }
+        d.action = static_cast<Action>(adv.action_index());
+        // Track changes are whole degrees or so: the server's projection leaves 1e-13 deg,
+        // which would make this client fly other bits than an in-process policy.
+        const double delta = adv.delta_track_deg();
+        const double snapped = std::round(delta * 1e6) / 1e6;
+        d.target_track_deg = WrapDeg360(
+            uav.track_deg + (std::abs(delta - snapped) < kTurnStepMatchDeg ? snapped : delta));
+        break;
+      }
       case v1::ADVISORY_ACTION_TRACK: {
         const GeoPoint at = frame.ToGeo(LocalPoint{uav.east_m, uav.north_m, uav.alt_m});
         d.target_track_deg = WrapDeg360(frame.TrackToLocal(at, adv.target_track_deg()));
-        if (adv.scores_size() == kNumActions) {
+        if (adv.scores_size() >= kNumActions && adv.scores_size() <= kMaxActions) {
           // The discrete action the scores pick, as mvp picks it.
-          std::array<float, kNumActions> scores{};
-          for (int a = 0; a < kNumActions; ++a) scores[a] = adv.scores(a);
-          d.action = MvpActionOfScores(scores);
+          d.action = MvpActionOfScores(adv.scores().data(), adv.scores_size());
         } else {
           const double turn = AngleDiffDeg(d.target_track_deg, uav.track_deg);
           d.action = turn < 0.0 ? Action::kLeft : (turn > 0.0 ? Action::kRight : Action::kNone);
@@ -83,10 +96,16 @@ absl::StatusOr<Decision> DecisionFromResponse(const v1::GetAdvisoriesResponse& r
       default:
         return absl::InvalidArgumentError(absl::StrCat("advisory[", k, "] \"", adv.uav_id(),
                                                        "\": action ", adv.action(),
-                                                       " is not LEFT, NONE, RIGHT, TRACK or RESUME"));
+                                                       " is not LEFT, NONE, RIGHT, SET_ACTION, "
+                                                       "TRACK or RESUME"));
     }
-    if (adv.scores_size() == kNumActions) {
-      for (int a = 0; a < kNumActions; ++a) d.scores[a] = adv.scores(a);
+    if (adv.has_target_speed_mps()) d.target_speed_mps = adv.target_speed_mps();
+    if (adv.has_target_vertical_speed_mps()) {
+      d.target_vertical_speed_mps = adv.target_vertical_speed_mps();
+    }
+    if (adv.scores_size() >= kNumActions && adv.scores_size() <= kMaxActions) {
+      d.scores.Reset(adv.scores_size());
+      for (int a = 0; a < adv.scores_size(); ++a) d.scores[a] = adv.scores(a);
     }
     d.shield_changed = adv.shield_changed();
     if (adv.has_predicted_min_separation_m()) {

@@ -19,7 +19,10 @@ namespace uavcr::sim {
 // in-process policy computes from the same state; TRACK (continuous policies):
 // target_track_deg turned into the local grid at the UAV's position, the action being the
 // one the scores pick (ties: NONE, then LEFT, as in core/mvp.h), or the side of the turn
-// without scores. Scores are copied when three are given, and so are the shield's fields
+// without scores. SET_ACTION (a model's action beyond the paper's three): action_index, the
+// track plus delta_track_deg (snapped to 1e-6 deg). target_speed_mps and
+// target_vertical_speed_mps are copied where set. Scores are copied when 3 to kMaxActions
+// are given, and so are the shield's fields
 // (shield_changed, predicted_min_separation_m, the response's unresolvable_components).
 // Fails, naming the advisory, on an unknown or repeated UAV id or an unspecified action.
 absl::StatusOr<Decision> DecisionFromResponse(const v1::GetAdvisoriesResponse& response,

@@ -36,13 +36,12 @@ void TrainEnv::Observe() {
 
 const std::vector<double>& TrainEnv::Step(const std::vector<int>& actions) {
   const Traffic& traffic = sim_->traffic();
-  Decision decision = HoldAll(traffic);
+  Decision decision = HoldAll(traffic, options_.actions.size());
   for (int i = 0; i < traffic.size(); ++i) {
     if (!obs_.advised[i]) continue;
     UavDecision& d = decision.uavs[i];
     d.advised = true;
-    d.action = static_cast<Action>(actions[i]);
-    d.target_track_deg = ActionTrackDeg(traffic.uavs[i].track_deg, d.action);
+    SetAction(options_.actions, traffic.uavs[i], actions[i], &d);
   }
   sim_->Apply(decision);
   sim_->StepToNextDecision();

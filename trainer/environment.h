@@ -9,6 +9,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/action_set.h"
 #include "core/conflict_graph.h"
 #include "core/features.h"
 #include "core/reward.h"
@@ -23,6 +24,8 @@ struct EnvOptions {
   SeparationParams separation{};
   RewardWeights reward_weights{};
   double reward_scale = 1.0;  // multiplies every r_i (the loss sees scaled rewards)
+  // What the agents' actions do (core/action_set.h); the network has one output per action.
+  ActionSet actions = ActionSet::Paper();
 };
 
 // What the agents see at one decision.

@@ -137,10 +137,11 @@ absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
   sim.separation.radius_m = model->info.radius_m();
   sim.separation.half_height_m = model->info.half_height_m();
   sim.separation.lookahead_s = o.lookahead_s > 0 ? o.lookahead_s : model->info.lookahead_s();
-  PolicyRegistry policies = PolicyRegistry::Baselines();
-  policies.Register(kDgnPolicyName, [net = model->net, features = model->feature_set](
-                                        const SeparationParams& separation) {
-    return std::make_unique<DgnPolicy>(net, features, separation);
+  // The baselines act with the model's action set, so that they are compared on its terms.
+  PolicyRegistry policies = PolicyRegistry::BaselinesFor(model->actions);
+  policies.Register(kDgnPolicyName, [net = model->net, features = model->feature_set,
+                                     actions = model->actions](const SeparationParams& separation) {
+    return std::make_unique<DgnPolicy>(net, features, separation, actions);
   });
   RegisterShielded(&policies);
 

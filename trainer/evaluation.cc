@@ -13,11 +13,11 @@ report::EvalReport ReportOf(const io::EvalSet& set) {
 }
 
 report::PolicyResult EvaluatePolicy(const Policy& policy, const std::vector<Scenario>& scenarios,
-                            const SimOptions& options) {
+                                    const SimOptions& options) {
   std::vector<EpisodeStats> stats;
   stats.reserve(scenarios.size());
   for (const Scenario& s : scenarios) stats.push_back(RunEpisode(s.traffic, policy, options).stats);
-  return report::PolicyResult{policy.Name(), Summarize(stats)};
+  return report::PolicyResult{policy.Name(), Summarize(stats, policy.actions())};
 }
 
 }  // namespace uavcr::trainer

@@ -20,6 +20,7 @@
 #include "core/random.h"
 #include "core/scenario.h"
 #include "io/eval_set.h"
+#include "model/model_store.h"
 #include "model/model_writer.h"
 #include "trainer/episode_log.h"
 #include "trainer/evaluation.h"
@@ -475,9 +476,9 @@ bool Trainer::ChooseActions(const Observation& obs, double eps, std::vector<int>
     (*actions)[i] = static_cast<int>(Action::kNone);
     if (!obs.advised[i]) continue;
     if (UniformReal(rng_, 0.0, 1.0) < eps) {
-      (*actions)[i] = UniformIndex(rng_, kNumActions);
+      (*actions)[i] = UniformIndex(rng_, o_.env.actions.size());
     } else {
-      (*actions)[i] = ArgmaxAction(q_.row(i).data(), kNumActions);
+      (*actions)[i] = ArgmaxAction(q_.row(i).data(), o_.env.actions.size());
     }
   }
   t->num_agents = n;
@@ -607,8 +608,8 @@ std::vector<report::PolicyResult> Trainer::EvaluateStage(const io::EvalSetSpec& 
   SimOptions sim = env_.sim_options();
   const std::vector<Scenario> scenarios =
       EvalScenarios(setup.agents, setup.episodes, setup.seed, setup.non_cooperative);
-  DgnPolicy dgn(acting_, o_.env.features, o_.env.separation);
-  const MvpPolicy mvp;
+  DgnPolicy dgn(acting_, o_.env.features, o_.env.separation, o_.env.actions);
+  const MvpPolicy mvp(MvpOptions{.actions = o_.env.actions});
   std::vector<report::PolicyResult> results;
   if (setup.episodes > 0) {
     results.push_back(EvaluatePolicy(dgn, scenarios, sim));
@@ -671,9 +672,7 @@ absl::Status Trainer::PublishStage(int s, const io::EvalSetSpec& setup,
   arch->set_num_actions(c.num_actions);
   arch->set_encoder_hidden_dim(c.encoder_hidden_dim);
   info.set_feature_set(std::string(FeatureSetName(o_.env.features)));
-  for (Action a : {Action::kLeft, Action::kNone, Action::kRight}) {
-    info.add_actions(std::string(ActionName(a)));
-  }
+  model::SetActionSet(o_.env.actions, &info);
   info.set_turn_step_deg(kTurnStepDeg);
   info.set_radius_m(o_.env.separation.radius_m);
   info.set_half_height_m(o_.env.separation.half_height_m);

@@ -1,6 +1,8 @@
 #include "trainer/train_command.h"
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "core/action_set.h"
 #include "trainer/curriculum.h"
 #include "trainer/dqn_learner.h"
 #include "trainer/presets.h"
@@ -109,6 +111,7 @@ absl::Status Finish(const cli::ParseContext& context, O& o) {
   }
   if (absl::Status s = FinishRanks(context, o); !s.ok()) return s;
   o.train.learner.config.obs_dim = FeatureDim(o.train.env.features);
+  o.train.learner.config.num_actions = o.train.env.actions.size();
   o.train.learner.seed = o.train.seed;
   o.train.hyperparameters = context.provenance;
   return absl::OkStatus();
@@ -259,6 +262,22 @@ cli::FlagTable<O> MakeTable() {
       .String("preset", "NAME",
               "a recipe's flags (paper: the paper as it was); flags given win over it", &O::preset)
       .DefaultMeans("(none)")
+      .Provenance()
+      .Custom(
+          "action-set", "NAME",
+          "the actions the model learns (core/action_set.h): paper (LEFT/NONE/RIGHT 15 deg), "
+          "turns15_45, paper_speed, paper_climb",
+          [](absl::string_view v, O& o) -> absl::Status {
+            const ActionSet* set = ActionSet::Builtin(std::string_view(v.data(), v.size()));
+            if (set == nullptr) {
+              return absl::InvalidArgumentError(
+                  absl::StrCat("--action-set=", v, " is not one of ",
+                               absl::StrJoin(ActionSet::BuiltinNames(), ", ")));
+            }
+            o.train.env.actions = *set;
+            return absl::OkStatus();
+          },
+          [](const O& o) { return std::string(o.train.env.actions.BuiltinName()); })
       .Provenance()
       .Finally(Finish);
   return t;

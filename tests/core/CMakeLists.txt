@@ -1,5 +1,7 @@
 # One test binary per file of core/.
 foreach(stem
+    action_set_policies_test
+    action_set_test
     angles_test
     bluesky_vectors_test
     conflict_graph_test
@@ -10,6 +12,7 @@ foreach(stem
     features_test
     flight_path_test
     geodesy_test
+    manoeuvre_test
     mvp_test
     policy_test
     policy_registry_test

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <functional>
 
+#include "core/action_set.h"
 #include "model/model_writer.h"
 #include "model/sha256.h"
 #include "model/weights_file.h"
@@ -400,6 +401,79 @@ TEST_F(ModelStoreTest, MismatchedMetadataIsRefused) {
   }
   WriteAll(dir / "model.json", json);
   EXPECT_TRUE(LoadModel(dir).ok());
+}
+
+// Issue 13: the action set is recorded in model.json (action_specs).
+TEST_F(ModelStoreTest, ActionSpecsRoundTripAndBuildThePolicysSet) {
+  const ActionSet& climb = *ActionSet::Builtin("paper_climb");
+  DgnConfig config = TinyConfig();
+  config.num_actions = climb.size();
+  uavcr::v1::ModelInfo info = TinyInfo();
+  *info.mutable_architecture() = ArchitectureFromDgnConfig(config);
+  SetActionSet(climb, &info);
+  auto dir = WriteModelVersion(root_, info, RandomDgnTensors(config, 5));
+  ASSERT_TRUE(dir.ok()) << dir.status();
+  const auto model = LoadModel(*dir);
+  ASSERT_TRUE(model.ok()) << model.status();
+  EXPECT_EQ(model->actions, climb);
+  EXPECT_EQ(model->policy->actions(), climb);
+  ASSERT_EQ(model->info.action_specs_size(), 5);
+  EXPECT_EQ(model->info.action_specs(3).name(), "CLIMB");
+  EXPECT_EQ(model->info.action_specs(3).vertical_speed_mps(), kClimbRateMps);
+  EXPECT_EQ(model->info.actions_size(), 5);
+  EXPECT_EQ(model->info.actions(4), "DESCEND");
+  // And through the JSON text itself.
+  const std::string json = ReadAll(*dir / "model.json");
+  EXPECT_NE(json.find("\"action_specs\""), std::string::npos) << json.substr(0, 400);
+  EXPECT_NE(json.find("\"vertical_speed_mps\""), std::string::npos);
+}
+
+TEST_F(ModelStoreTest, ModelJsonWithoutActionSpecsReadsAsThePapersThreeActions) {
+  const fs::path dir = WriteGood();
+  const auto info = ReadModelInfo(dir);
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->action_specs_size(), 0);
+  const auto model = LoadModel(dir);
+  ASSERT_TRUE(model.ok()) << model.status();
+  EXPECT_EQ(model->actions, ActionSet::Paper());
+  EXPECT_EQ(model->policy->actions().size(), 3);
+  EXPECT_EQ(*ActionSetFromInfo(*info), ActionSet::Paper());
+}
+
+TEST_F(ModelStoreTest, ActionSpecsThatDoNotFitTheNetworkOrTheRulesAreRefused) {
+  const fs::path dir = WriteGood();
+  const std::string json = ReadAll(dir / "model.json");
+  struct Case {
+    std::function<void(uavcr::v1::ModelInfo*)> edit;
+    const char* text;
+  };
+  const Case cases[] = {
+      // Five actions on a three-output network.
+      {[](auto* i) { SetActionSet(*ActionSet::Builtin("paper_speed"), i); },
+       "num_actions=3 but the action set has 5 actions"},
+      // Names that are not the specs'.
+      {[](auto* i) {
+         SetActionSet(ActionSet::Paper(), i);
+         i->set_actions(2, "RIGHTISH");
+       },
+       "actions=[LEFT, NONE, RIGHTISH]"},
+      // An unusable value, named with its action.
+      {[](auto* i) {
+         SetActionSet(ActionSet::Paper(), i);
+         i->mutable_action_specs(2)->set_track_change_deg(30.0);
+       },
+       "action_specs[2] \"RIGHT\""},
+      {[](auto* i) {
+         SetActionSet(*ActionSet::Builtin("paper_climb"), i);
+         i->mutable_action_specs(3)->set_vertical_speed_mps(40.0);
+       },
+       "vertical_speed_mps=40"},
+  };
+  for (const Case& c : cases) {
+    WriteAll(dir / "model.json", json);
+    EditInfo(dir, c.edit);
+    ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "model.json", c.text);
+  }
 }
 
 }  // namespace

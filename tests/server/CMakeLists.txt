@@ -5,6 +5,7 @@ if(NOT TARGET uavcr::server)
 endif()
 
 set(UAVCR_SERVER_TEST_SOURCES
+  action_set_serving_test.cc
   admin_service_test.cc
   advisory_service_test.cc
   config_test.cc

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "core/action_set.h"
 #include "core/angles.h"
 #include "core/conflict_graph.h"
 #include "server/proto_time.h"
@@ -121,6 +122,67 @@ TEST(SnapshotToTraffic, RefusesATrackAtThePoleInsteadOfComputingNaN) {
     EXPECT_EQ(t.status().code(), absl::StatusCode::kInvalidArgument);
     EXPECT_NE(t.status().message().find("uavs[0] \"P\""), absl::string_view::npos);
   }
+}
+
+// Issue 13: a model's own actions reach the client with their targets; a 3-action model's
+// answer keeps exactly the fields it always had.
+TEST(DecisionToProto, SpeedAndClimbActionsFillTheNewFieldsAndThePaperSetLeavesThemUnset) {
+  uavcr::v1::TrafficSnapshot s;
+  *s.add_uavs() = State("A", 41.4, 2.15, 90, 10);
+  *s.add_uavs() = State("B", 41.401, 2.15, 270, 10);
+  *s.add_uavs() = State("C", 41.402, 2.15, 0, 10);
+  const LocalFrame frame(GeoPoint{41.4, 2.15, 0});
+  const absl::StatusOr<Traffic> t = SnapshotToTraffic(s, frame, absl::Now());
+  ASSERT_TRUE(t.ok());
+  const ActionSet& speed = *ActionSet::Builtin("paper_speed");
+  const ActionSet& climb = *ActionSet::Builtin("paper_climb");
+
+  Decision d = HoldAll(*t, speed.size());
+  d.uavs[0].advised = true;
+  SetAction(speed, t->uavs[0], speed.Find("FASTER"), &d.uavs[0]);
+  d.uavs[1].advised = true;
+  SetAction(speed, t->uavs[1], 0, &d.uavs[1]);
+  google::protobuf::RepeatedPtrField<uavcr::v1::Advisory> out;
+  DecisionToProto(s, *t, frame, ConflictGraph(3, {}), d, false, true, &out, speed);
+  ASSERT_EQ(out.size(), 2);
+  EXPECT_EQ(out[0].action(), uavcr::v1::ADVISORY_ACTION_SET_ACTION);
+  EXPECT_EQ(out[0].action_name(), "FASTER");
+  EXPECT_EQ(out[0].action_index(), 3);
+  ASSERT_TRUE(out[0].has_target_speed_mps());
+  EXPECT_EQ(out[0].target_speed_mps(), 13.0);
+  EXPECT_FALSE(out[0].has_target_vertical_speed_mps());
+  EXPECT_EQ(out[0].scores_size(), 5);
+  EXPECT_NEAR(out[0].delta_track_deg(), 0.0, 1e-9);
+  // A paper action of a richer set: still LEFT to an old client, named for a new one.
+  EXPECT_EQ(out[1].action(), uavcr::v1::ADVISORY_ACTION_LEFT);
+  EXPECT_EQ(out[1].action_name(), "LEFT");
+  EXPECT_FALSE(out[1].has_target_speed_mps());
+
+  Decision c = HoldAll(*t, climb.size());
+  c.uavs[2].advised = true;
+  SetAction(climb, t->uavs[2], climb.Find("DESCEND"), &c.uavs[2]);
+  out.Clear();
+  DecisionToProto(s, *t, frame, ConflictGraph(3, {}), c, false, true, &out, climb);
+  ASSERT_EQ(out.size(), 1);
+  EXPECT_EQ(out[0].action_name(), "DESCEND");
+  ASSERT_TRUE(out[0].has_target_vertical_speed_mps());
+  EXPECT_EQ(out[0].target_vertical_speed_mps(), -kClimbRateMps);
+  EXPECT_FALSE(out[0].has_target_speed_mps());
+
+  // The paper's set: the message is byte for byte what it was before these fields existed.
+  Decision p = HoldAll(*t);
+  p.uavs[0].advised = true;
+  SetAction(ActionSet::Paper(), t->uavs[0], ActionIndex(Action::kRight), &p.uavs[0]);
+  out.Clear();
+  DecisionToProto(s, *t, frame, ConflictGraph(3, {}), p, false, true, &out);
+  ASSERT_EQ(out.size(), 1);
+  uavcr::v1::Advisory legacy;
+  legacy.set_uav_id("A");
+  legacy.set_action(uavcr::v1::ADVISORY_ACTION_RIGHT);
+  legacy.set_target_track_deg(out[0].target_track_deg());
+  legacy.set_delta_track_deg(out[0].delta_track_deg());
+  for (int a = 0; a < 3; ++a) legacy.add_scores(0.0f);
+  EXPECT_EQ(out[0].SerializeAsString(), legacy.SerializeAsString());
 }
 
 }  // namespace

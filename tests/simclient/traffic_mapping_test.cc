@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/action_set.h"
 #include "core/angles.h"
 #include "core/scenario.h"
 
@@ -93,6 +94,46 @@ TEST_F(DecisionFromResponseTest, RefusesUnknownRepeatedAndUnspecifiedAdvisories)
   r.mutable_advisories()->RemoveLast();
   r.mutable_advisories(0)->set_action(v1::ADVISORY_ACTION_UNSPECIFIED);
   EXPECT_FALSE(DecisionFromResponse(r, traffic_).ok());
+}
+
+// A model's own actions (issue 13): the client flies what an in-process policy would.
+TEST_F(DecisionFromResponseTest, SetActionsCarryTheirIndexAndTargets) {
+  const ActionSet& turns = *ActionSet::Builtin("turns15_45");
+  v1::GetAdvisoriesResponse r;
+  v1::Advisory* wide = r.add_advisories();
+  wide->set_uav_id(traffic_.uavs[0].id);
+  wide->set_action(v1::ADVISORY_ACTION_SET_ACTION);
+  wide->set_action_index(turns.Find("RIGHT_45"));
+  wide->set_action_name("RIGHT_45");
+  wide->set_delta_track_deg(45.0 - 2e-13);
+  for (float q : {0.1f, 0.2f, 0.3f, 0.4f, 0.9f}) wide->add_scores(q);
+  v1::Advisory* climb = r.add_advisories();
+  climb->set_uav_id(traffic_.uavs[1].id);
+  climb->set_action(v1::ADVISORY_ACTION_SET_ACTION);
+  climb->set_action_index(3);
+  climb->set_action_name("CLIMB");
+  climb->set_target_vertical_speed_mps(2.5);
+  v1::Advisory* fast = r.add_advisories();
+  fast->set_uav_id(traffic_.uavs[2].id);
+  fast->set_action(v1::ADVISORY_ACTION_SET_ACTION);
+  fast->set_action_index(3);
+  fast->set_target_speed_mps(12.5);
+  auto d = DecisionFromResponse(r, traffic_);
+  ASSERT_TRUE(d.ok()) << d.status();
+  const ActionCommand c = turns.Command(traffic_.uavs[0], turns.Find("RIGHT_45"));
+  EXPECT_EQ(ActionIndex(d->uavs[0].action), turns.Find("RIGHT_45"));
+  EXPECT_EQ(d->uavs[0].target_track_deg, c.track_deg);
+  ASSERT_EQ(d->uavs[0].scores.size(), 5);
+  EXPECT_EQ(d->uavs[0].scores[4], 0.9f);
+  EXPECT_FALSE(d->uavs[0].target_speed_mps.has_value());
+  EXPECT_EQ(d->uavs[1].target_vertical_speed_mps, 2.5);
+  EXPECT_EQ(d->uavs[1].target_track_deg, traffic_.uavs[1].track_deg);
+  EXPECT_EQ(d->uavs[2].target_speed_mps, 12.5);
+
+  fast->set_action_index(1);
+  const auto bad = DecisionFromResponse(r, traffic_);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("action_index=1"), std::string::npos) << bad.status();
 }
 
 }  // namespace

@@ -6,11 +6,11 @@
 #include <system_error>
 
 #include "absl/strings/str_cat.h"
-#include "model/model_store.h"
-#include "model/model_writer.h"
 #include "core/dgn_eigen.h"
 #include "core/features.h"
 #include "core/params.h"
+#include "model/model_store.h"
+#include "model/model_writer.h"
 
 namespace uavcr::test_support {
 namespace {
@@ -47,7 +47,20 @@ absl::StatusOr<std::filesystem::path> WriteRandomModel(const std::filesystem::pa
   model::WriteModelOptions options;
   options.golden_agents = {1, 3};
   return model::WriteModelVersion(root, SmallModelInfo(name, version),
-                                RandomDgnTensors(SmallConfig(), seed), options);
+                                  RandomDgnTensors(SmallConfig(), seed), options);
+}
+
+absl::StatusOr<std::filesystem::path> WriteRandomModel(const std::filesystem::path& root,
+                                                       const std::string& name, int64_t version,
+                                                       uint64_t seed, const ActionSet& actions) {
+  DgnConfig config = SmallConfig();
+  config.num_actions = actions.size();
+  uavcr::v1::ModelInfo info = SmallModelInfo(name, version);
+  *info.mutable_architecture() = model::ArchitectureFromDgnConfig(config);
+  model::SetActionSet(actions, &info);
+  model::WriteModelOptions options;
+  options.golden_agents = {1, 3};
+  return model::WriteModelVersion(root, info, RandomDgnTensors(config, seed), options);
 }
 
 absl::StatusOr<std::filesystem::path> WriteCorruptModel(const std::filesystem::path& root,

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "core/action_set.h"
 #include "uavcr/v1/model.pb.h"
 
 namespace uavcr::test_support {
@@ -21,6 +22,12 @@ uavcr::v1::ModelInfo SmallModelInfo(const std::string& name, int64_t version);
 absl::StatusOr<std::filesystem::path> WriteRandomModel(const std::filesystem::path& root,
                                                        const std::string& name, int64_t version,
                                                        uint64_t seed);
+
+// The same with a model of `actions` (one network output per action, recorded in
+// model.json's action_specs).
+absl::StatusOr<std::filesystem::path> WriteRandomModel(const std::filesystem::path& root,
+                                                       const std::string& name, int64_t version,
+                                                       uint64_t seed, const ActionSet& actions);
 
 // Publishes <root>/<name>/<version> complete but with its weights corrupted (one byte
 // flipped, size kept: the checksum no longer matches). Built beside `root` and renamed in,

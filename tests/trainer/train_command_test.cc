@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/action_set.h"
+
 namespace uavcr::trainer {
 namespace {
 
@@ -63,7 +65,8 @@ TEST(TrainCommand, ProvenanceNamesTheHyperParametersModelsHaveAlwaysRecorded) {
                                                                        "relation-layers",
                                                                        "features",
                                                                        "ranks",
-                                                                       "preset"}));
+                                                                       "preset",
+                                                                       "action-set"}));
   EXPECT_EQ(o->train.hyperparameters[0], "gamma=0.96");
   EXPECT_EQ(o->train.hyperparameters[12], "double-dqn=false");
   EXPECT_EQ(o->train.hyperparameters[30], "features=relative");
@@ -194,6 +197,24 @@ TEST(TrainCommand, BadRankCombinationsAreUsageErrors) {
             "--store: \"a\" is not HOST:PORT with a port in [0, 65535]");
   EXPECT_EQ(Parse({"--ranks=2", "--rank-timeout=0s"}).status().message(),
             "--rank-timeout must be positive");
+}
+
+TEST(TrainCommand, ActionSetChoosesTheActionsAndTheNetworksOutputs) {
+  const auto paper = Parse({});
+  ASSERT_TRUE(paper.ok()) << paper.status();
+  EXPECT_EQ(paper->train.env.actions, ActionSet::Paper());
+  EXPECT_EQ(paper->train.learner.config.num_actions, 3);
+  EXPECT_EQ(paper->train.hyperparameters.back(), "action-set=paper");
+  const auto climb = Parse({"--action-set", "paper_climb"});
+  ASSERT_TRUE(climb.ok()) << climb.status();
+  EXPECT_EQ(climb->train.env.actions, *ActionSet::Builtin("paper_climb"));
+  EXPECT_EQ(climb->train.learner.config.num_actions, 5);
+  EXPECT_EQ(climb->train.hyperparameters.back(), "action-set=paper_climb");
+  const auto bad = Parse({"--action-set", "loops"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("--action-set=loops is not one of paper, turns15_45"),
+            std::string::npos)
+      << bad.status();
 }
 
 }  // namespace
