@@ -42,9 +42,17 @@ EpisodeResult RunEpisode(const Traffic& initial, const Policy& policy, const Sim
 }
 
 Summary Summarize(const std::vector<EpisodeStats>& episodes, const ActionSet& action_set) {
+  std::vector<std::string> names;
+  for (const ActionSpec& a : action_set.specs()) names.push_back(a.name);
+  return Summarize(episodes, names);
+}
+
+Summary Summarize(const std::vector<EpisodeStats>& episodes,
+                  const std::vector<std::string>& action_names) {
   Summary s;
-  const int num_actions = action_set.size();
-  for (const ActionSpec& a : action_set.specs()) s.action_names.push_back(a.name);
+  s.action_names = action_names;
+  if (s.action_names.size() > static_cast<size_t>(kMaxActions)) s.action_names.resize(kMaxActions);
+  const int num_actions = static_cast<int>(s.action_names.size());
   s.episodes = static_cast<int>(episodes.size());
   if (episodes.empty()) return s;
   long los_events = 0;

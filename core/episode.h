@@ -82,6 +82,9 @@ struct Summary {
 // Actions are those of `actions` (the episodes' policy's set).
 Summary Summarize(const std::vector<EpisodeStats>& episodes,
                   const ActionSet& actions = ActionSet::Paper());
+// The same for actions known by name only, index by index (at most kMaxActions).
+Summary Summarize(const std::vector<EpisodeStats>& episodes,
+                  const std::vector<std::string>& action_names);
 
 }  // namespace uavcr
 

@@ -634,6 +634,12 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
   auto run =
       FlyEpisodes(set->initial, remote.AsDecideFn(), loop, [&remote] { return remote.status(); });
   if (!run.ok()) return Fail(err, run.status());
+  // Actions beyond the paper's three are known only from the advisories that named them.
+  if (const std::vector<std::string> names = remote.ActionNames(); names.size() > 3) {
+    std::vector<EpisodeStats> stats;
+    for (const EpisodeResult& e : run->episodes) stats.push_back(e.stats);
+    run->summary = Summarize(stats, names);
+  }
   if (remote.policies().size() == 1) {
     run->label = absl::StrCat("service:", remote.policies().begin()->first);
   }

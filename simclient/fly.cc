@@ -70,12 +70,31 @@ Decision RemoteDecider::Decide(const ConflictGraph& graph, const Traffic& traffi
       response->conflicts_size() != static_cast<int>(graph.edges().size())) {
     ++graph_mismatches_;
   }
+  for (const v1::Advisory& a : response->advisories()) {
+    const int index = a.action_index();
+    if (a.action_name().empty() || index < 0 || index >= kMaxActions) continue;
+    if (action_names_.size() <= static_cast<size_t>(index)) action_names_.resize(index + 1);
+    action_names_[index] = a.action_name();
+  }
   auto decision = DecisionFromResponse(*response, traffic);
   if (!decision.ok()) {
     status_ = decision.status();
     return HoldAll(traffic);
   }
   return *std::move(decision);
+}
+
+std::vector<std::string> RemoteDecider::ActionNames() const {
+  std::vector<std::string> names = {"LEFT", "NONE", "RIGHT"};
+  if (action_names_.size() > names.size()) names.resize(action_names_.size());
+  for (size_t a = 0; a < action_names_.size(); ++a) {
+    if (!action_names_[a].empty()) names[a] = action_names_[a];
+  }
+  // An index no advisory named keeps a placeholder, so the counts stay in their places.
+  for (size_t a = 0; a < names.size(); ++a) {
+    if (names[a].empty()) names[a] = absl::StrCat("ACTION_", a);
+  }
+  return names;
 }
 
 Decision ConflictCounter::operator()(const ConflictGraph& graph, const Traffic& traffic) {
@@ -137,10 +156,9 @@ absl::StatusOr<FlyRun> FlyEpisodes(const std::vector<Traffic>& initial, const De
 }
 
 std::string FormatFlyTable(const std::vector<const FlyRun*>& runs, int agents, bool city) {
-  std::string out =
-      absl::StrFormat("%-30s %6s %8s %11s %9s %12s %9s %12s %10s %9s", "run", "uavs",
-                      "episodes", "solved_rate", "LoS/ep", "LoS_steps/ep", "NMAC_eps",
-                      "mean_dev_deg", "shield_chg", "unresolv");
+  std::string out = absl::StrFormat("%-30s %6s %8s %11s %9s %12s %9s %12s %10s %9s", "run", "uavs",
+                                    "episodes", "solved_rate", "LoS/ep", "LoS_steps/ep", "NMAC_eps",
+                                    "mean_dev_deg", "shield_chg", "unresolv");
   if (city) absl::StrAppend(&out, absl::StrFormat(" %13s %11s", "conflicts/min", "LoS/min"));
   out += "\n";
   for (const FlyRun* r : runs) {

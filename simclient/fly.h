@@ -70,6 +70,9 @@ class RemoteDecider {
   // By DecidedBy (shield_option.h): "dgn", "mvp+shield", ...
   const std::map<std::string, int64_t>& policies() const { return policies_; }
   const std::map<int64_t, int64_t>& versions() const { return versions_; }
+  // The action names the advisories gave, by action index (LEFT, NONE, RIGHT, then what
+  // advisories named: a model with its own action set names every action it sends).
+  std::vector<std::string> ActionNames() const;
 
  private:
   absl::StatusOr<v1::GetAdvisoriesResponse> Call(const Traffic& traffic);
@@ -82,6 +85,7 @@ class RemoteDecider {
   LatencyHistogram latency_;
   std::map<std::string, int64_t> policies_;
   std::map<int64_t, int64_t> versions_;
+  std::vector<std::string> action_names_;
 };
 
 // Counts conflicts while a DecideFn decides: every decision's conflict pairs, and the pairs

@@ -117,6 +117,10 @@ TEST_P(ActionSetPolicies, EpisodesFlyEveryPolicyWithTheSet) {
     }
     const Summary summary = Summarize(stats, set());
     ASSERT_EQ(summary.action_names.size(), static_cast<size_t>(set().size()));
+    // By names alone (what a client knows from the advisories), the same figures.
+    const Summary by_name = Summarize(stats, summary.action_names);
+    EXPECT_EQ(by_name.action_frequency, summary.action_frequency);
+    EXPECT_EQ(by_name.total_actions, summary.total_actions);
     double share = 0.0;
     for (int a = 0; a < set().size(); ++a) share += summary.action_frequency[a];
     if (summary.total_actions > 0) {
