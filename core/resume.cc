@@ -22,20 +22,26 @@ bool ConflictsBehind(const ConflictGraph& graph, int i) {
   return true;
 }
 
-// The track `uav` is about to fly under `d`.
-double BeliefTrack(const UavState& uav, const UavDecision& d) {
-  return d.advised && uav.cooperative ? d.target_track_deg : uav.track_deg;
+// What `uav` is about to fly under `d`: its target track, speed and vertical speed when
+// advised (speed and vertical speed where the action sets them), else its current ones.
+FlightCommand BeliefCommand(const UavState& uav, const UavDecision& d) {
+  if (!d.advised || !uav.cooperative) return {uav.track_deg, uav.speed_mps, std::nullopt};
+  return {d.target_track_deg, d.target_speed_mps.value_or(uav.speed_mps),
+          d.target_vertical_speed_mps};
 }
 
 // The UAVs of `traffic` ordered by east coordinate, so that the candidates a way back can
 // meet are a window of it: O(N log N) once per decision instead of every pair.
 class EastIndex {
  public:
-  explicit EastIndex(const Traffic& traffic) : traffic_(traffic) {
+  // max_speed_mps covers the speeds the UAVs fly now and those `decision` sends them to.
+  EastIndex(const Traffic& traffic, const Decision& decision) : traffic_(traffic) {
     order_.resize(traffic.uavs.size());
     for (int i = 0; i < traffic.size(); ++i) {
       order_[i] = i;
       max_speed_mps_ = std::max(max_speed_mps_, traffic.uavs[i].speed_mps);
+      const std::optional<double>& target = decision.uavs[i].target_speed_mps;
+      if (target && std::isfinite(*target)) max_speed_mps_ = std::max(max_speed_mps_, *target);
     }
     std::sort(order_.begin(), order_.end(), [&](int a, int b) {
       const double ea = traffic.uavs[a].east_m, eb = traffic.uavs[b].east_m;
@@ -76,9 +82,12 @@ bool WayBackFree(const ConflictGraph& graph, const Traffic& traffic, const EastI
     const UavState& uj = traffic.uavs[j];
     // Neither can close faster than the sum of the speeds.
     const double d0 = std::hypot(uj.east_m - ui.east_m, uj.north_m - ui.north_m);
-    if (d0 - (ui.speed_mps + uj.speed_mps) * horizon_s > wanted_m + 1.0) return;
+    const FlightCommand cj = BeliefCommand(uj, decision.uavs[j]);
+    if (d0 - (ui.speed_mps + std::max(uj.speed_mps, cj.speed_mps)) * horizon_s > wanted_m + 1.0) {
+      return;
+    }
     const FlightPath pj =
-        PlanFlight(uj, BeliefTrack(uj, decision.uavs[j]), o.yaw_rate_deg_per_s, horizon_s);
+        PlanFlight(uj, cj, FlightLimits{.yaw_rate_deg_per_s = o.yaw_rate_deg_per_s}, horizon_s);
     const PairPassage p = PassPair(pi, pj, sep);
     *min_m = std::min(*min_m, p.min_distance_m);
     if (p.los_entries > 0 || p.nmac) {
@@ -109,9 +118,10 @@ Decision ApplyResumption(const ConflictGraph& graph, const Traffic& traffic, Dec
     }
     const double track = RouteTrack(u);
     double min_m = 0.0;
-    if (!index) index.emplace(traffic);
+    if (!index) index.emplace(traffic, decision);
     if (!WayBackFree(graph, traffic, *index, decision, i, track, options, &min_m)) continue;
     UavDecision d;
+    d.scores.Reset(decision.uavs[i].scores.size());
     d.advised = true;
     d.resume = true;
     d.action = Action::kNone;
