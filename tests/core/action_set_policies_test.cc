@@ -17,21 +17,12 @@
 #include "core/scenario.h"
 #include "core/shield.h"
 #include "core/simulator.h"
+#include "tests/support/uav_builder.h"
 
 namespace uavcr {
 namespace {
 
-UavState Uav(const char* id, double east, double north, double track, double speed) {
-  UavState u;
-  u.id = std::string(id);
-  u.east_m = east;
-  u.north_m = north;
-  u.alt_m = 100.0;
-  u.track_deg = track;
-  u.intended_track_deg = track;
-  u.speed_mps = speed;
-  return u;
-}
+using test_support::LevelUav;
 
 class ActionSetPolicies : public testing::TestWithParam<std::string> {
  protected:
@@ -132,7 +123,7 @@ TEST_P(ActionSetPolicies, EpisodesFlyEveryPolicyWithTheSet) {
 TEST_P(ActionSetPolicies, ShieldResolvesAHeadOnPairWithTheSetsActions) {
   // LoS in 13 s unless someone acts; the shield acts for `none` with the set's actions.
   Traffic t;
-  t.uavs = {Uav("A", 0, 0, 90, 10), Uav("B", 500, 0, 270, 10)};
+  t.uavs = {LevelUav("A", 0, 0, 90, 10), LevelUav("B", 500, 0, 270, 10)};
   SimOptions sim;
   sim.separation.lookahead_s = 30.0;
   const std::shared_ptr<const Policy> none = std::make_shared<NonePolicy>(set());
@@ -163,7 +154,7 @@ INSTANTIATE_TEST_SUITE_P(Builtins, ActionSetPolicies,
 // descending at 2.5 m/s have the 30 m half-height between them after 6 s.
 TEST(ActionSetShield, VerticalActionsResolveWhatTurnsCannot) {
   Traffic t;
-  t.uavs = {Uav("A", 0, 0, 90, 5), Uav("B", 310, 0, 270, 5)};
+  t.uavs = {LevelUav("A", 0, 0, 90, 5), LevelUav("B", 310, 0, 270, 5)};
   SeparationParams sep;
   sep.lookahead_s = 30.0;
   const ConflictGraph g = BuildConflictGraph(t, sep);

@@ -15,28 +15,13 @@
 #include "core/flight_path.h"
 #include "core/policy.h"
 #include "core/simulator.h"
+#include "tests/support/uav_builder.h"
 
 namespace uavcr {
 namespace {
 
-UavState Uav(const char* id, double east, double north, double track, double speed,
-             double alt = 100.0) {
-  UavState u;
-  u.id = std::string(id);
-  u.east_m = east;
-  u.north_m = north;
-  u.alt_m = alt;
-  u.track_deg = track;
-  u.intended_track_deg = track;
-  u.speed_mps = speed;
-  return u;
-}
-
-Traffic Make(std::vector<UavState> uavs) {
-  Traffic t;
-  t.uavs = std::move(uavs);
-  return t;
-}
+using test_support::TrafficOf;
+using test_support::LevelUav;
 
 // UAV 0 advised action `a` of `set`, the others unadvised.
 Decision Advise(const Traffic& traffic, const ActionSet& set, int a) {
@@ -48,7 +33,7 @@ Decision Advise(const Traffic& traffic, const ActionSet& set, int a) {
 
 TEST(ManoeuvreTest, SpeedUpRampsAtTheAccelerationLimit) {
   const ActionSet& set = *ActionSet::Builtin("paper_speed");
-  Simulator sim(Make({Uav("A", 0.0, 0.0, 0.0, 10.0)}));
+  Simulator sim(TrafficOf({LevelUav("A", 0.0, 0.0, 0.0, 10.0)}));
   sim.Apply(Advise(sim.traffic(), set, set.Find("FASTER")));
   const double a = kMaxAccelerationMps2;
   sim.Step(1.0);
@@ -67,7 +52,7 @@ TEST(ManoeuvreTest, SpeedUpRampsAtTheAccelerationLimit) {
 
 TEST(ManoeuvreTest, SlowDownRampsWithinOneStepWhenItFits) {
   const ActionSet& set = *ActionSet::Builtin("paper_speed");
-  Simulator sim(Make({Uav("A", 0.0, 0.0, 90.0, 6.0)}));
+  Simulator sim(TrafficOf({LevelUav("A", 0.0, 0.0, 90.0, 6.0)}));
   // 6 -> 5 m/s (the advisable floor): 2/3 s at 1.5 m/s^2, then 1/3 s at 5 m/s.
   sim.Apply(Advise(sim.traffic(), set, set.Find("SLOWER")));
   sim.Step(1.0);
@@ -83,7 +68,7 @@ TEST(ManoeuvreTest, TurnIsFlownFirstThenTheSpeedChanges) {
   std::vector<ActionSpec> specs = ActionSet::Paper().specs();
   specs.push_back(turn_fast);
   const ActionSet set(specs);
-  UavState u = Uav("A", 0.0, 0.0, 0.0, 10.0);
+  UavState u = LevelUav("A", 0.0, 0.0, 0.0, 10.0);
   const FlightPath p = PlanFlight(u, FlightCommand{90.0, 13.0, std::nullopt}, FlightLimits{}, 4.0);
   EXPECT_DOUBLE_EQ(p.turn_s, 1.0);  // 90 deg at 90 deg/s
   EXPECT_DOUBLE_EQ(p.accel_s, 2.0);
@@ -98,7 +83,7 @@ TEST(ManoeuvreTest, TurnIsFlownFirstThenTheSpeedChanges) {
 
 TEST(ManoeuvreTest, ClimbFliesTheVerticalSpeedAndLevelsOffAtTheBand) {
   const ActionSet& set = *ActionSet::Builtin("paper_climb");
-  Simulator sim(Make({Uav("A", 0.0, 0.0, 0.0, 10.0, 140.0)}));
+  Simulator sim(TrafficOf({LevelUav("A", 0.0, 0.0, 0.0, 10.0, 140.0)}));
   sim.Apply(Advise(sim.traffic(), set, set.Find("CLIMB")));
   sim.Step(1.0);
   EXPECT_NEAR(sim.traffic().uavs[0].alt_m, 140.0 + kClimbRateMps, 1e-12);
@@ -115,7 +100,7 @@ TEST(ManoeuvreTest, ClimbFliesTheVerticalSpeedAndLevelsOffAtTheBand) {
 
 TEST(ManoeuvreTest, DescentLevelsOffMidStepAtTheBandFloor) {
   const ActionSet& set = *ActionSet::Builtin("paper_climb");
-  Simulator sim(Make({Uav("A", 0.0, 0.0, 0.0, 10.0, kAltitudeBandMinM + 1.0)}));
+  Simulator sim(TrafficOf({LevelUav("A", 0.0, 0.0, 0.0, 10.0, kAltitudeBandMinM + 1.0)}));
   sim.Apply(Advise(sim.traffic(), set, set.Find("DESCEND")));
   sim.Step(1.0);  // 1 m at 2.5 m/s: level after 0.4 s
   EXPECT_NEAR(sim.traffic().uavs[0].alt_m, kAltitudeBandMinM, 1e-9);
@@ -124,10 +109,10 @@ TEST(ManoeuvreTest, DescentLevelsOffMidStepAtTheBandFloor) {
 
 TEST(ManoeuvreTest, NoneLevelsOffInAVerticalSetAndLeavesClimbingTrafficAloneElsewhere) {
   const ActionSet& climb = *ActionSet::Builtin("paper_climb");
-  UavState u = Uav("A", 0.0, 0.0, 0.0, 10.0, 100.0);
+  UavState u = LevelUav("A", 0.0, 0.0, 0.0, 10.0, 100.0);
   u.vertical_speed_mps = 2.0;
   {
-    Simulator sim(Make({u}));
+    Simulator sim(TrafficOf({u}));
     sim.Apply(Advise(sim.traffic(), climb, 1));
     sim.Step(1.0);
     EXPECT_EQ(sim.traffic().uavs[0].alt_m, 100.0);
@@ -136,7 +121,7 @@ TEST(ManoeuvreTest, NoneLevelsOffInAVerticalSetAndLeavesClimbingTrafficAloneElse
   {
     // The paper's set never commands vertical speed, band or not.
     u.alt_m = kAltitudeBandMaxM - 1.0;
-    Simulator sim(Make({u}));
+    Simulator sim(TrafficOf({u}));
     sim.Apply(Advise(sim.traffic(), ActionSet::Paper(), 1));
     for (int i = 0; i < 5; ++i) sim.Step(1.0);
     EXPECT_NEAR(sim.traffic().uavs[0].alt_m, kAltitudeBandMaxM + 9.0, 1e-9);
@@ -145,8 +130,8 @@ TEST(ManoeuvreTest, NoneLevelsOffInAVerticalSetAndLeavesClimbingTrafficAloneElse
 
 TEST(ManoeuvreTest, LevelOffAtTheBandKeepsAVerticalGapThatStraightDescentWouldLose) {
   // B descends toward A (30 m half-height); with the band floor at 135 m it levels 35 m above.
-  const UavState a = Uav("A", 0.0, 0.0, 0.0, 0.0, 100.0);
-  const UavState b = Uav("B", 100.0, 0.0, 0.0, 0.0, 140.0);
+  const UavState a = LevelUav("A", 0.0, 0.0, 0.0, 0.0, 100.0);
+  const UavState b = LevelUav("B", 100.0, 0.0, 0.0, 0.0, 140.0);
   const FlightPath pa = PlanFlight(a, a.track_deg, kMaxYawRateDegPerS, 20.0);
   const SeparationParams sep{};
   FlightLimits open;
@@ -170,8 +155,8 @@ TEST(ManoeuvreTest, PassPairMinimumWhileAcceleratingMatchesDenseSampling) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int trial = 0; trial < 200; ++trial) {
-    const UavState ua = Uav("A", 0.0, 0.0, 360.0 * unit(rng), 5.0 + 10.0 * unit(rng));
-    const UavState ub = Uav("B", 400.0 * unit(rng) - 200.0, 400.0 * unit(rng) - 200.0,
+    const UavState ua = LevelUav("A", 0.0, 0.0, 360.0 * unit(rng), 5.0 + 10.0 * unit(rng));
+    const UavState ub = LevelUav("B", 400.0 * unit(rng) - 200.0, 400.0 * unit(rng) - 200.0,
                             360.0 * unit(rng), 5.0 + 10.0 * unit(rng));
     const double duration = 4.0 * unit(rng) + 0.5;
     const FlightCommand ca{ua.track_deg + 90.0 * unit(rng) - 45.0, 5.0 + 10.0 * unit(rng),
