@@ -12,6 +12,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "cli/flag_table.h"
+#include "core/action_set.h"
 #include "core/episode.h"
 #include "core/policy_registry.h"
 #include "core/shield.h"
@@ -37,15 +38,23 @@ struct BaselinesOptions {
   std::vector<std::string> policies = {"none", "mvp", "mvp+shield", "mvp_continuous",
                                        "mvp_continuous+shield"};
   std::string json_path;
+  // The actions the baselines and the shield choose from (core/action_set.h).
+  const ActionSet* actions = &ActionSet::Paper();
+  // Of the conflict graph the policies see; the paper's 8 s by default.
+  double lookahead_s = kDefaultLookaheadS;
 };
 
-// The baselines and each of them wrapped by the verifying shield ("mvp+shield", ...).
+// The baselines with `actions` and each of them wrapped by the verifying shield
+// ("mvp+shield", ...).
+PolicyRegistry PoliciesFor(const ActionSet& actions) {
+  PolicyRegistry registry = PolicyRegistry::BaselinesFor(actions);
+  RegisterShielded(&registry);
+  return registry;
+}
+
+// The names are those of every set.
 const PolicyRegistry& Policies() {
-  static const PolicyRegistry* const policies = [] {
-    auto* registry = new PolicyRegistry(PolicyRegistry::Baselines());
-    RegisterShielded(registry);
-    return registry;
-  }();
+  static const PolicyRegistry* const policies = new PolicyRegistry(PoliciesFor(ActionSet::Paper()));
   return *policies;
 }
 
@@ -86,6 +95,24 @@ const cli::FlagTable<BaselinesOptions>& BaselinesFlags() {
                 "NAME+shield (the verifying shield around it)",
                 SetPolicies,
                 [](const BaselinesOptions& o) { return absl::StrJoin(o.policies, ","); })
+        .Double("lookahead", "SECONDS",
+                "look-ahead of the conflict graph, seconds (> 0; the bundled model's is 20)",
+                &BaselinesOptions::lookahead_s, {.lo = 1e-3})
+        .Custom(
+            "action-set", "NAME",
+            "the actions the baselines and the shield choose from (core/action_set.h): paper "
+            "(LEFT/NONE/RIGHT 15 deg), turns15_45, paper_speed, paper_climb",
+            [](absl::string_view v, BaselinesOptions& o) -> absl::Status {
+              const ActionSet* set = ActionSet::Builtin(std::string_view(v.data(), v.size()));
+              if (set == nullptr) {
+                return absl::InvalidArgumentError(
+                    absl::StrCat("--action-set=", v, " is not one of ",
+                                 absl::StrJoin(ActionSet::BuiltinNames(), ", ")));
+              }
+              o.actions = set;
+              return absl::OkStatus();
+            },
+            [](const BaselinesOptions& o) { return std::string(o.actions->BuiltinName()); })
         .String("json", "FILE",
                 "also write the figures as JSON: one object for one agent count, an array of "
                 "objects (one per agent count, in order) for several",
@@ -99,12 +126,13 @@ const cli::FlagTable<BaselinesOptions>& BaselinesFlags() {
 // The figures of every policy on one evaluation set.
 report::EvalReport EvaluateBaselines(const BaselinesOptions& o, const io::EvalSet& set,
                                      std::ostream& err) {
-  const SimOptions sim_options;
+  SimOptions sim_options;
+  sim_options.separation.lookahead_s = o.lookahead_s;
   const std::vector<Scenario>& scenarios = set.scenarios;
   report::EvalReport report = trainer::ReportOf(set);
+  const PolicyRegistry policies = PoliciesFor(*o.actions);
   for (const std::string& name : o.policies) {
-    const std::unique_ptr<Policy> policy =
-        Policies().Make(name, sim_options.separation);
+    const std::unique_ptr<Policy> policy = policies.Make(name, sim_options.separation);
     std::vector<EpisodeStats> stats;
     stats.reserve(scenarios.size());
     for (size_t e = 0; e < scenarios.size(); ++e) {
@@ -115,7 +143,7 @@ report::EvalReport EvaluateBaselines(const BaselinesOptions& o, const io::EvalSe
       }
     }
     err << "\n";
-    report.policies.push_back({name, Summarize(stats)});
+    report.policies.push_back({name, Summarize(stats, policy->actions())});
   }
   return report;
 }

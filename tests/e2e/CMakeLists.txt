@@ -29,6 +29,14 @@ foreach(tool uavcr-server uavcr-sim uavcr-train uavcr-baselines uavcr-model)
   endif()
 endforeach()
 
+# --- uavcr-baselines: --action-set and --lookahead through the binary.
+if(TARGET uavcr-baselines)
+  uavcr_add_test(baselines_e2e_test
+    SOURCES baselines_e2e_test.cc
+    LIBS uavcr::test_process)
+  add_dependencies(baselines_e2e_test uavcr-baselines)
+endif()
+
 # --- uavcr-train --ranks: the launcher, two ranks on loopback, a rank left alone.
 if(TARGET uavcr-train)
   uavcr_add_test(train_ranks_e2e_test
