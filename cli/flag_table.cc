@@ -129,6 +129,12 @@ absl::StatusOr<Scan> TableCore::ScanArgs(int argc, const char* const* argv, int 
     const auto spec = std::find_if(specs_.begin(), specs_.end(),
                                    [name](const FlagSpec& s) { return s.name == name; });
     if (spec == specs_.end()) {
+      for (const auto& [old, instead] : retired_) {
+        if (old == name) {
+          return absl::InvalidArgumentError(
+              absl::StrCat("--", name, " no longer exists: ", instead));
+        }
+      }
       std::string message = absl::StrCat("unknown flag --", name);
       const FlagSpec* nearest = nullptr;
       size_t best = std::max<size_t>(2, name.size() / 3) + 1;

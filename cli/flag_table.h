@@ -123,6 +123,8 @@ class TableCore {
   std::string about_;
   std::string env_prefix_;
   std::vector<FlagSpec> specs_;
+  // Flags that existed once: name, what to use instead.
+  std::vector<std::pair<std::string, std::string>> retired_;
   bool positionals_ = false;
   std::string positional_placeholder_;
   std::string positional_help_;
@@ -293,6 +295,12 @@ class FlagTable : public internal::TableCore {
   // note alone for an empty string ("(none)").
   FlagTable& DefaultMeans(std::string note) {
     last().default_note = std::move(note);
+    return *this;
+  }
+  // A flag that no longer exists: naming it is refused with `instead` (what replaced it),
+  // rather than as an unknown flag. Not shown in --help.
+  FlagTable& Retired(std::string name, std::string instead) {
+    retired_.emplace_back(std::move(name), std::move(instead));
     return *this;
   }
   // Runs after every flag is read: checks across flags and derived fields. Its error is a

@@ -36,6 +36,7 @@ add_library(uavcr_trainer_train STATIC
   presets.cc
   rank_launcher.cc
   replay_buffer.cc
+  stage_selection.cc
   train.cc
   train_command.cc)
 add_library(uavcr::trainer_train ALIAS uavcr_trainer_train)

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_replace.h"
 #include "core/dgn_eigen.h"
 #include "core/episode.h"
 #include "core/mvp.h"
@@ -21,11 +22,13 @@
 #include "core/scenario.h"
 #include "model/model_store.h"
 #include "model/model_writer.h"
+#include "model/weights_file.h"
 #include "trainer/episode_log.h"
 #include "trainer/episode_mix.h"
 #include "trainer/evaluation.h"
 #include "trainer/plots.h"
 #include "trainer/replay_buffer.h"
+#include "trainer/stage_selection.h"
 
 #ifndef UAVCR_GIT_REVISION
 #define UAVCR_GIT_REVISION "unknown"
@@ -46,6 +49,7 @@ struct Progress {
   std::string rng_state;
   long long decisions = 0;
   long long updates = 0;
+  std::string selection;  // the stage's SelectionState; empty without selection
 };
 
 absl::Status SaveProgress(const std::filesystem::path& path, const Progress& p) {
@@ -57,6 +61,7 @@ absl::Status SaveProgress(const std::filesystem::path& path, const Progress& p) 
       << p.decisions << "\nupdates " << p.updates << "\nversions";
     for (int64_t v : p.versions) f << " " << v;
     f << "\nrng " << p.rng_state << "\n";
+    if (!p.selection.empty()) f << "selection " << p.selection << "\n";
     if (!f) return absl::InternalError(absl::StrCat(tmp.string(), ": write failed"));
   }
   std::error_code ec;
@@ -91,6 +96,8 @@ absl::StatusOr<Progress> LoadProgress(const std::filesystem::path& path) {
       while (is >> v) p.versions.push_back(v);
     } else if (key == "rng") {
       std::getline(is, p.rng_state);
+    } else if (key == "selection") {
+      std::getline(is >> std::ws, p.selection);
     }
   }
   if (p.rng_state.empty()) {
@@ -152,9 +159,37 @@ uint64_t Fnv(const void* data, size_t n, uint64_t h = 0xcbf29ce484222325ULL) {
   return h;
 }
 
+constexpr char kSelectionCsvHeader[] =
+    "stage,stage_episode,episode,solved_rate,los_per_episode,best";
+
+// <out>/selection.csv holding the checks before a run's position (stage, stage episode), open
+// for the next ones: a resumed run repeats the checks after its checkpoint.
+absl::Status OpenSelectionCsv(const std::filesystem::path& path, int stage, int stage_episode,
+                              std::ofstream* out) {
+  std::vector<std::string> keep;
+  if (std::ifstream in(path); in) {
+    std::string line;
+    while (std::getline(in, line)) {
+      int row_stage = 0;
+      int row_episode = 0;
+      if (std::sscanf(line.c_str(), "%d,%d,", &row_stage, &row_episode) != 2) continue;
+      if (row_stage < stage || (row_stage == stage && row_episode <= stage_episode)) {
+        keep.push_back(line);
+      }
+    }
+  }
+  out->open(path, std::ios::trunc);
+  *out << kSelectionCsvHeader << "\n";
+  for (const std::string& line : keep) *out << line << "\n";
+  out->flush();
+  if (!*out) return absl::InternalError(absl::StrCat(path.string(), ": write failed"));
+  return absl::OkStatus();
+}
+
 class Trainer {
  public:
-  Trainer(const TrainOptions& o, RankGroup* ranks) : o_(o), env_(o.env), ranks_(ranks) {}
+  Trainer(const TrainOptions& o, RankGroup* ranks)
+      : o_(o), env_(o.env), ranks_(ranks), selection_(o.select, o.validation_seed) {}
 
   absl::Status Run();
 
@@ -188,6 +223,17 @@ class Trainer {
   void FinishRow(EpisodeRow* row, const EpisodeUpdates& updates) const;
   // The row into the log and the progress line; the run moves on by one episode.
   void EndEpisode(EpisodeRow row);
+
+  // A validation check of the acting network within stage `s` (trainer/stage_selection.h);
+  // sets `stop` when the stage has had its patience.
+  absl::Status Check(int stage_index, bool* stop);
+  // The stage's last check if it is not yet done, then its best weights into the learner.
+  absl::Status EndSelection(int stage_index);
+  absl::Status ResumeSelection(const std::filesystem::path& checkpoint);
+  // The stage's flown episodes (an early stop flies fewer than the curriculum's).
+  int FlownInStage(int stage_index) const;
+  // Which weights the stage keeps and why, one line ("" without selection).
+  std::string SelectionSummary(int flown, int planned) const;
 
   absl::Status FinishStage(int stage_index);
   // FinishStage's steps, in order.
@@ -229,6 +275,9 @@ class Trainer {
   double recent_reward_ = 0.0;
   double recent_los_ = 0.0;
   int64_t last_published_ = 0;
+  StageSelection selection_;
+  NamedTensors best_;            // the weights of the stage's best check
+  std::ofstream selection_csv_;  // rank 0: every check, <out>/selection.csv
   int session_first_episode_ = 0;
   long long session_first_decisions_ = 0;
 
@@ -265,6 +314,7 @@ absl::Status Trainer::Run() {
     std::istringstream rs(p_.rng_state);
     rs >> rng_;
     if (auto st = learner_->LoadCheckpoint(resume / "checkpoint"); !st.ok()) return st;
+    if (auto st = ResumeSelection(resume / "checkpoint"); !st.ok()) return st;
     if (lead()) {
       auto rows = ReadEpisodeCsv(resume / "episodes.csv");
       if (!rows.ok()) return rows.status();
@@ -291,6 +341,13 @@ absl::Status Trainer::Run() {
     csv_ << CsvHeader() << "\n";
     for (const EpisodeRow& r : rows_) csv_ << CsvRow(r) << "\n";
     csv_.flush();
+    if (selection_.enabled()) {
+      if (auto st = OpenSelectionCsv(out_dir_ / "selection.csv", p_.stage, p_.stage_episode,
+                                     &selection_csv_);
+          !st.ok()) {
+        return st;
+      }
+    }
   }
   if (ranks_ != nullptr) {
     if (auto st = CheckSameRun(); !st.ok()) return st;
@@ -301,14 +358,20 @@ absl::Status Trainer::Run() {
   session_first_episode_ = p_.global_episode;
   session_first_decisions_ = p_.decisions;
   for (int s = p_.stage; s < static_cast<int>(o_.curriculum.size()); ++s) {
-    while (p_.stage_episode < o_.curriculum[s].episodes) {
+    // A run resumed from a checkpoint taken at its early stop stops again at once.
+    bool stop = selection_.Exhausted();
+    while (p_.stage_episode < o_.curriculum[s].episodes && !stop) {
       if (o_.max_episodes > 0 && p_.global_episode - session_first_episode_ >= o_.max_episodes) {
         if (progress_)
           std::fprintf(stderr, "\nstopping after %d episodes (--max-episodes)\n", o_.max_episodes);
         return Checkpoint();
       }
       const int before = p_.global_episode;
+      const int stage_before = p_.stage_episode;
       if (auto st = ranks_ != nullptr ? RunRound(s) : RunEpisode(s); !st.ok()) return st;
+      if (selection_.Due(stage_before, p_.stage_episode)) {
+        if (auto st = Check(s, &stop); !st.ok()) return st;
+      }
       // A round moves on by several episodes: checkpoint when it passes a multiple.
       if (o_.checkpoint_every > 0 &&
           before / o_.checkpoint_every != p_.global_episode / o_.checkpoint_every) {
@@ -317,11 +380,13 @@ absl::Status Trainer::Run() {
     }
     if (progress_) PrintProgress(true);
     if (progress_) std::fprintf(stderr, "\n");
+    if (auto st = EndSelection(s); !st.ok()) return st;
     if (lead()) {
       if (auto st = FinishStage(s); !st.ok()) return st;
     }
     p_.stage = s + 1;
     p_.stage_episode = 0;
+    selection_.Reset();
     if (auto st = Checkpoint(); !st.ok()) return st;
   }
   if (!lead()) return absl::OkStatus();
@@ -588,7 +653,91 @@ absl::Status Trainer::Checkpoint() {
   rs << rng_;
   p_.rng_state = rs.str();
   p_.wall_s = Wall();
+  if (selection_.enabled()) {
+    p_.selection = SelectionStateToString(selection_.state());
+    if (selection_.state().best_episode >= 0) {
+      if (auto st = model::WriteWeightsFile(dir / "best.bin", best_); !st.ok()) return st;
+    }
+  }
   return SaveProgress(dir / "state.txt", p_);
+}
+
+absl::Status Trainer::Check(int s, bool* stop) {
+  std::vector<double> outcome = {0.0, 0.0};  // rank 0's: improved, exhausted
+  if (lead()) {
+    const SelectionScore score =
+        selection_.Score(s, o_.curriculum[s], acting_, o_.env.features, o_.env.separation,
+                         o_.env.actions, env_.sim_options());
+    const bool improved = selection_.Record(p_.stage_episode, score);
+    outcome = {improved ? 1.0 : 0.0, selection_.Exhausted() ? 1.0 : 0.0};
+    const bool early = outcome[1] != 0.0 && p_.stage_episode < o_.curriculum[s].episodes;
+    selection_csv_ << absl::StrFormat("%d,%d,%d,%.17g,%.17g,%d\n", s, p_.stage_episode,
+                                      p_.global_episode, score.solved_rate, score.los_per_episode,
+                                      improved ? 1 : 0);
+    selection_csv_.flush();
+    const SelectionState& st = selection_.state();
+    std::fprintf(stderr,
+                 "%sstage %d episode %d: validation solved %.3f, LoS/ep %.3f on %d episodes; "
+                 "best %.3f at episode %d%s\n",
+                 progress_ ? "\n" : "", s + 1, p_.stage_episode, score.solved_rate,
+                 score.los_per_episode, selection_.options().episodes, st.best.solved_rate,
+                 st.best_episode, early ? "; no better check in a row: stopping the stage" : "");
+  }
+  if (ranks_ != nullptr) {
+    auto all = ranks_->AllGather(outcome);
+    if (!all.ok()) return all.status();
+    outcome = (*all)[0];
+    if (!lead()) selection_.RecordOutcome(p_.stage_episode, outcome[0] != 0.0);
+  }
+  // The ranks hold the same weights: each keeps its own copy of the best.
+  if (outcome[0] != 0.0) best_ = learner_->Export();
+  *stop = outcome[1] != 0.0;
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::EndSelection(int s) {
+  if (!selection_.enabled()) return absl::OkStatus();
+  if (selection_.state().last_check != p_.stage_episode) {
+    bool stop = false;
+    if (auto st = Check(s, &stop); !st.ok()) return st;
+  }
+  if (selection_.state().best_episode == p_.stage_episode) return absl::OkStatus();
+  // Import restarts the target network and Adam from these weights, as a version loaded
+  // from disk would.
+  if (auto st = learner_->Import(best_); !st.ok()) return st;
+  acting_ = learner_->ActingNet();
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::ResumeSelection(const std::filesystem::path& checkpoint) {
+  if (!selection_.enabled() || p_.selection.empty()) return absl::OkStatus();
+  auto state = SelectionStateFromString(p_.selection);
+  if (!state.ok()) return state.status();
+  selection_.set_state(*state);
+  if (state->best_episode < 0) return absl::OkStatus();
+  auto best = model::ReadWeightsFile(checkpoint / "best.bin");
+  if (!best.ok()) return best.status();
+  best_ = *std::move(best);
+  return absl::OkStatus();
+}
+
+std::string Trainer::SelectionSummary(int flown, int planned) const {
+  if (!selection_.enabled()) return "";
+  const SelectionState& st = selection_.state();
+  std::string line = absl::StrFormat(
+      "  weights of episode %d of the stage, the best of %d validation checks (solved %.3f, "
+      "LoS/ep %.3f on %d episodes)",
+      st.best_episode, st.checks, st.best.solved_rate, st.best.los_per_episode,
+      selection_.options().episodes);
+  if (flown < planned)
+    absl::StrAppendFormat(&line, "; stopped early after %d of %d", flown, planned);
+  return line + "\n";
+}
+
+int Trainer::FlownInStage(int s) const {
+  int flown = 0;
+  for (const EpisodeRow& r : rows_) flown += r.stage == s;
+  return flown;
 }
 
 absl::Status Trainer::FinishStage(int s) {
@@ -650,8 +799,10 @@ void Trainer::ReportStage(int s, const StageValidation& setup,
                           r.summary.los_steps_per_episode, r.summary.nmac_episodes,
                           r.summary.mean_abs_deviation_deg);
   }
+  const int flown = FlownInStage(s);
   absl::StrAppendFormat(&summary, "  episodes without LoS during training: %d / %d\n",
-                        solved_in_training, stage.episodes);
+                        solved_in_training, flown);
+  absl::StrAppend(&summary, SelectionSummary(flown, stage.episodes));
   std::fputs(summary.c_str(), stderr);
   std::ofstream(out_dir_ / absl::StrCat("stage", s + 1, "_eval.txt")) << summary;
 }
@@ -685,11 +836,17 @@ absl::Status Trainer::PublishStage(int s, const StageValidation& setup,
   info.set_lookahead_s(o_.env.separation.lookahead_s);
   SetProvenance(s, &info);
   for (const report::PolicyResult& r : results) *info.add_evaluation() = Figures(r, setup);
+  const int flown = FlownInStage(s);
   info.set_description(absl::StrFormat(
       "DGN trained by uavcr-train: stage %d of %d (%s), %d episodes in total; %d / %d "
       "training episodes of this stage without LoS",
       s + 1, o_.curriculum.size(), StageToString(stage), info.training().episodes(),
-      solved_in_training, stage.episodes));
+      solved_in_training, flown));
+  if (selection_.enabled()) {
+    std::string chosen = SelectionSummary(flown, stage.episodes);
+    absl::StrReplaceAll({{"\n", ""}, {"  ", " "}}, &chosen);
+    info.set_description(absl::StrCat(info.description(), ";", chosen));
+  }
   model::WriteModelOptions wo;
   wo.overwrite = o_.first_version > 0;
   auto dir = model::WriteModelVersion(o_.model_root, info, learner_->Export(), wo);
@@ -710,7 +867,7 @@ void Trainer::SetProvenance(int s, uavcr::v1::ModelInfo* info) const {
   for (int k = 0; k <= s; ++k) {
     auto* cs = tr->add_curriculum();
     cs->set_agents(o_.curriculum[k].agents);
-    cs->set_episodes(o_.curriculum[k].episodes);
+    cs->set_episodes(FlownInStage(k));  // fewer than planned after an early stop
     cs->set_non_cooperative(o_.curriculum[k].non_cooperative);
     cs->set_agents_max(o_.curriculum[k].agents_max);
     cs->set_non_cooperative_share(o_.curriculum[k].non_cooperative_share);
@@ -718,7 +875,7 @@ void Trainer::SetProvenance(int s, uavcr::v1::ModelInfo* info) const {
     if (o_.curriculum[k].city_share > 0.0) {
       cs->set_patch_density_per_km2(o_.curriculum[k].density_per_km2);
     }
-    episodes += o_.curriculum[k].episodes;
+    episodes += FlownInStage(k);
   }
   tr->set_episodes(episodes);
   tr->set_git_revision(UAVCR_GIT_REVISION);

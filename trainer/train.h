@@ -21,6 +21,7 @@
 #include "trainer/environment.h"
 #include "trainer/learner.h"
 #include "trainer/rank_group.h"
+#include "trainer/stage_selection.h"
 
 namespace uavcr::trainer {
 
@@ -52,6 +53,9 @@ struct TrainOptions {
   int max_episodes = 0;          // > 0: checkpoint and stop after this many episodes of this run
   int stage_eval_episodes = 200;  // of the validation set at each stage's end
   uint64_t validation_seed = 1;   // base seed of the validation domain
+  // Checks within each stage on the validation domain: the stage publishes its best (and
+  // the next stage starts from it); off by default (the stage's last weights).
+  SelectionOptions select;
   bool progress = true;
   std::string command_line;
   std::vector<std::string> hyperparameters;  // key=value, recorded in the model

@@ -110,6 +110,9 @@ absl::Status Finish(const cli::ParseContext& context, O& o) {
     return absl::InvalidArgumentError("--lookahead must be positive");
   }
   if (absl::Status s = FinishRanks(context, o); !s.ok()) return s;
+  if (o.train.select.patience > 0 && o.train.select.every == 0) {
+    return absl::InvalidArgumentError("--patience needs --select-every N (the checks it counts)");
+  }
   o.train.learner.config.obs_dim = FeatureDim(o.train.env.features);
   o.train.learner.config.num_actions = o.train.env.actions.size();
   o.train.learner.seed = o.train.seed;
@@ -288,6 +291,21 @@ cli::FlagTable<O> MakeTable() {
           },
           [](const O& o) { return std::string(o.train.env.actions.BuiltinName()); })
       .Provenance()
+      .Int("select-every", "N",
+           "every N episodes of a stage, a greedy check on the validation domain; the stage "
+           "publishes its best check's weights and the next stage starts from them (0: the "
+           "stage's last weights)",
+           [](O& o) -> int& { return o.train.select.every; }, {.lo = 0})
+      .Provenance()
+      .Int("select-episodes", "N", "validation episodes of each --select-every check",
+           [](O& o) -> int& { return o.train.select.episodes; }, {.lo = 1})
+      .Provenance()
+      .Int("patience", "K",
+           "end a stage after K --select-every checks in a row without a better one (0: never)",
+           [](O& o) -> int& { return o.train.select.patience; }, {.lo = 0})
+      .Provenance()
+      .Retired("eval-seed",
+               "the stage-end figures come from the validation domain now: --validation-seed S")
       .Finally(Finish);
   return t;
 }

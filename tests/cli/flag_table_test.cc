@@ -266,6 +266,16 @@ TEST(FlagTable, AnUnknownFlagIsNamedWithTheNearestOne) {
   EXPECT_EQ(ErrorOf({"--no-such-flag"}), "unknown flag --no-such-flag (see --help)");
 }
 
+TEST(FlagTable, ARetiredFlagSaysWhatReplacedIt) {
+  FlagTable<Options> t = Table();
+  t.Retired("eval-seed", "use --seed");
+  std::vector<const char*> argv = {"uavcr-test", "--eval-seed=3"};
+  auto parsed = t.Parse(static_cast<int>(argv.size()), argv.data(), 1);
+  ASSERT_FALSE(parsed.ok());
+  EXPECT_EQ(parsed.status().message(), "--eval-seed no longer exists: use --seed");
+  EXPECT_EQ(t.Help().find("eval-seed"), std::string::npos) << t.Help();
+}
+
 TEST(FlagTable, HelpWinsAnywhereAndIgnoresTheRest) {
   for (const char* help : {"--help", "-h", "-help"}) {
     const char* argv[] = {"uavcr-test", "run", "--count=nope", help};

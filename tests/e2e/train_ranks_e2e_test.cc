@@ -73,13 +73,13 @@ TEST_F(TrainRanksTest, TwoLocalRanksTrainAMixedStageAndRecordItsDomains) {
   test_support::ScopedTempDir dir("uavcr-ranks-mix-e2e");
   const fs::path out = dir.path() / "out";
   std::string err;
-  ASSERT_EQ(Run({"--ranks=2", "--curriculum=2-5:12:nc-share=0.3:city=0.5", "--hidden=16",
-                 "--encoder-hidden=0", "--heads=2", "--head-dim=8", "--learn-start=60",
-                 "--batch=16", "--lookahead=20", "--stage-eval-episodes=2",
-                 "--validation-seed=4", "--progress=false", "--out=" + out.string(),
-                 "--model-root=" + (dir.path() / "models").string()},
-                &err),
-            0)
+  ASSERT_EQ(
+      Run({"--ranks=2", "--curriculum=2-5:12:nc-share=0.3:city=0.5", "--hidden=16",
+           "--encoder-hidden=0", "--heads=2", "--head-dim=8", "--learn-start=60", "--batch=16",
+           "--lookahead=20", "--stage-eval-episodes=2", "--validation-seed=4", "--progress=false",
+           "--out=" + out.string(), "--model-root=" + (dir.path() / "models").string()},
+          &err),
+      0)
       << err;
   const std::string rank0 = Bytes(out / "checkpoint" / "learner.bin");
   ASSERT_FALSE(rank0.empty()) << err;
@@ -90,6 +90,33 @@ TEST_F(TrainRanksTest, TwoLocalRanksTrainAMixedStageAndRecordItsDomains) {
   EXPECT_TRUE(absl::StrContains(json, "\"stage\": \"2-5:2:nc-share=0.3:city=0.5\"")) << json;
   EXPECT_TRUE(absl::StrContains(json, "\"agents_max\": 5")) << json;
   EXPECT_TRUE(absl::StrContains(Bytes(out / "stage1_eval.txt"), "validation domain (seed 4)"));
+}
+
+// Selection on two ranks: rank 0 scores the checks, both follow its outcome (the same stop,
+// the same best weights imported at each stage's end), so the ranks still end bit for bit
+// alike.
+TEST_F(TrainRanksTest, TwoLocalRanksSelectAndStopTogether) {
+  test_support::ScopedTempDir dir("uavcr-ranks-select-e2e");
+  const fs::path out = dir.path() / "out";
+  std::string err;
+  ASSERT_EQ(Run({"--ranks=2", "--curriculum=3:60,4:40", "--hidden=16", "--encoder-hidden=0",
+                 "--heads=2", "--head-dim=8", "--learn-start=60", "--batch=16", "--lookahead=20",
+                 "--stage-eval-episodes=2", "--select-every=10", "--select-episodes=4",
+                 "--patience=2", "--progress=false", "--out=" + out.string(),
+                 "--model-root=" + (dir.path() / "models").string()},
+                &err),
+            0)
+      << err;
+  const std::string rank0 = Bytes(out / "checkpoint" / "learner.bin");
+  ASSERT_FALSE(rank0.empty()) << err;
+  EXPECT_TRUE(rank0 == Bytes(out / "rank1" / "checkpoint" / "learner.bin"));
+  const std::string checks = Bytes(out / "selection.csv");
+  EXPECT_TRUE(absl::StartsWith(checks, "stage,stage_episode,episode,solved_rate")) << checks;
+  EXPECT_FALSE(fs::exists(out / "rank1" / "selection.csv"));
+  for (const char* version : {"1", "2"}) {
+    const std::string json = Bytes(dir.path() / "models" / "dgn" / version / "model.json");
+    EXPECT_TRUE(absl::StrContains(json, "validation checks")) << json;
+  }
 }
 
 TEST_F(TrainRanksTest, ARankWhosePeerNeverComesTimesOut) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -32,7 +33,7 @@ std::vector<std::string> Names(const std::vector<std::string>& hyperparameters) 
 TEST(TrainCommand, ProvenanceNamesTheHyperParametersModelsHaveAlwaysRecorded) {
   const auto o = Parse({});
   ASSERT_TRUE(o.ok()) << o.status();
-  // The list of deploy/models/dgn/*/model.json, in its order.
+  // The list of deploy/models/dgn/*/model.json, in its order; later flags after it.
   EXPECT_EQ(Names(o->train.hyperparameters), (std::vector<std::string>{"gamma",
                                                                        "lr",
                                                                        "batch",
@@ -66,7 +67,10 @@ TEST(TrainCommand, ProvenanceNamesTheHyperParametersModelsHaveAlwaysRecorded) {
                                                                        "features",
                                                                        "ranks",
                                                                        "preset",
-                                                                       "action-set"}));
+                                                                       "action-set",
+                                                                       "select-every",
+                                                                       "select-episodes",
+                                                                       "patience"}));
   EXPECT_EQ(o->train.hyperparameters[0], "gamma=0.96");
   EXPECT_EQ(o->train.hyperparameters[12], "double-dqn=false");
   EXPECT_EQ(o->train.hyperparameters[30], "features=relative");
@@ -118,6 +122,13 @@ TEST(TrainCommand, BadValuesAreNamed) {
   EXPECT_EQ(Parse({"--features=raw"}).status().message(),
             "--features: \"raw\" is not one of relative, paper");
   EXPECT_EQ(Parse({"--lookahead=0"}).status().message(), "--lookahead must be positive");
+  EXPECT_EQ(Parse({"--patience=2"}).status().message(),
+            "--patience needs --select-every N (the checks it counts)");
+  const auto o = Parse({"--select-every=500", "--select-episodes=300", "--patience=4"});
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->train.select.every, 500);
+  EXPECT_EQ(o->train.select.episodes, 300);
+  EXPECT_EQ(o->train.select.patience, 4);
 }
 
 TEST(TrainCommand, MixedStagesAndTheValidationSeedParse) {
@@ -222,12 +233,15 @@ TEST(TrainCommand, ActionSetChoosesTheActionsAndTheNetworksOutputs) {
   ASSERT_TRUE(paper.ok()) << paper.status();
   EXPECT_EQ(paper->train.env.actions, ActionSet::Paper());
   EXPECT_EQ(paper->train.learner.config.num_actions, 3);
-  EXPECT_EQ(paper->train.hyperparameters.back(), "action-set=paper");
+  auto recorded = [](const TrainCommandOptions& o, const std::string& entry) {
+    return std::count(o.train.hyperparameters.begin(), o.train.hyperparameters.end(), entry);
+  };
+  EXPECT_EQ(recorded(*paper, "action-set=paper"), 1);
   const auto climb = Parse({"--action-set", "paper_climb"});
   ASSERT_TRUE(climb.ok()) << climb.status();
   EXPECT_EQ(climb->train.env.actions, *ActionSet::Builtin("paper_climb"));
   EXPECT_EQ(climb->train.learner.config.num_actions, 5);
-  EXPECT_EQ(climb->train.hyperparameters.back(), "action-set=paper_climb");
+  EXPECT_EQ(recorded(*climb, "action-set=paper_climb"), 1);
   const auto bad = Parse({"--action-set", "loops"});
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("--action-set=loops is not one of paper, turns15_45"),

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "absl/strings/str_cat.h"
 #include "core/mvp.h"
 #include "core/resume.h"
 #include "gtest/gtest.h"
@@ -263,6 +264,138 @@ TEST(TrainRun, AMixedStageTrainsAndRecordsItsSeedDomains) {
     EXPECT_EQ(f.agents(), 3);
   }
   std::filesystem::remove_all(dir);
+}
+
+// The checks of selection.csv, as read back.
+struct CheckRow {
+  int stage = 0;
+  int stage_episode = 0;
+  double solved = 0.0;
+  double los = 0.0;
+  bool best = false;
+};
+
+std::vector<CheckRow> Checks(const std::filesystem::path& csv) {
+  std::vector<CheckRow> out;
+  std::istringstream in(io::ReadTextFile(csv).value_or(""));
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "stage,stage_episode,episode,solved_rate,los_per_episode,best");
+  while (std::getline(in, line)) {
+    CheckRow r;
+    int episode = 0;
+    int best = 0;
+    EXPECT_EQ(std::sscanf(line.c_str(), "%d,%d,%d,%lf,%lf,%d", &r.stage, &r.stage_episode, &episode,
+                          &r.solved, &r.los, &best),
+              6)
+        << line;
+    r.best = best != 0;
+    out.push_back(r);
+  }
+  return out;
+}
+
+// Issue 13: the stage publishes its best check on the validation domain (the loader's model
+// flies that check's figures again), and ends after `patience` checks without a better one.
+TEST(TrainRun, SelectionPublishesTheBestCheckAndStopsAfterItsPatience) {
+  const auto dir = TempDir("select");
+  TrainOptions o = Tiny(dir, "4:400");
+  o.select = {.every = 25, .episodes = 30, .patience = 3};
+  ASSERT_TRUE(RunTraining(o).ok());
+  const std::vector<CheckRow> checks = Checks(dir / "selection.csv");
+  ASSERT_GE(checks.size(), 2u);
+  // The rule, replayed on the log: the best so far, and where the patience ran out.
+  const CheckRow* best = nullptr;
+  int stale = 0;
+  int expected_stop = 400;
+  for (const CheckRow& c : checks) {
+    const bool better = best == nullptr || c.solved > best->solved ||
+                        (c.solved == best->solved && c.los < best->los);
+    EXPECT_EQ(c.best, better) << c.stage_episode;
+    stale = better ? 0 : stale + 1;
+    if (better) best = &c;
+    if (stale == 3) {
+      expected_stop = c.stage_episode;
+      break;
+    }
+  }
+  EXPECT_EQ(checks.back().stage_episode, expected_stop);
+  ASSERT_NE(best, nullptr);
+  EXPECT_EQ(Rows(dir / "episodes.csv").size(), static_cast<size_t>(expected_stop));
+  auto model = model::LoadModel(dir / "models" / "dgn" / "1");
+  ASSERT_TRUE(model.ok()) << model.status();
+  EXPECT_EQ(model->info.training().episodes(), expected_stop);
+  EXPECT_NE(model->info.description().find(
+                absl::StrCat("weights of episode ", best->stage_episode, " of the stage")),
+            std::string::npos)
+      << model->info.description();
+  // The published weights are the best check's: flown again through the loader on the
+  // check's own validation episodes, they give its figures exactly.
+  const std::string json = (dir / "check.json").string();
+  const EvalRun run =
+      Eval({"--model", (dir / "models" / "dgn" / "1").string(), "--agents", "4", "--episodes", "30",
+            "--seed", "1", "--domain", "validate", "--json", json, "--resume", "off"});
+  ASSERT_EQ(run.code, 0) << run.err;
+  google::protobuf::Struct doc;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(*io::ReadTextFile(json), &doc).ok());
+  const auto& dgn =
+      doc.fields().at("policies").struct_value().fields().at("dgn").struct_value().fields();
+  EXPECT_EQ(dgn.at("solved_rate").number_value(), best->solved);
+  EXPECT_EQ(dgn.at("los_per_episode").number_value(), best->los);
+  std::filesystem::remove_all(dir);
+}
+
+// The selection is part of the checkpoint: the best weights, the checks and how many of them
+// found nothing better. Without learning (the replay restarts empty on --resume, so a
+// learning run cannot repeat itself exactly) every check ties with the first; a run stopped
+// between two checks and resumed stops at the same check as one run in one go, and
+// publishes the first check's weights, read back from the checkpoint.
+TEST(TrainRun, SelectionCarriesOverAResume) {
+  auto run = [](const std::filesystem::path& dir, int stop_after) {
+    TrainOptions o = Tiny(dir, "3:200");
+    o.learn_start = 1000000;
+    o.select = {.every = 20, .episodes = 10, .patience = 3};
+    o.max_episodes = stop_after;
+    EXPECT_TRUE(RunTraining(o).ok());
+    if (stop_after > 0) {
+      o.max_episodes = 0;
+      o.resume = dir;
+      const absl::Status resumed = RunTraining(o);
+      EXPECT_TRUE(resumed.ok()) << resumed;
+    }
+  };
+  const auto whole = TempDir("select_whole");
+  const auto parts = TempDir("select_parts");
+  run(whole, 0);
+  run(parts, 70);
+  const std::vector<CheckRow> checks = Checks(parts / "selection.csv");
+  ASSERT_EQ(checks.size(), 4u);
+  EXPECT_TRUE(checks[0].best);
+  EXPECT_EQ(checks.back().stage_episode, 80);
+  EXPECT_EQ(Rows(whole / "episodes.csv"), Rows(parts / "episodes.csv"));
+  EXPECT_EQ(io::ReadTextFile(whole / "selection.csv").value_or("a"),
+            io::ReadTextFile(parts / "selection.csv").value_or("b"));
+  const auto w = std::filesystem::path("models") / "dgn" / "1" / "weights.bin";
+  EXPECT_EQ(io::ReadTextFile(whole / w).value_or("a"), io::ReadTextFile(parts / w).value_or("b"));
+  std::filesystem::remove_all(whole);
+  std::filesystem::remove_all(parts);
+}
+
+TEST(StageSelection, StateRoundTripsAndTiesKeepTheEarlierCheck) {
+  const SelectionState s{.checks = 7,
+                         .best_episode = 120,
+                         .best = {0.1 + 0.2, 1.0 / 3.0},
+                         .stale = 2,
+                         .last_check = 160};
+  auto back = SelectionStateFromString(SelectionStateToString(s));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(*back, s);
+  EXPECT_FALSE(SelectionStateFromString("7 120").ok());
+  const SelectionScore a{.solved_rate = 0.9, .los_per_episode = 0.2};
+  EXPECT_FALSE(a.BetterThan(a));
+  EXPECT_TRUE((SelectionScore{0.9, 0.1}).BetterThan(a));
+  EXPECT_TRUE((SelectionScore{0.95, 0.5}).BetterThan(a));
+  EXPECT_FALSE((SelectionScore{0.85, 0.0}).BetterThan(a));
 }
 
 TEST(TrainRun, EvalWritesTheJsonKeys) {
