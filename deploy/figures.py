@@ -16,8 +16,18 @@ import subprocess
 import sys
 import tempfile
 
-MODELS = [2, 3, 4]  # the versions the README compares
-SERVED = 4
+MODELS = [4, 7]  # the versions the README compares: the last of each bundled run
+SERVED = 7
+
+
+def action_set(models, version):
+    """The action set a version was trained with (its recorded hyper-parameter)."""
+    with open(os.path.join(models, str(version), "model.json")) as f:
+        info = json.load(f)
+    for h in info.get("training", {}).get("hyperparameters", []):
+        if h.startswith("action-set="):
+            return h.split("=", 1)[1]
+    return "paper"
 
 
 def run_eval(build, model, agents, episodes, seed, non_cooperative=0, extra=(),
@@ -85,6 +95,27 @@ def update_model_json(build, models):
         print(f"figures: updated {path}", file=sys.stderr)
 
 
+def compared_row(a, model, agents, non_cooperative=0):
+    """Every compared version's dgn figures, and the baselines once per action set (they fly
+    the set of the model they are evaluated beside)."""
+    dgn, baselines, none = {}, {}, {}
+    sets = {v: action_set(a.models, v) for v in MODELS}
+    for v in MODELS:
+        pol = run_eval(a.build, model(v), agents, a.episodes, a.seed,
+                       non_cooperative=non_cooperative)
+        # The last version of each set carries that set's baselines.
+        carries = v == max(w for w in MODELS if sets[w] == sets[v])
+        for name, p in pol.items():
+            if name.startswith("dgn"):
+                dgn[f"dgn v{v}" + name[3:]] = p
+            elif name == "none":
+                if v == SERVED:
+                    none[name] = p
+            elif carries:
+                baselines[f"{name} [{sets[v]}]" if len(set(sets.values())) > 1 else name] = p
+    return {**dgn, **baselines, **none}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build", default="build")
@@ -113,17 +144,11 @@ def main():
             lines.append(detail_row(agents, label, p))
     print("\n".join(lines) + "\n")
 
-    # 2. 2 to 8 UAVs, solved rate, every compared version.
-    sizes = range(2, 9)
+    # 2. 2 to 10 UAVs, solved rate, every compared version.
+    sizes = range(2, 11)
     per_size = {}
     for agents in sizes:
-        row = {}
-        for v in MODELS:
-            pol = run_eval(a.build, model(v), agents, a.episodes, a.seed)
-            for name, p in pol.items():
-                key = f"dgn v{v}" + name[3:] if name.startswith("dgn") else name
-                if name.startswith("dgn") or v == SERVED:
-                    row[key] = p
+        row = compared_row(a, model, agents)
         per_size[agents] = row
         measured[f"sizes/{agents}"] = row
     cols = list(per_size[2].keys())
@@ -136,13 +161,7 @@ def main():
     # 3. One non-cooperative UAV.
     lines = None
     for agents in (4, 6):
-        row = {}
-        for v in MODELS:
-            pol = run_eval(a.build, model(v), agents, a.episodes, a.seed, non_cooperative=1)
-            for name, p in pol.items():
-                key = f"dgn v{v}" + name[3:] if name.startswith("dgn") else name
-                if name.startswith("dgn") or v == SERVED:
-                    row[key] = p
+        row = compared_row(a, model, agents, non_cooperative=1)
         measured[f"noncoop/{agents}"] = row
         if lines is None:
             lines = ["| UAVs | " + " | ".join(row) + " |", "| --- |" + " --- |" * len(row)]

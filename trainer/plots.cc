@@ -84,8 +84,17 @@ absl::Status WritePlots(const std::vector<EpisodeRow>& rows, const std::filesyst
         for (int a = 0; a < 3; ++a) c[a] += list[i]->actions[a];
       }
       const double total = std::max(1.0, c[0] + c[1] + c[2]);
-      f << absl::StrFormat("\"stage %d (%d UAVs)\" %.4f %.4f %.4f\n", stage + 1,
-                           list.front()->agents, c[0] / total, c[1] / total, c[2] / total);
+      // A mixed stage draws its UAV count per episode: its label gives the range flown.
+      int fewest = list.front()->agents;
+      int most = fewest;
+      for (const EpisodeRow* r : list) {
+        fewest = std::min(fewest, r->agents);
+        most = std::max(most, r->agents);
+      }
+      const std::string uavs =
+          fewest == most ? absl::StrCat(fewest) : absl::StrCat(fewest, "-", most);
+      f << absl::StrFormat("\"stage %d (%s UAVs)\" %.4f %.4f %.4f\n", stage + 1, uavs, c[0] / total,
+                           c[1] / total, c[2] / total);
     }
   }
   const std::filesystem::path script = out_dir / "plots.gnuplot";

@@ -188,6 +188,11 @@ TEST(TrainRun, AMixedStageTrainsAndRecordsItsSeedDomains) {
   }
   EXPECT_GT(sizes.size(), 2u);
   EXPECT_GT(non_cooperative, 0);
+  // The action figure labels the mixed stage with the range of UAVs it flew.
+  const std::string label =
+      absl::StrCat("\"stage 2 (", *sizes.begin(), "-", *sizes.rbegin(), " UAVs)\"");
+  EXPECT_NE(io::ReadTextFile(dir / "plot_actions.tsv").value_or("").find(label), std::string::npos)
+      << label;
   for (const char* png : {"reward.png", "los.png", "los_steps.png", "actions.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / png)) << png;
   }
