@@ -41,11 +41,13 @@ namespace uavcr {
 
 struct ResumeOptions {
   // Prediction horizon of the way back; the graph's look-ahead when that is longer, so that
-  // a resume never walks into a conflict the next decision's graph would see. Ours,
-  // measured (1,000 Algorithm 1 episodes, 4 UAVs, look-ahead 20 s, README "Routes and
-  // resumption"): at 20 s resumption cost mvp and mvp_continuous 4 solved episodes each,
-  // at 25 s none, at 30 s one for mvp.
-  double horizon_s = 25.0;
+  // a resume never walks into a conflict the next decision's graph would see. Ours, chosen
+  // on the validation domain (1,000 Algorithm 1 episodes, 4 UAVs, look-ahead 20 s, README
+  // "Routes and resumption"): with 45-degree turns a UAV has further to come back, and at
+  // 25 s resumption cost dgn v7 4 solved episodes, at 30 s none but one for mvp_continuous,
+  // at 40 s no policy of either bundled action set any, with more UAVs back on their route
+  // (0.894 against 0.872 for dgn v7); 50 and 60 s gave the same solved counts.
+  double horizon_s = 40.0;
   // Ours: the shield's comfort margin, so that a resume never sets up a pass that a
   // detector with a slightly larger radius would call a conflict.
   double clearance_m = 30.0;
