@@ -347,6 +347,23 @@ TEST(TrainRun, SelectionPublishesTheBestCheckAndStopsAfterItsPatience) {
       doc.fields().at("policies").struct_value().fields().at("dgn").struct_value().fields();
   EXPECT_EQ(dgn.at("solved_rate").number_value(), best->solved);
   EXPECT_EQ(dgn.at("los_per_episode").number_value(), best->los);
+  // Figures can tie between checks, weights cannot: checks do not touch training, so the
+  // published weights are bit for bit those of the same run without selection stopped at
+  // the best check's episode, and differ from those at the stop.
+  auto weights_at = [&](int episodes) {
+    const auto plain = TempDir(absl::StrCat("select_plain_", episodes));
+    EXPECT_TRUE(RunTraining(Tiny(plain, absl::StrCat("4:", episodes))).ok());
+    const std::string bytes =
+        io::ReadTextFile(plain / "models" / "dgn" / "1" / "weights.bin").value_or("");
+    std::filesystem::remove_all(plain);
+    return bytes;
+  };
+  const std::string published =
+      io::ReadTextFile(dir / "models" / "dgn" / "1" / "weights.bin").value_or("a");
+  EXPECT_TRUE(published == weights_at(best->stage_episode));
+  if (best->stage_episode != expected_stop) {
+    EXPECT_FALSE(published == weights_at(expected_stop));
+  }
   std::filesystem::remove_all(dir);
 }
 
