@@ -108,25 +108,35 @@ void ModelSource::PollNow() {
       scan.state = RootState::kUnreadable;
       scan.reason = absl::StrCat(options_.model_root.string(), ": the scan failed: ", e.what());
     }
+    // The root's state is recorded before the registry loads from it, so that whoever sees
+    // a model serving from this scan also sees the root usable.
+    const RootStatus before = Record(scan);
     // A failed scan says nothing of what is on disk: the registry keeps what it knows.
     if (scanned) registry_->Sync(scan.versions);
+    Log(scan, before);
+    return;
   }
-  Report(scan);
+  Log(scan, Record(scan));
 }
 
-void ModelSource::Report(const Scan& scan) {
-  const absl::Time now = NowFrom(options_.clock);
+ModelSource::RootStatus ModelSource::Record(const Scan& scan) {
   const std::string reason = scan.state == RootState::kOk ? "" : scan.reason;
   RootStatus before;
   {
     MutexLock lock(&mu_);
     before = root_status_;
     if (before.state != scan.state || before.reason != reason) {
-      root_status_ = RootStatus{scan.state, reason, now};
+      root_status_ = RootStatus{scan.state, reason, NowFrom(options_.clock)};
     }
   }
-  const bool changed = before.state != scan.state || before.reason != reason;
   if (options_.on_root_state) options_.on_root_state(scan.state);
+  return before;
+}
+
+void ModelSource::Log(const Scan& scan, const RootStatus& before) {
+  const absl::Time now = NowFrom(options_.clock);
+  const std::string reason = scan.state == RootState::kOk ? "" : scan.reason;
+  const bool changed = before.state != scan.state || before.reason != reason;
   switch (scan.state) {
     case RootState::kNotPolled:
     case RootState::kNotConfigured:  // the operator's choice; "serving" names the fallback

@@ -68,8 +68,8 @@ class ModelSource {
     // Called once, on the poll thread, after the first poll has been handed over (the
     // initial model, if any, is active or refused by then).
     std::function<void()> on_first_poll;
-    // Called on the poll thread after every poll with the state it found (the server sets
-    // uavcr_model_root_usable from it).
+    // Called on the poll thread at every poll with the state it found, before the registry
+    // loads from it (the server sets uavcr_model_root_usable from it).
     std::function<void(RootState)> on_root_state;
     // Repeat of an unchanged model_root_unusable warning, at most this often.
     absl::Duration warn_every = absl::Minutes(1);
@@ -99,8 +99,11 @@ class ModelSource {
 
  private:
   void Run() ABSL_LOCKS_EXCLUDED(mu_);
-  // Records the scan's state and logs what the operator should know (see the top).
-  void Report(const Scan& scan) ABSL_EXCLUSIVE_LOCKS_REQUIRED(poll_mu_) ABSL_LOCKS_EXCLUDED(mu_);
+  // Records the scan's state (root_status, on_root_state) and returns the one before it.
+  RootStatus Record(const Scan& scan) ABSL_EXCLUSIVE_LOCKS_REQUIRED(poll_mu_)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  // Logs what the operator should know of the scan (see the top), once the registry has it.
+  void Log(const Scan& scan, const RootStatus& before) ABSL_EXCLUSIVE_LOCKS_REQUIRED(poll_mu_);
 
   const Options options_;
   ModelRegistry* const registry_;

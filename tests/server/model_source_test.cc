@@ -194,6 +194,48 @@ TEST_F(ModelSourceTest, WithoutAModelRootNothingIsWarned) {
   EXPECT_TRUE(Lines("model_root_unusable").empty());
 }
 
+// Whoever sees a model serving from a poll must also see the root usable: the root's state
+// is reported before the registry loads from it.
+class StateAtLoadLoader final : public ModelLoader {
+ public:
+  explicit StateAtLoadLoader(const bool* usable) : usable_(usable) {}
+  absl::StatusOr<std::shared_ptr<const ServableModel>> Load(
+      const ModelVersionPath& version) const override {
+    usable_at_load = *usable_;
+    auto s = std::make_shared<ServableModel>();
+    s->id = version.id;
+    s->dir = version.dir;
+    return std::shared_ptr<const ServableModel>(s);
+  }
+  absl::StatusOr<uavcr::v1::ModelInfo> ReadInfo(const ModelVersionPath& version) const override {
+    uavcr::v1::ModelInfo info;
+    info.set_name(version.id.name);
+    info.set_version(version.id.version);
+    return info;
+  }
+  mutable bool usable_at_load = false;
+
+ private:
+  const bool* usable_;
+};
+
+TEST(ModelSourceOrder, TheRootIsUsableBeforeAVersionFromItLoads) {
+  bool usable = false;
+  auto loader = std::make_shared<StateAtLoadLoader>(&usable);
+  ModelRegistry registry(ModelRegistry::Options{}, loader);
+  ModelSource::Options options;
+  options.model_root = "/models";
+  options.on_root_state = [&usable](RootState state) { usable = state == RootState::kOk; };
+  ModelSource::Scan scan = Unusable(RootState::kNoCompleteVersion, "none yet");
+  ModelSource source(options, &registry, [&scan](const fs::path&) { return scan; });
+  source.PollNow();
+  EXPECT_FALSE(usable);
+  scan = WithVersion(3);
+  source.PollNow();
+  ASSERT_NE(registry.Active(), nullptr);
+  EXPECT_TRUE(loader->usable_at_load);
+}
+
 TEST(ModelSourceScan, TellsMissingUnreadableIncompleteAndUsableRoots) {
   test_support::ScopedTempDir dir;
   using Scan = ModelSource::Scan;
