@@ -459,8 +459,16 @@ void AppendLegend(const EpisodeResult& result, const EpisodeSvgOptions& options,
                                          : std::string("min separation: -"));
   line(Fmt("|deviation| mean %.2f deg, max %.1f deg", s.mean_abs_deviation_deg,
            s.max_abs_deviation_deg));
-  line(Fmt("advised L/none/R: %d / %d / %d", s.action_counts[0], s.action_counts[1],
-           s.action_counts[2]));
+  {
+    const std::vector<std::string> names = options.action_names.empty()
+                                               ? std::vector<std::string>{"LEFT", "NONE", "RIGHT"}
+                                               : options.action_names;
+    std::string counts = "advised:";
+    for (size_t a = 0; a < names.size() && a < s.action_counts.size(); ++a) {
+      counts += Fmt("%s %s %d", a > 0 ? "," : "", names[a].c_str(), s.action_counts[a]);
+    }
+    line(counts);
+  }
   line(Fmt("R = %.0f m, half-height %.0f m, look-ahead %.0f s", options.separation.radius_m,
            options.separation.half_height_m, options.separation.lookahead_s));
   ly += 8;

@@ -39,6 +39,9 @@ struct EpisodeSvgOptions {
   double episode_length_s = kEpisodeLengthS;  // length of the dashed original routes
   int width_px = 900;                         // of the map; the legend adds a column
   bool label_ids = true;                      // ids at the start markers (off for city traffic)
+  // Names of the advised actions by index, for the legend's counts (empty: the paper's
+  // LEFT, NONE, RIGHT).
+  std::vector<std::string> action_names;
 };
 
 // `result` must hold the trace (keep_trace = true); with an empty trace the picture shows

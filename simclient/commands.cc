@@ -517,12 +517,14 @@ void PrintFly(const FlyRun& run, const FlyRun* baseline, const RemoteDecider& re
 }
 
 absl::Status WriteFlySvgs(const FlyO& o, const FlySet& set, const FlyRun& run,
-                          const EpisodeLoopOptions& loop, std::ostream* progress) {
+                          const EpisodeLoopOptions& loop,
+                          const std::vector<std::string>& action_names, std::ostream* progress) {
   report::EpisodeSvgOptions svg;
   svg.notes.push_back(absl::StrCat("flown through ", o.target, " by ", run.label));
   svg.separation = loop.sim.separation;
   svg.episode_length_s = loop.sim.episode_length_s;
   svg.label_ids = set.agents <= 40;
+  svg.action_names = action_names;
   if (o.city) svg.width_px = 1600;
   if (auto s =
           io::WriteTextFiles(o.svg_dir, report::RenderEpisodeSvgs(run.episodes, set.names, svg));
@@ -653,7 +655,7 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
 
   PrintFly(*run, baseline_run, remote, *set, o.city, out);
   if (loop.keep_traces) {
-    if (auto s = WriteFlySvgs(o, *set, *run, loop, progress); !s.ok()) return Fail(err, s);
+    if (auto s = WriteFlySvgs(o, *set, *run, loop, remote.ActionNames(), progress); !s.ok()) return Fail(err, s);
   }
   if (!o.json_path.empty()) {
     const std::string json = FlyJson(o, *set, *run, baseline_run, remote, loop.sim.separation);

@@ -6,8 +6,10 @@
 #include <fstream>
 #include <map>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 
 namespace uavcr::trainer {
 namespace {
@@ -37,9 +39,15 @@ std::vector<double> MovingAverage(const std::vector<EpisodeRow>& rows, int windo
 
 }  // namespace
 
-absl::Status WritePlots(const std::vector<EpisodeRow>& rows, const std::filesystem::path& out_dir,
-                        int moving_average) {
+absl::Status WritePlots(const std::vector<EpisodeRow>& rows,
+                        const std::vector<std::string>& action_columns,
+                        const std::filesystem::path& out_dir, int moving_average) {
   if (rows.empty()) return absl::FailedPreconditionError("no episodes to plot");
+  const int num_actions = static_cast<int>(action_columns.size());
+  if (num_actions < 1 || num_actions > kMaxActions) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(num_actions, " action columns, expected 1 to ", kMaxActions));
+  }
   std::filesystem::create_directories(out_dir);
   const auto ma_reward =
       MovingAverage(rows, moving_average, [](const EpisodeRow& r) { return r.reward; });
@@ -74,16 +82,18 @@ absl::Status WritePlots(const std::vector<EpisodeRow>& rows, const std::filesyst
   const std::filesystem::path actions = out_dir / "plot_actions.tsv";
   {
     std::ofstream f(actions);
-    f << "# stage_label left none right\n";
+    f << "# stage_label " << absl::StrJoin(action_columns, " ") << "\n";
     std::map<int, std::vector<const EpisodeRow*>> by_stage;
     for (const EpisodeRow& r : rows) by_stage[r.stage].push_back(&r);
     for (const auto& [stage, list] : by_stage) {
-      double c[3] = {0, 0, 0};
+      std::vector<double> c(static_cast<size_t>(num_actions), 0.0);
       const size_t first = list.size() > 200 ? list.size() - 200 : 0;
       for (size_t i = first; i < list.size(); ++i) {
-        for (int a = 0; a < 3; ++a) c[a] += list[i]->actions[a];
+        for (int a = 0; a < num_actions; ++a) c[a] += list[i]->actions[a];
       }
-      const double total = std::max(1.0, c[0] + c[1] + c[2]);
+      double total = 0.0;
+      for (double v : c) total += v;
+      total = std::max(1.0, total);
       // A mixed stage draws its UAV count per episode: its label gives the range flown.
       int fewest = list.front()->agents;
       int most = fewest;
@@ -93,8 +103,9 @@ absl::Status WritePlots(const std::vector<EpisodeRow>& rows, const std::filesyst
       }
       const std::string uavs =
           fewest == most ? absl::StrCat(fewest) : absl::StrCat(fewest, "-", most);
-      f << absl::StrFormat("\"stage %d (%s UAVs)\" %.4f %.4f %.4f\n", stage + 1, uavs, c[0] / total,
-                           c[1] / total, c[2] / total);
+      f << absl::StrFormat("\"stage %d (%s UAVs)\"", stage + 1, uavs);
+      for (double v : c) f << absl::StrFormat(" %.4f", v / total);
+      f << "\n";
     }
   }
   const std::filesystem::path script = out_dir / "plots.gnuplot";
@@ -127,9 +138,14 @@ absl::Status WritePlots(const std::vector<EpisodeRow>& rows, const std::filesyst
         "stage'\nset ylabel 'share of advised actions'\nset xlabel ''\nset yrange [0:1]\n"
         "set style data histograms\nset style histogram clustered gap 1\n"
         "set style fill solid 0.8 border -1\nset boxwidth 0.9\n"
-        "plot '%s' using 2:xtic(1) title 'LEFT', '' using 3 title 'NONE', "
-        "'' using 4 title 'RIGHT'\n",
-        (out_dir / "actions.png").string(), actions.string());
+        "plot '%s' using 2:xtic(1) title '%s'",
+        (out_dir / "actions.png").string(), actions.string(),
+        absl::AsciiStrToUpper(action_columns[0]));
+    for (int a = 1; a < num_actions; ++a) {
+      g << absl::StrFormat(", '' using %d title '%s'", a + 2,
+                           absl::AsciiStrToUpper(action_columns[static_cast<size_t>(a)]));
+    }
+    g << "\n";
   }
   const std::string cmd =
       absl::StrCat("gnuplot '", script.string(), "' 2>'", (out_dir / "plots.log").string(), "'");

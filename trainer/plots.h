@@ -6,6 +6,7 @@
 #define UAVCR_TRAINER_PLOTS_H_
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -14,9 +15,11 @@
 namespace uavcr::trainer {
 
 // Writes reward.png, los.png, los_steps.png, actions.png (and their data and script files)
-// into `out_dir`. Fails when gnuplot is missing or fails.
-absl::Status WritePlots(const std::vector<EpisodeRow>& rows, const std::filesystem::path& out_dir,
-                        int moving_average = 100);
+// into `out_dir`; actions.png has one bar per action column (episode_log.h). Fails when
+// gnuplot is missing or fails.
+absl::Status WritePlots(const std::vector<EpisodeRow>& rows,
+                        const std::vector<std::string>& action_columns,
+                        const std::filesystem::path& out_dir, int moving_average = 100);
 
 }  // namespace uavcr::trainer
 

@@ -313,11 +313,16 @@ absl::Status Trainer::Run() {
     p_ = *progress;
     std::istringstream rs(p_.rng_state);
     rs >> rng_;
-    if (auto st = learner_->LoadCheckpoint(resume / "checkpoint"); !st.ok()) return st;
-    if (auto st = ResumeSelection(resume / "checkpoint"); !st.ok()) return st;
     if (lead()) {
-      auto rows = ReadEpisodeCsv(resume / "episodes.csv");
+      std::vector<std::string> columns;
+      auto rows = ReadEpisodeCsv(resume / "episodes.csv", &columns);
       if (!rows.ok()) return rows.status();
+      if (columns != ActionColumns(o_.env.actions)) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            (resume / "episodes.csv").string(), " counts the actions ", absl::StrJoin(columns, ","),
+            ", not this run's ", absl::StrJoin(ActionColumns(o_.env.actions), ","),
+            ": resume with the run's own --action-set"));
+      }
       for (const EpisodeRow& r : *rows) {
         if (r.episode < p_.global_episode) rows_.push_back(r);
       }
@@ -327,6 +332,10 @@ absl::Status Trainer::Run() {
                                                 p_.global_episode, ", the checkpoint's position"));
       }
     }
+    // After the log, whose action columns say more plainly than the weights' shapes that
+    // the run had another action set.
+    if (auto st = learner_->LoadCheckpoint(resume / "checkpoint"); !st.ok()) return st;
+    if (auto st = ResumeSelection(resume / "checkpoint"); !st.ok()) return st;
     wall_offset_s_ = p_.wall_s;
     if (!p_.versions.empty()) last_published_ = p_.versions.back();
     if (lead()) {
@@ -338,8 +347,8 @@ absl::Status Trainer::Run() {
   if (lead()) {
     // Rewrite the log so that it holds exactly the episodes before the current position.
     csv_.open(csv_path, std::ios::trunc);
-    csv_ << CsvHeader() << "\n";
-    for (const EpisodeRow& r : rows_) csv_ << CsvRow(r) << "\n";
+    csv_ << CsvHeader(ActionColumns(o_.env.actions)) << "\n";
+    for (const EpisodeRow& r : rows_) csv_ << CsvRow(r, o_.env.actions.size()) << "\n";
     csv_.flush();
     if (selection_.enabled()) {
       if (auto st = OpenSelectionCsv(out_dir_ / "selection.csv", p_.stage, p_.stage_episode,
@@ -400,7 +409,7 @@ absl::Status Trainer::Run() {
       p_.decisions * (kDecisionIntervalS / kSimStepS) / wall, p_.updates);
   std::fputs(speed.c_str(), stderr);
   std::ofstream(out_dir_ / "speed.txt") << speed;
-  if (auto st = WritePlots(rows_, out_dir_); !st.ok()) {
+  if (auto st = WritePlots(rows_, ActionColumns(o_.env.actions), out_dir_); !st.ok()) {
     std::fprintf(stderr, "plots: %s\n", std::string(st.message()).c_str());
   }
   return absl::OkStatus();
@@ -604,7 +613,7 @@ void Trainer::FinishRow(EpisodeRow* row, const EpisodeUpdates& updates) const {
   row->los_events = st.los_events;
   row->los_steps = st.los_steps;
   row->nmac = st.nmac_events;
-  for (int a = 0; a < kNumActions; ++a) row->actions[a] = st.action_counts[a];
+  row->actions = st.action_counts;
   row->loss = updates.count > 0 ? updates.loss_sum / updates.count : std::nan("");
   row->wall_s = Wall();
 }
@@ -612,7 +621,7 @@ void Trainer::FinishRow(EpisodeRow* row, const EpisodeUpdates& updates) const {
 void Trainer::EndEpisode(EpisodeRow row) {
   if (ranks_ != nullptr) p_.decisions += row.decisions;
   if (lead()) {
-    csv_ << CsvRow(row) << "\n";
+    csv_ << CsvRow(row, o_.env.actions.size()) << "\n";
     if (p_.global_episode % 50 == 0) csv_.flush();
   }
   rows_.push_back(row);
@@ -890,6 +899,12 @@ void Trainer::SetProvenance(int s, uavcr::v1::ModelInfo* info) const {
 
 absl::Status RunTraining(const TrainOptions& options, RankGroup* ranks) {
   if (options.curriculum.empty()) return absl::InvalidArgumentError("empty curriculum");
+  // The network has one output per action: a mismatch would read scores past its end.
+  if (options.learner.config.num_actions != options.env.actions.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("the network has ", options.learner.config.num_actions,
+                     " outputs but the action set has ", options.env.actions.size(), " actions"));
+  }
   Trainer trainer(options, ranks);
   return trainer.Run();
 }

@@ -42,7 +42,7 @@ struct Figures {
   int nmac_episodes = 0;
   double min_separation_m = INFINITY;
   double mean_abs_deviation_deg = 0.0;
-  std::array<long, kNumActions> actions{};
+  std::vector<long> actions;  // advised actions, one count per action of the policy's set
 };
 
 // Scenarios grouped by size and non-cooperative count: "4-nc1" is 4 UAVs, 1 non-cooperative.
@@ -56,9 +56,10 @@ std::map<std::string, std::vector<Scenario>> Groups(const std::vector<Scenario>&
   return groups;
 }
 
-Figures Fly(const Policy& policy, const std::vector<Scenario>& scenarios,
+Figures Fly(const Policy& policy, int num_actions, const std::vector<Scenario>& scenarios,
             const SimOptions& options) {
   Figures f;
+  f.actions.assign(static_cast<size_t>(num_actions), 0);
   double deviation_sum = 0.0;
   int deviation_samples = 0;
   for (const Scenario& s : scenarios) {
@@ -72,7 +73,7 @@ Figures Fly(const Policy& policy, const std::vector<Scenario>& scenarios,
     f.min_separation_m = std::min(f.min_separation_m, st.min_separation_m);
     deviation_sum += st.deviation_sum_deg;
     deviation_samples += st.deviation_samples;
-    for (int a = 0; a < kNumActions; ++a) f.actions[a] += st.action_counts[a];
+    for (int a = 0; a < num_actions; ++a) f.actions[a] += st.action_counts[a];
   }
   f.mean_abs_deviation_deg = deviation_samples > 0 ? deviation_sum / deviation_samples : 0.0;
   return f;
@@ -92,8 +93,9 @@ std::string ToJson(const Figures& f) {
       << ", \"los_events\": " << f.los_events << ", \"los_steps\": " << f.los_steps
       << ", \"nmac_events\": " << f.nmac_events << ", \"nmac_episodes\": " << f.nmac_episodes
       << ", \"min_separation_m\": " << Number(f.min_separation_m)
-      << ", \"mean_abs_deviation_deg\": " << Number(f.mean_abs_deviation_deg) << ", \"actions\": ["
-      << f.actions[0] << ", " << f.actions[1] << ", " << f.actions[2] << "]}";
+      << ", \"mean_abs_deviation_deg\": " << Number(f.mean_abs_deviation_deg) << ", \"actions\": [";
+  for (size_t a = 0; a < f.actions.size(); ++a) out << (a > 0 ? ", " : "") << f.actions[a];
+  out << "]}";
   return out.str();
 }
 
@@ -110,7 +112,7 @@ std::map<std::string, std::string> ComputeAll() {
     const std::unique_ptr<Policy> policy =
         PolicyRegistry::Baselines().Make(name, options.separation);
     for (const auto& [group, list] : groups) {
-      all[std::string(name) + "@baseline/" + group] = ToJson(Fly(*policy, list, options));
+      all[std::string(name) + "@baseline/" + group] = ToJson(Fly(*policy, kNumActions, list, options));
     }
   }
   const std::vector<model::ModelVersionRef> versions = model::ScanModelRoot(kModelRoot);
@@ -124,7 +126,7 @@ std::map<std::string, std::string> ComputeAll() {
     const std::string model = ref.name + "/" + std::to_string(ref.version);
     for (const auto& [group, list] : groups) {
       all[loaded->policy->Name() + "@" + model + "/" + group] =
-          ToJson(Fly(*loaded->policy, list, options));
+          ToJson(Fly(*loaded->policy, loaded->actions.size(), list, options));
     }
   }
   return all;
@@ -170,7 +172,8 @@ TEST(GoldenTest, BundledModelsAndBaselinesReproduceTheirFigures) {
     const Json got = Json::Parse(it->second);
     for (const auto& [field, value] : want.AsObject()) {
       if (value.type() == Json::Type::kArray) {
-        for (size_t i = 0; i < value.size(); ++i) {
+        EXPECT_EQ(value.size(), got[field].size()) << key << " " << field;
+        for (size_t i = 0; i < value.size() && i < got[field].size(); ++i) {
           EXPECT_TRUE(Close(value[i], got[field][i])) << key << " " << field << "[" << i << "]";
         }
       } else {

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <memory>
+#include <string>
 
 #include "core/angles.h"
 #include "core/mvp.h"
@@ -63,6 +65,18 @@ TEST(EpisodeSvgTest, MarksEachTurnAdvisoryWhereItWasGiven) {
   EXPECT_EQ(Count(svg, "<polygon points=") - 3, turns);
   EXPECT_EQ(Count(svg, "<title>LoS "), 0);
   EXPECT_NE(svg.find("solved (no loss of separation)"), std::string::npos);
+  // The legend counts the advised actions by name.
+  const std::array<int, kMaxActions>& counts = r.stats.action_counts;
+  const std::string paper = std::string("advised: LEFT ") + std::to_string(counts[0]) +
+                            ", NONE " + std::to_string(counts[1]) + ", RIGHT " +
+                            std::to_string(counts[2]) + "<";
+  EXPECT_NE(svg.find(paper), std::string::npos) << paper;
+  report::EpisodeSvgOptions named;
+  named.action_names = {"L15", "HOLD", "R15", "L45"};
+  const std::string four = std::string("advised: L15 ") + std::to_string(counts[0]) + ", HOLD " +
+                           std::to_string(counts[1]) + ", R15 " + std::to_string(counts[2]) +
+                           ", L45 0<";
+  EXPECT_NE(report::RenderEpisodeSvg(r, named).find(four), std::string::npos) << four;
 }
 
 TEST(EpisodeSvgTest, RenderEpisodeSvgsNamesAndTitlesOneFilePerEpisode) {

@@ -4,13 +4,17 @@
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <set>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "core/action_set.h"
 #include "core/mvp.h"
 #include "core/resume.h"
 #include "gtest/gtest.h"
@@ -64,7 +68,7 @@ std::vector<std::string> Rows(const std::filesystem::path& csv) {
   std::vector<std::string> out;
   for (EpisodeRow r : rows.value_or(std::vector<EpisodeRow>{})) {
     r.wall_s = 0;
-    out.push_back(CsvRow(r));
+    out.push_back(CsvRow(r, kMaxActions));
   }
   return out;
 }
@@ -139,6 +143,46 @@ TEST(TrainRun, ResumeContinuesWhereTheCheckpointStopped) {
   ASSERT_TRUE(model.ok()) << model.status();
   EXPECT_EQ(model->info.training().parent_version(), 1);
   EXPECT_EQ(model->info.training().episodes(), 50);
+  std::filesystem::remove_all(dir);
+}
+
+// A richer set's every action has its column in the log and its bar in the action figure,
+// and a resume with another set is refused (its counts would land in the wrong columns).
+TEST(TrainRun, TheLogCountsEveryActionOfTheSet) {
+  const auto dir = TempDir("actions5");
+  TrainOptions o = Tiny(dir, "3:30");
+  o.env.actions = *ActionSet::Builtin("turns15_45");
+  EXPECT_EQ(RunTraining(o).code(), absl::StatusCode::kInvalidArgument)
+      << "a 3-output network for a 5-action set";
+  o.learner.config.num_actions = o.env.actions.size();
+  o.max_episodes = 20;
+  ASSERT_TRUE(RunTraining(o).ok());
+  std::vector<std::string> columns;
+  auto rows = ReadEpisodeCsv(dir / "episodes.csv", &columns);
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  EXPECT_EQ(columns, (std::vector<std::string>{"left", "none", "right", "left_45", "right_45"}));
+  // Exploration at epsilon near 1 draws every action, the 45-degree turns included.
+  std::array<int, kMaxActions> total{};
+  for (const EpisodeRow& r : *rows) {
+    for (int a = 0; a < kMaxActions; ++a) total[a] += r.actions[a];
+  }
+  EXPECT_GT(total[3], 0);
+  EXPECT_GT(total[4], 0);
+  for (int a = 5; a < kMaxActions; ++a) EXPECT_EQ(total[a], 0) << a;
+
+  TrainOptions other = Tiny(dir, "3:30");  // the paper's set
+  other.resume = dir;
+  const absl::Status refused = RunTraining(other);
+  EXPECT_EQ(refused.code(), absl::StatusCode::kInvalidArgument) << refused;
+  EXPECT_NE(refused.message().find("--action-set"), std::string::npos) << refused;
+
+  o.max_episodes = 0;
+  o.resume = dir;
+  ASSERT_TRUE(RunTraining(o).ok());
+  const std::string tsv = io::ReadTextFile(dir / "plot_actions.tsv").value_or("");
+  EXPECT_NE(tsv.find("# stage_label left none right left_45 right_45"), std::string::npos) << tsv;
+  EXPECT_NE(io::ReadTextFile(dir / "plots.gnuplot").value_or("").find("title 'RIGHT_45'"),
+            std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

@@ -1,6 +1,8 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "trainer/curriculum.h"
@@ -103,17 +105,60 @@ TEST(EpisodeLog, RoundTrips) {
   r.reward = -12.5;
   r.los_events = 2;
   r.actions = {3, 4, 5};
+  r.epsilon = 0.25;
   r.loss = std::nan("");
   r.unmitigated_los = 6;
+  r.wall_s = 9.5;
+  const std::vector<std::string> columns = ActionColumns(ActionSet::Paper());
+  // The paper's set keeps the columns the log always had.
+  EXPECT_EQ(CsvHeader(columns),
+            "episode,stage,agents,non_cooperative,reward,los_events,los_steps,nmac,left,none,"
+            "right,epsilon,loss,unmitigated_los,unmitigated_los_steps,decisions,wall_s");
   const auto path = std::filesystem::temp_directory_path() / "uavcr_episode_log_test.csv";
-  std::ofstream(path) << CsvHeader() << "\n" << CsvRow(r) << "\n";
-  auto rows = ReadEpisodeCsv(path);
+  std::ofstream(path) << CsvHeader(columns) << "\n" << CsvRow(r, 3) << "\n";
+  std::vector<std::string> read_columns;
+  auto rows = ReadEpisodeCsv(path, &read_columns);
   ASSERT_TRUE(rows.ok()) << rows.status();
+  EXPECT_EQ(read_columns, columns);
   ASSERT_EQ(rows->size(), 1u);
   EXPECT_EQ((*rows)[0].episode, 7);
   EXPECT_EQ((*rows)[0].actions[2], 5);
   EXPECT_TRUE(std::isnan((*rows)[0].loss));
-  EXPECT_EQ(CsvRow((*rows)[0]), CsvRow(r));
+  EXPECT_EQ(CsvRow((*rows)[0], 3), CsvRow(r, 3));
+  std::filesystem::remove(path);
+}
+
+// Every action of a richer set has its column: the fourth and fifth counts survive the file
+// and the ranks' exchange as numbers.
+TEST(EpisodeLog, CountsEveryActionOfTheSet) {
+  const ActionSet& set = *ActionSet::Builtin("turns15_45");
+  const std::vector<std::string> columns = ActionColumns(set);
+  ASSERT_EQ(columns.size(), 5u);
+  EpisodeRow r;
+  r.episode = 3;
+  r.actions = {1, 2, 3, 4, 5};
+  r.loss = 0.5;
+  const auto path = std::filesystem::temp_directory_path() / "uavcr_episode_log_test5.csv";
+  std::ofstream(path) << CsvHeader(columns) << "\n" << CsvRow(r, 5) << "\n";
+  std::vector<std::string> read_columns;
+  auto rows = ReadEpisodeCsv(path, &read_columns);
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  EXPECT_EQ(read_columns, columns);
+  ASSERT_EQ(rows->size(), 1u);
+  EXPECT_EQ((*rows)[0].actions, r.actions);
+  EXPECT_EQ((*rows)[0].loss, 0.5);
+  const std::vector<double> v = RowToDoubles(r);
+  EXPECT_EQ(RowFromDoubles(v.data(), v.size()).actions, r.actions);
+  std::filesystem::remove(path);
+}
+
+TEST(EpisodeLog, AHeaderOfAnotherShapeIsRefused) {
+  const auto path = std::filesystem::temp_directory_path() / "uavcr_episode_log_bad.csv";
+  std::ofstream(path) << "episode,stage,agents,left,right\n1,0,3,4,5\n";
+  auto rows = ReadEpisodeCsv(path);
+  ASSERT_FALSE(rows.ok());
+  EXPECT_NE(rows.status().message().find("unexpected header"), std::string::npos)
+      << rows.status();
   std::filesystem::remove(path);
 }
 
