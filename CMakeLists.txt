@@ -38,13 +38,6 @@ if(UAVCR_TSAN)
   add_link_options(-fsanitize=thread)
 endif()
 
-# Revision stamped into trained models' provenance.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE UAVCR_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT UAVCR_GIT_REVISION)
-  set(UAVCR_GIT_REVISION "unknown")
-endif()
-
 # Folders in the order of what they may use (ARCHITECTURE.md); a folder is a library.
 add_subdirectory(core)
 add_subdirectory(proto)

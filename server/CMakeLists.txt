@@ -34,13 +34,12 @@ add_library(uavcr::server ALIAS uavcr_server)
 target_compile_features(uavcr_server PUBLIC cxx_std_20)
 target_include_directories(uavcr_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavcr_server
-  PUBLIC uavcr::core uavcr::proto_grpc uavcr::io uavcr::model uavcr::cli gRPC::grpc++ gRPC::grpc++_reflection
+  PUBLIC uavcr::core uavcr::proto_grpc uavcr::io uavcr::model uavcr::cli uavcr::cli_revision gRPC::grpc++ gRPC::grpc++_reflection
          prometheus-cpp::core
          absl::status absl::statusor absl::time absl::strings absl::core_headers
          absl::synchronization
   PRIVATE uavcr_warnings)
-target_compile_definitions(uavcr_server PRIVATE
-  UAVCR_VERSION="${PROJECT_VERSION}" UAVCR_GIT_REVISION="${UAVCR_GIT_REVISION}")
+target_compile_definitions(uavcr_server PRIVATE UAVCR_VERSION="${PROJECT_VERSION}")
 
 add_executable(uavcr-server main.cc)
 target_link_libraries(uavcr-server PRIVATE uavcr::server absl::synchronization uavcr_warnings)

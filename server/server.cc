@@ -16,6 +16,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "cli/revision.h"
 #include "server/admin_service.h"
 #include "server/advisory_service.h"
 #include "server/log.h"
@@ -26,9 +27,6 @@
 
 #ifndef UAVCR_VERSION
 #define UAVCR_VERSION "0.0.0"
-#endif
-#ifndef UAVCR_GIT_REVISION
-#define UAVCR_GIT_REVISION "unknown"
 #endif
 
 namespace uavcr::server {
@@ -70,7 +68,7 @@ void GlobalGrpcSetup() {
 }  // namespace
 
 std::string ServerVersion() {
-  return absl::StrCat(UAVCR_VERSION, " (git ", UAVCR_GIT_REVISION, ")");
+  return absl::StrCat(UAVCR_VERSION, " (git ", cli::BuildRevision(), ")");
 }
 
 class Server::Observer final : public ModelRegistry::Observer {

@@ -43,16 +43,13 @@ add_library(uavcr::trainer_train ALIAS uavcr_trainer_train)
 target_compile_features(uavcr_trainer_train PUBLIC cxx_std_20)
 target_include_directories(uavcr_trainer_train PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavcr_trainer_train
-  PUBLIC uavcr::core uavcr::cli uavcr::model_torch uavcr::model uavcr::io uavcr::report
+  PUBLIC uavcr::core uavcr::cli uavcr::cli_revision uavcr::model_torch uavcr::model uavcr::io uavcr::report
          uavcr::trainer_evaluation absl::status
          absl::statusor absl::strings absl::str_format
   PRIVATE uavcr_warnings)
-# Only train.cc stamps the revision into model provenance, so a new commit rebuilds one file.
 # c10d's ProcessGroupGloo.hpp declares its classes only under USE_C10D_GLOO (Debian's
 # libtorch_cpu is built with Gloo; its headers come from libgloo-dev).
 set_source_files_properties(gloo_rank_group.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
-set_source_files_properties(train.cc PROPERTIES
-  COMPILE_DEFINITIONS "UAVCR_GIT_REVISION=\"${UAVCR_GIT_REVISION}\"")
 
 add_executable(uavcr-train train_main.cc)
 target_link_libraries(uavcr-train PRIVATE uavcr::trainer_train uavcr_warnings)

@@ -14,6 +14,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
+#include "cli/revision.h"
 #include "core/dgn_eigen.h"
 #include "core/episode.h"
 #include "core/mvp.h"
@@ -30,9 +31,6 @@
 #include "trainer/replay_buffer.h"
 #include "trainer/stage_selection.h"
 
-#ifndef UAVCR_GIT_REVISION
-#define UAVCR_GIT_REVISION "unknown"
-#endif
 
 namespace uavcr::trainer {
 namespace {
@@ -887,7 +885,7 @@ void Trainer::SetProvenance(int s, uavcr::v1::ModelInfo* info) const {
     episodes += FlownInStage(k);
   }
   tr->set_episodes(episodes);
-  tr->set_git_revision(UAVCR_GIT_REVISION);
+  tr->set_git_revision(cli::BuildRevision());
   tr->set_trained_at(NowRfc3339());
   tr->set_command(o_.command_line);
   tr->set_wall_time_s(Wall());
