@@ -20,6 +20,7 @@ add_library(uavcr_core STATIC
   reward.cc
   route.cc
   scenario.cc
+  fork_join.cc
   shield.cc
   simulator.cc
   traffic.cc)

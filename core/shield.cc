@@ -1,7 +1,9 @@
 #include "core/shield.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <numeric>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -325,6 +327,35 @@ Scratch& ThreadScratch() {
   return s;
 }
 
+// Where a Verify that spreads its clusters over threads prepares, apart from the scratch its
+// own thread may then use for a cluster.
+Scratch& ThreadPrepared() {
+  thread_local Scratch s;
+  return s;
+}
+// Per thread: the parallel call whose prepared state its scratch holds.
+uint64_t& ThreadPreparedCall() {
+  thread_local uint64_t call = 0;
+  return call;
+}
+std::atomic<uint64_t> next_parallel_call{1};
+
+// `to` as Prepare leaves a scratch: what Prepare computed, copied; what it only reset, reset.
+void CopyPrepared(const Scratch& from, int slots, const ShieldOptions& o, Scratch* to) {
+  const size_t n = from.belief_cmd.size();
+  to->involved = from.involved;
+  to->near_begin = from.near_begin;
+  to->near = from.near;
+  to->near_outcome.resize(from.near_outcome.size());
+  to->belief_cmd = from.belief_cmd;
+  to->belief_path.resize(n);
+  to->belief_path_ok.assign(n, 0);
+  to->belief_plan.assign(n, -1);
+  to->local_of.assign(n, -1);
+  to->min_sep_m.assign(n, kInf);
+  to->beliefs.Reset(slots, o.decision_interval_s, o.horizon_s);
+}
+
 // The state of `u` without its id (see PlanStore::Fly).
 UavState Bare(const UavState& u) {
   UavState b;
@@ -353,6 +384,23 @@ class Run {
 
   void Prepare(const std::vector<std::vector<int>>& components);
   void Component(const std::vector<int>& component);
+  // Components whose unresolvable verdict this run gave (added to the decision by the caller
+  // that owns it, so that runs on several threads do not share a counter).
+  int unresolvable() const { return unresolvable_; }
+  // Advised UAVs in the traffic's components (after Prepare).
+  int advised() const { return advised_; }
+  // Components in the order they are decided in (after Prepare; the scratch's order).
+  const std::vector<int>& order() const { return s_.order; }
+  // Whether the advised UAV `w` is within reach of the advised UAV `i` (the broad phase's
+  // pairs, after Prepare).
+  template <typename F>
+  void ForEachNearAdvised(int i, F f) const {
+    for (int k = s_.near_begin[i]; k < s_.near_begin[i + 1]; ++k) {
+      if (s_.involved[s_.near[k]]) f(s_.near[k]);
+    }
+  }
+  bool involved(int i) const { return s_.involved[i]; }
+  int slots() const { return slots_; }
 
  private:
   bool Advised(int i) const { return decision_.uavs[i].advised && traffic_.uavs[i].cooperative; }
@@ -393,6 +441,8 @@ class Run {
   double cap_m_ = 0.0;
   int n_ = 0;  // advised UAVs in the component
   Key best_key_;
+  int unresolvable_ = 0;
+  int advised_ = 0;
 };
 
 void Run::Prepare(const std::vector<std::vector<int>>& components) {
@@ -412,6 +462,7 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
     s_.belief_cmd[i] = DecisionCommand(i);
     if (!advised) continue;
     s_.involved[i] = true;
+    ++advised_;
     // A path whose track stays within theta of the straight one drifts from it by at most
     // 2 v t sin(theta / 2): the velocity difference never exceeds 2 v sin(theta / 2).
     const double proposal_deg =
@@ -829,7 +880,7 @@ void Run::Bounded() {
 }
 
 void Run::Send() {
-  if (best_key_.violations > 0) ++decision_.unresolvable_components;
+  if (best_key_.violations > 0) ++unresolvable_;
   for (int u = 0; u < n_; ++u) {
     const int i = s_.members[u];
     const int pu = s_.best_choice[u];
@@ -942,6 +993,12 @@ Decision ShieldPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic
 
 Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic,
                               Decision proposal) const {
+  return Verify(graph, traffic, std::move(proposal), nullptr);
+}
+
+Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic,
+                              Decision proposal, const ParallelRunner* runner,
+                              int min_advised) const {
   Decision decision = std::move(proposal);
   if (decision.uavs.size() != traffic.uavs.size()) {
     throw std::logic_error("ShieldPolicy: " + inner_->Name() + " returned " +
@@ -951,11 +1008,86 @@ Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic
   const std::vector<std::vector<int>> components = graph.Components();
   if (components.empty()) return decision;
   const SeparationParams& sep = graph.separation();
-  // Taken after the inner policy ran, so a shield inside a shield does not share it.
-  Scratch& scratch = ThreadScratch();
-  Run run(options_, inner_->actions(), sep, traffic, decision, scratch);
+  if (runner == nullptr || !*runner) {
+    // Taken after the inner policy ran, so a shield inside a shield does not share it.
+    Scratch& scratch = ThreadScratch();
+    Run run(options_, inner_->actions(), sep, traffic, decision, scratch);
+    run.Prepare(components);
+    for (int c : scratch.order) run.Component(components[c]);
+    decision.unresolvable_components += run.unresolvable();
+    return decision;
+  }
+  Scratch& prepared = ThreadPrepared();
+  Run run(options_, inner_->actions(), sep, traffic, decision, prepared);
   run.Prepare(components);
-  for (int c : scratch.order) run.Component(components[c]);
+  if (run.advised() < min_advised) {
+    for (int c : run.order()) run.Component(components[c]);
+    decision.unresolvable_components += run.unresolvable();
+    return decision;
+  }
+  // Clusters: components joined when an advised UAV of one is within reach of an advised UAV
+  // of the other (union-find over the components).
+  std::vector<int> component_of(traffic.uavs.size(), -1);
+  for (size_t c = 0; c < components.size(); ++c) {
+    for (int i : components[c]) component_of[i] = static_cast<int>(c);
+  }
+  std::vector<int> parent(components.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto root = [&parent](int c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
+    return c;
+  };
+  for (int i = 0; i < traffic.size(); ++i) {
+    if (!run.involved(i)) continue;
+    if (component_of[i] < 0) continue;  // advised by the policy outside every conflict
+    run.ForEachNearAdvised(i, [&](int w) {
+      if (component_of[w] < 0) return;
+      const int a = root(component_of[i]);
+      const int b = root(component_of[w]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    });
+  }
+  // Each cluster's components in the order of the sequential run.
+  std::vector<int> cluster_of(components.size(), -1);
+  std::vector<std::vector<int>> clusters;
+  for (int c : run.order()) {
+    int& k = cluster_of[root(c)];
+    if (k < 0) {
+      k = static_cast<int>(clusters.size());
+      clusters.emplace_back();
+    }
+    clusters[k].push_back(c);
+  }
+  // Handed out largest first (by UAVs in their components, the cost's rough measure), so that
+  // the big ones do not start last; the verdict does not depend on the order.
+  std::vector<int> weight(clusters.size(), 0);
+  for (size_t k = 0; k < clusters.size(); ++k) {
+    for (int c : clusters[k]) weight[k] += static_cast<int>(components[c].size());
+  }
+  std::vector<int> by_weight(clusters.size());
+  std::iota(by_weight.begin(), by_weight.end(), 0);
+  std::stable_sort(by_weight.begin(), by_weight.end(),
+                   [&weight](int x, int y) { return weight[x] > weight[y]; });
+  std::vector<int> unresolvable(clusters.size(), 0);
+  const uint64_t call = next_parallel_call.fetch_add(1, std::memory_order_relaxed);
+  const Scratch& from = prepared;
+  const ActionSet& actions = inner_->actions();
+  const int slots = run.slots();
+  (*runner)(static_cast<int>(clusters.size()), [&](int body) {
+    const int k = by_weight[body];
+    // Every thread's scratch starts from the prepared state once per call; clusters after
+    // the first on a thread find it as the sequential run would (they share no UAV within
+    // reach with the clusters before them).
+    Scratch& mine = ThreadScratch();
+    if (ThreadPreparedCall() != call) {
+      CopyPrepared(from, slots, options_, &mine);
+      ThreadPreparedCall() = call;
+    }
+    Run cluster_run(options_, actions, sep, traffic, decision, mine);
+    for (int c : clusters[k]) cluster_run.Component(components[c]);
+    unresolvable[k] = cluster_run.unresolvable();
+  });
+  for (int u : unresolvable) decision.unresolvable_components += u;
   return decision;
 }
 

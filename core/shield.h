@@ -79,6 +79,13 @@
 // short. The shield acts only on components of the graph, so the graph's look-ahead bounds
 // how early it can act.
 //
+// Threads. Components interact only through UAVs within each other's reach (the broad phase
+// above): a component decided earlier changes what a later one predicts only when one of its
+// advised UAVs is among the later one's traffic looked at. Verify with a ParallelRunner
+// groups the components into clusters closed under that relation, decides the clusters on
+// the runner's threads, each cluster's components in the order above, and so gives the
+// same Decision, bit for bit, as without one (a test checks this on city traffic).
+//
 // Thread safety and allocation: Decide is const and touches no shared mutable state; the
 // inner policy must be thread-safe too (the Policy contract). Scratch space (plans, flight
 // paths, outcome tables, search stacks) is thread_local and only grows. Everything a search
@@ -91,6 +98,7 @@
 #ifndef UAVCR_CORE_SHIELD_H_
 #define UAVCR_CORE_SHIELD_H_
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -116,6 +124,16 @@ struct ShieldOptions {
   double yaw_rate_deg_per_s = kMaxYawRateDegPerS;
 };
 
+// Runs body(0), ..., body(count - 1), possibly at once on several threads, and returns when
+// every call has returned. Bodies touch disjoint state; the runner may run them all on the
+// calling thread.
+using ParallelRunner = std::function<void(int count, const std::function<void(int)>& body)>;
+
+// Verify spreads clusters over a runner only when this many advised UAVs or more are in the
+// snapshot's components: below it (every Algorithm 1 encounter, most requests) handing work
+// to other threads costs more than it saves.
+inline constexpr int kShieldParallelMinAdvised = 128;
+
 class ShieldPolicy final : public Policy {
  public:
   // Throws std::invalid_argument for a null inner policy or unusable options (non-positive
@@ -137,6 +155,10 @@ class ShieldPolicy final : public Policy {
   // Verify(g, t, inner().Decide(g, t)); a caller that times the two stages apart calls
   // them in turn. Throws std::logic_error when `proposal` has the wrong size.
   Decision Verify(const ConflictGraph& graph, const Traffic& traffic, Decision proposal) const;
+  // The same verdict, its clusters spread over `runner` (see Threads above) when the snapshot
+  // has at least `min_advised` advised UAVs in conflict; null runs on the calling thread.
+  Decision Verify(const ConflictGraph& graph, const Traffic& traffic, Decision proposal,
+                  const ParallelRunner* runner, int min_advised = kShieldParallelMinAdvised) const;
 
   const Policy& inner() const { return *inner_; }
   const ShieldOptions& options() const { return options_; }

@@ -10,8 +10,10 @@
 #   asan   AddressSanitizer + UndefinedBehaviorSanitizer build of core/, the torch-free DGN
 #          code and server/ with their unit tests (and the server end-to-end test), then
 #          ctest over them
-#   tsan   ThreadSanitizer build of the server tests, then ctest over the model-registry and
-#          hot-swap tests (names containing Swap or Registry), with deploy/tsan.supp
+#   tsan   ThreadSanitizer build of the server tests and of the shield's thread tests, then
+#          ctest over the model-registry and hot-swap tests and the tests of the shield's
+#          threads (names containing Swap, Registry, ForkJoin, Clusters or ShieldThreads),
+#          with deploy/tsan.supp
 #   fuzz   libFuzzer targets of tests/fuzz, each run for UAVCR_FUZZ_SECONDS over its corpus in
 #          tests/fuzz/corpus/<target>/ (new inputs go to a scratch corpus in the build dir)
 #
@@ -27,7 +29,8 @@
 #                        installed, else c++)
 #   UAVCR_FUZZ_SECONDS   seconds per fuzz target (default 30)
 #   UAVCR_FUZZ_SEED      libFuzzer -seed, fixed so that CI runs repeat (default 1)
-#   UAVCR_TSAN_PATTERN   ctest -R pattern of the tsan phase (default Swap|Registry)
+#   UAVCR_TSAN_PATTERN   ctest -R pattern of the tsan phase (default
+#                        Swap|Registry|ForkJoin|Clusters|ShieldThreads)
 #
 # The sanitizer builds configure with UAVCR_WITH_TORCH=OFF: no phase needs a torch target,
 # and Debian's LibTorch is not instrumented.
@@ -36,7 +39,7 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 prefix="${UAVCR_HARDENING_DIR:-$repo/build}"
 jobs="${UAVCR_JOBS:-$(nproc)}"
 fuzz_seconds="${UAVCR_FUZZ_SECONDS:-30}"
-tsan_pattern="${UAVCR_TSAN_PATTERN:-Swap|Registry}"
+tsan_pattern="${UAVCR_TSAN_PATTERN:-Swap|Registry|ForkJoin|Clusters|ShieldThreads}"
 default_cxx=c++
 command -v clang++ >/dev/null && default_cxx=clang++
 sanitizer_cxx="${UAVCR_SANITIZER_CXX:-$default_cxx}"
@@ -169,6 +172,8 @@ phase_tsan() {
   local targets
   mapfile -t targets < <(targets_matching "$dir" '^server(_[a-z0-9_]+)?_test$' | grep -v '_e2e_')
   ((${#targets[@]})) || { echo "tsan: no server test binary"; return 1; }
+  # And the shield's threads: the fork-join pool and the clusters spread over it.
+  targets+=(core_fork_join_test core_shield_test)
   echo "tsan: building ${targets[*]}"
   ninja -C "$dir" -j "$jobs" "${targets[@]}"
   # deploy/tsan.supp: Debian's gRPC, protobuf and abseil are not instrumented, so reports

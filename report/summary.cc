@@ -1,29 +1,55 @@
 #include "report/summary.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace uavcr::report {
 
 std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
+  // One column per action of the set (the longest list any policy names; the paper's three
+  // when none does), at least 6 wide.
+  std::vector<std::string> names;
+  for (const EvalReport& r : reports) {
+    for (const PolicyResult& p : r.policies) {
+      if (p.summary.action_names.size() > names.size()) names = p.summary.action_names;
+    }
+  }
+  if (names.empty()) {
+    for (int a = 0; a < kNumActions; ++a) names.emplace_back(ActionName(static_cast<Action>(a)));
+  }
+  if (names.size() > static_cast<size_t>(kMaxActions)) names.resize(kMaxActions);
+  std::vector<int> widths;
+  for (const std::string& n : names) widths.push_back(std::max(6, static_cast<int>(n.size())));
   std::ostringstream out;
   char line[320];
-  std::snprintf(line, sizeof(line), "%-6s %-21s %9s %7s %8s %11s %6s %8s %9s %6s %6s %6s %9s %8s\n",
-                "agents", "policy", "solved", "rate", "LoS/ep", "LoSsteps/ep", "NMAC", "|dev|deg",
-                "minsep_m", "LEFT", "NONE", "RIGHT", "shield_ch", "unresolv");
+  std::snprintf(line, sizeof(line), "%-6s %-21s %9s %7s %8s %11s %6s %8s %9s", "agents", "policy",
+                "solved", "rate", "LoS/ep", "LoSsteps/ep", "NMAC", "|dev|deg", "minsep_m");
+  out << line;
+  for (size_t a = 0; a < names.size(); ++a) {
+    std::snprintf(line, sizeof(line), " %*s", widths[a], names[a].c_str());
+    out << line;
+  }
+  std::snprintf(line, sizeof(line), " %9s %8s\n", "shield_ch", "unresolv");
   out << line;
   for (const EvalReport& r : reports) {
     for (const PolicyResult& p : r.policies) {
       const Summary& s = p.summary;
       char solved[32];
       std::snprintf(solved, sizeof(solved), "%d/%d", s.solved, s.episodes);
-      std::snprintf(line, sizeof(line),
-                    "%-6d %-21s %9s %7.3f %8.3f %11.3f %6d %8.2f %9.1f %6.3f %6.3f %6.3f %9ld "
-                    "%8ld\n",
+      std::snprintf(line, sizeof(line), "%-6d %-21s %9s %7.3f %8.3f %11.3f %6d %8.2f %9.1f",
                     r.agents, p.policy.c_str(), solved, s.solved_rate, s.los_per_episode,
                     s.los_steps_per_episode, s.nmac_episodes, s.mean_abs_deviation_deg,
-                    s.min_separation_m, s.action_frequency[0], s.action_frequency[1],
-                    s.action_frequency[2], s.shield_overrides, s.unresolvable_components);
+                    s.min_separation_m);
+      out << line;
+      for (size_t a = 0; a < names.size(); ++a) {
+        std::snprintf(line, sizeof(line), " %*.3f", widths[a], s.action_frequency[a]);
+        out << line;
+      }
+      std::snprintf(line, sizeof(line), " %9ld %8ld\n", s.shield_overrides,
+                    s.unresolvable_components);
       out << line;
     }
   }

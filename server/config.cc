@@ -86,6 +86,13 @@ cli::FlagTable<Config> MakeTable() {
            "large ones queue for these workers so that they never hold those threads up.",
            &Config::threads, {.lo = 0, .hi = 4096})
       .DefaultMeans("(one per core)")
+      .Int("shield-threads", "N",
+           "Threads one shielded snapshot with many UAVs in conflict (128 or more advised) "
+           "spreads the shield's independent clusters over, its own thread included; the "
+           "verdict is the same whatever the number. A request that finds them taken by "
+           "another runs its shield alone. 1 = never spread.",
+           &Config::shield_threads, {.lo = 0, .hi = 256})
+      .DefaultMeans("(one per core)")
       .Int("inline-max-uavs", "N",
            "Snapshots of at most this many UAVs are answered inline (see --threads).",
            &Config::inline_max_uavs, {.lo = 0, .hi = 10'000'000})

@@ -35,6 +35,9 @@ struct ServerConfig {
   // answered on gRPC's own threads); 0 = one per core.
   int threads = 0;
   int inline_max_uavs = 64;
+  // Threads one large shielded snapshot spreads the shield's independent clusters over
+  // (core/fork_join.h; the request's own thread included); 0 = one per core, 1 = none.
+  int shield_threads = 0;
   int max_message_bytes = 16 << 20;
   int max_concurrent_streams = 100;
   ValidationLimits limits;

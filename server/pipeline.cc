@@ -139,7 +139,12 @@ absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
 }
 
 AdvisoryPipeline::AdvisoryPipeline(Options options, const ModelRegistry* registry, Metrics* metrics)
-    : options_(std::move(options)), registry_(registry), metrics_(metrics) {}
+    : options_(std::move(options)), registry_(registry), metrics_(metrics) {
+  if (options_.shield_threads > 1) {
+    shield_pool_ = std::make_unique<ForkJoinPool>(options_.shield_threads);
+    shield_runner_ = shield_pool_->Runner();
+  }
+}
 
 absl::Time AdvisoryPipeline::Now() const { return options_.clock ? options_.clock() : absl::Now(); }
 
@@ -185,7 +190,8 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   const Policy* policy = choice->policy;
   const ShieldPolicy* shield = shield_on ? choice->shielded.get() : nullptr;
   absl::StatusOr<StagedDecision> staged =
-      DecideInStages(*policy, shield, choice->name, graph, traffic);
+      DecideInStages(*policy, shield, choice->name, graph, traffic,
+                     shield_pool_ != nullptr ? &shield_runner_ : nullptr);
   if (!staged.ok()) return staged.status();
   const bool resume_on = ResumeOn(options.resume(), options_.resume);
   double resume_s = 0.0;

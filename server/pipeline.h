@@ -24,6 +24,7 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "core/cpa.h"
+#include "core/fork_join.h"
 #include "core/policy.h"
 #include "server/fallback_policy.h"
 #include "server/metrics.h"
@@ -61,6 +62,8 @@ class AdvisoryPipeline {
     bool shield = true;
     // Whether requests that do not say (RequestOptions.resume unset) are resumed.
     bool resume = true;
+    // Threads a large shielded snapshot spreads the shield's clusters over (ServerConfig).
+    int shield_threads = 1;
     // Server clock (injected for tests); null = absl::Now.
     std::function<absl::Time()> clock;
   };
@@ -91,6 +94,8 @@ class AdvisoryPipeline {
   const ModelRegistry* const registry_;
   Metrics* const metrics_;
   const BaselinePolicies server_baselines_;  // also the fallback
+  std::unique_ptr<ForkJoinPool> shield_pool_;  // null with one shield thread
+  ParallelRunner shield_runner_;
 };
 
 }  // namespace uavcr::server

@@ -184,6 +184,10 @@ void Server::CreateAdvisoryService() {
   pipeline_options.fallback = config.fallback;
   pipeline_options.shield = config.shield;
   pipeline_options.resume = config.resume;
+  pipeline_options.shield_threads =
+      config.shield_threads > 0
+          ? config.shield_threads
+          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   pipeline_options.clock = options_.clock;
   pipeline_ = std::make_unique<AdvisoryPipeline>(pipeline_options, registry_.get(), metrics_.get());
   const int threads = config.threads > 0

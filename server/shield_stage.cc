@@ -30,7 +30,8 @@ bool ShieldOn(uavcr::v1::ShieldMode requested, bool server_default) {
 
 absl::StatusOr<StagedDecision> DecideInStages(const Policy& policy, const ShieldPolicy* shield,
                                               std::string_view name, const ConflictGraph& graph,
-                                              const Traffic& traffic) {
+                                              const Traffic& traffic,
+                                              const ParallelRunner* runner) {
   StagedDecision out;
   const Clock::time_point t0 = Clock::now();
   out.decision = policy.Decide(graph, traffic);
@@ -42,7 +43,7 @@ absl::StatusOr<StagedDecision> DecideInStages(const Policy& policy, const Shield
   }
   if (shield == nullptr) return out;
   const Clock::time_point t1 = Clock::now();
-  out.decision = shield->Verify(graph, traffic, std::move(out.decision));
+  out.decision = shield->Verify(graph, traffic, std::move(out.decision), runner);
   out.shield_s = Since(t1);
   for (const UavDecision& d : out.decision.uavs) {
     if (d.advised && d.shield_changed) ++out.shield_overrides;

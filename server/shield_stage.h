@@ -29,11 +29,13 @@ struct StagedDecision {
 };
 
 // `policy` decides; then `shield`, when non-null, verifies the proposal (its inner policy
-// should be `policy`: Verify uses only the graph, its separation and the traffic). INTERNAL,
-// naming `name`, when the policy returns other than one decision per UAV.
+// should be `policy`: Verify uses only the graph, its separation and the traffic), its
+// clusters spread over `runner` when non-null (ShieldPolicy::Verify). INTERNAL, naming
+// `name`, when the policy returns other than one decision per UAV.
 absl::StatusOr<StagedDecision> DecideInStages(const Policy& policy, const ShieldPolicy* shield,
                                               std::string_view name, const ConflictGraph& graph,
-                                              const Traffic& traffic);
+                                              const Traffic& traffic,
+                                              const ParallelRunner* runner = nullptr);
 
 }  // namespace uavcr::server
 

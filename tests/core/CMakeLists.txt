@@ -12,6 +12,7 @@ foreach(stem
     episode_test
     features_test
     flight_path_test
+    fork_join_test
     geodesy_test
     manoeuvre_test
     mvp_test

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -14,7 +16,9 @@
 #include <thread>
 #include <vector>
 
+#include "core/action_set.h"
 #include "core/angles.h"
+#include "core/city.h"
 #include "core/conflict_graph.h"
 #include "core/episode.h"
 #include "core/flight_path.h"
@@ -489,6 +493,94 @@ TEST(ShieldTest, ConcurrentCallsAgreeWithSequentialOnes) {
   }
   for (std::thread& th : threads) th.join();
   for (int m : mismatches) EXPECT_EQ(m, 0);
+}
+
+// Runs the bodies on `threads` threads (an atomic counter hands them out) and records how
+// many it was given.
+struct CountingRunner {
+  int threads = 2;
+  std::vector<int> counts;
+  ParallelRunner AsRunner() {
+    return [this](int count, const std::function<void(int)>& body) {
+      counts.push_back(count);
+      std::atomic<int> next{0};
+      std::vector<std::thread> pool;
+      for (int t = 0; t < threads; ++t) {
+        pool.emplace_back([&] {
+          for (int k = next++; k < count; k = next++) body(k);
+        });
+      }
+      for (std::thread& th : pool) th.join();
+    };
+  }
+};
+
+void ExpectSameBits(const Decision& want, const Decision& got, const std::string& what) {
+  ASSERT_EQ(want.uavs.size(), got.uavs.size()) << what;
+  EXPECT_EQ(want.unresolvable_components, got.unresolvable_components) << what;
+  int differing = 0;
+  for (size_t i = 0; i < want.uavs.size(); ++i) {
+    const UavDecision& a = want.uavs[i];
+    const UavDecision& b = got.uavs[i];
+    const bool same =
+        a.advised == b.advised && a.action == b.action &&
+        Bits(a.target_track_deg) == Bits(b.target_track_deg) &&
+        a.target_speed_mps == b.target_speed_mps &&
+        a.target_vertical_speed_mps == b.target_vertical_speed_mps &&
+        a.shield_changed == b.shield_changed &&
+        a.predicted_min_separation_m.has_value() == b.predicted_min_separation_m.has_value() &&
+        (!a.predicted_min_separation_m ||
+         Bits(*a.predicted_min_separation_m) == Bits(*b.predicted_min_separation_m));
+    if (!same) ++differing;
+  }
+  EXPECT_EQ(differing, 0) << what;
+}
+
+// Clusters decided on several threads give the sequential verdict bit for bit: on city
+// snapshots dense enough that components sit within each other's reach (so the clusters
+// join some of them) and that the shield changes many proposals.
+TEST(ShieldTest, ClustersOnSeveralThreadsGiveTheSequentialVerdict) {
+  SeparationParams sep = Standard();
+  sep.lookahead_s = 20.0;
+  for (const char* set_name : {"paper", "turns15_45"}) {
+    const ActionSet& set = *ActionSet::Builtin(set_name);
+    for (const bool none : {true, false}) {
+      std::shared_ptr<const Policy> inner =
+          none ? std::shared_ptr<const Policy>(std::make_shared<NonePolicy>())
+               : std::make_shared<MvpPolicy>(MvpOptions{.actions = set});
+      const ShieldPolicy shield(inner);
+      for (uint64_t seed : {1u, 2u}) {
+        CityParams city;
+        city.uavs = 600;
+        city.side_m = 12000.0;
+        const Traffic t = GenerateCityTraffic(city, seed);
+        const ConflictGraph g = BuildConflictGraph(t, sep);
+        const Decision proposal = inner->Decide(g, t);
+        const Decision want = shield.Verify(g, t, proposal);
+        int changed = 0;
+        for (const UavDecision& u : want.uavs) changed += u.shield_changed ? 1 : 0;
+        const std::string what = std::string(set_name) + (none ? " none" : " mvp") +
+                                 " seed " + std::to_string(seed);
+        ASSERT_GT(changed, 10) << what;
+        for (int threads : {1, 2, 3}) {
+          CountingRunner counting;
+          counting.threads = threads;
+          const ParallelRunner runner = counting.AsRunner();
+          ExpectSameBits(want, shield.Verify(g, t, proposal, &runner, 0),
+                         what + " threads " + std::to_string(threads));
+          ASSERT_EQ(counting.counts.size(), 1u) << what;
+          // Fewer clusters than components: some were joined; and more than one to spread.
+          EXPECT_GT(counting.counts[0], 1) << what;
+          EXPECT_LT(static_cast<size_t>(counting.counts[0]), g.Components().size()) << what;
+        }
+        // Below the threshold the runner is not asked.
+        CountingRunner unused;
+        const ParallelRunner runner = unused.AsRunner();
+        ExpectSameBits(want, shield.Verify(g, t, proposal, &runner, 1 << 30), what);
+        EXPECT_TRUE(unused.counts.empty()) << what;
+      }
+    }
+  }
 }
 
 }  // namespace

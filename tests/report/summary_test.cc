@@ -129,5 +129,27 @@ TEST(SummaryJsonTest, OneReportIsAnObjectAndSeveralAnArray) {
   EXPECT_EQ(EvalReportsJson({a, b}).back(), '\n');
 }
 
+// The table has a column per action of the set, named as the set names it.
+TEST(EvalTableTest, HasAColumnPerActionOfTheSet) {
+  EvalReport paper;
+  paper.agents = 4;
+  paper.policies.push_back({"mvp", SomeSummary()});
+  const std::string three = FormatEvalTable({paper});
+  const std::string header = three.substr(0, three.find('\n'));
+  EXPECT_NE(header.find("   LEFT   NONE  RIGHT shield_ch"), std::string::npos) << header;
+  EXPECT_NE(three.find("  0.100  0.600  0.300 "), std::string::npos) << three;
+
+  EvalReport five = paper;
+  Summary s = SomeSummary();
+  s.action_names = {"LEFT", "NONE", "RIGHT", "LEFT_45", "RIGHT_45"};
+  s.action_frequency = {0.1, 0.2, 0.3, 0.15, 0.25};
+  five.policies = {{"dgn", s}};
+  const std::string table = FormatEvalTable({five});
+  const std::string head = table.substr(0, table.find('\n'));
+  EXPECT_NE(head.find("   LEFT   NONE  RIGHT LEFT_45 RIGHT_45 shield_ch"), std::string::npos)
+      << head;
+  EXPECT_NE(table.find("  0.100  0.200  0.300   0.150    0.250 "), std::string::npos) << table;
+}
+
 }  // namespace
 }  // namespace uavcr::report

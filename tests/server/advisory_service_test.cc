@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <memory>
 #include <functional>
 #include <limits>
 #include <set>
@@ -15,6 +17,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/city.h"
+#include "io/uav_mapping.h"
 #include "server/proto_time.h"
 #include "tests/support/server_harness.h"
 
@@ -724,6 +728,50 @@ TEST(WorkerPool, LargeSnapshotsAreAnsweredOnTheWorkersAlike) {
   }
   stream->WritesDone();
   EXPECT_TRUE(stream->Finish().ok());
+}
+
+// A shielded city snapshot with hundreds of UAVs in conflict, its shield spread over three
+// threads, gets the answer of a server that runs it on one: the same advisories, bit for bit.
+TEST(ShieldThreads, ALargeSnapshotGetsTheSameAnswerOnOneThreadOrSeveral) {
+  CityParams city;
+  city.uavs = 600;
+  city.side_m = 12000.0;
+  GetAdvisoriesRequest request;
+  request.set_request_id("city");
+  io::TrafficToSnapshot(GenerateCityTraffic(city, 3), request.mutable_snapshot());
+  request.mutable_options()->set_policy("mvp");
+  request.mutable_options()->set_shield(uavcr::v1::SHIELD_MODE_ON);
+  std::vector<GetAdvisoriesResponse> answers;
+  for (int threads : {1, 3}) {
+    server::ServerConfig config = TestServerConfig();
+    config.shield_threads = threads;
+    config.limits.max_uavs = 1000;
+    auto s = TestServer::Start(config);
+    ASSERT_TRUE(s.ok()) << s.status();
+    ASSERT_TRUE((*s)->WaitServing());
+    GetAdvisoriesResponse r;
+    const grpc::Status st =
+        (*s)->Advisory()->GetAdvisories(test_support::ContextWithDeadline().get(), request, &r);
+    ASSERT_TRUE(st.ok()) << st.error_message();
+    answers.push_back(r);
+  }
+  const GetAdvisoriesResponse& one = answers[0];
+  const GetAdvisoriesResponse& three = answers[1];
+  int changed = 0;
+  for (const auto& a : one.advisories()) changed += a.shield_changed() ? 1 : 0;
+  EXPECT_GT(one.advisories_size(), 128);
+  EXPECT_GT(changed, 0);
+  ASSERT_EQ(one.advisories_size(), three.advisories_size());
+  for (int i = 0; i < one.advisories_size(); ++i) {
+    const auto& a = one.advisories(i);
+    const auto& b = three.advisories(i);
+    EXPECT_EQ(a.uav_id(), b.uav_id());
+    EXPECT_EQ(a.action(), b.action()) << a.uav_id();
+    EXPECT_EQ(a.target_track_deg(), b.target_track_deg()) << a.uav_id();
+    EXPECT_EQ(a.shield_changed(), b.shield_changed()) << a.uav_id();
+    EXPECT_EQ(a.predicted_min_separation_m(), b.predicted_min_separation_m()) << a.uav_id();
+  }
+  EXPECT_EQ(one.unresolvable_components(), three.unresolvable_components());
 }
 
 }  // namespace

@@ -8,7 +8,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/match.h"
@@ -24,11 +26,14 @@ namespace {
 namespace fs = std::filesystem;
 using RootState = ModelSource::RootState;
 
-// Loads whatever it is given.
+// Loads whatever it is given, calling `on_load` (when set) first.
 class AcceptingLoader final : public ModelLoader {
  public:
+  AcceptingLoader() = default;
+  explicit AcceptingLoader(std::function<void()> on_load) : on_load_(std::move(on_load)) {}
   absl::StatusOr<std::shared_ptr<const ServableModel>> Load(
       const ModelVersionPath& version) const override {
+    if (on_load_) on_load_();
     auto s = std::make_shared<ServableModel>();
     s->id = version.id;
     s->dir = version.dir;
@@ -40,6 +45,9 @@ class AcceptingLoader final : public ModelLoader {
     info.set_version(version.id.version);
     return info;
   }
+
+ private:
+  std::function<void()> on_load_;
 };
 
 ModelSource::Scan Unusable(RootState state, const std::string& reason) {
@@ -196,33 +204,11 @@ TEST_F(ModelSourceTest, WithoutAModelRootNothingIsWarned) {
 
 // Whoever sees a model serving from a poll must also see the root usable: the root's state
 // is reported before the registry loads from it.
-class StateAtLoadLoader final : public ModelLoader {
- public:
-  explicit StateAtLoadLoader(const bool* usable) : usable_(usable) {}
-  absl::StatusOr<std::shared_ptr<const ServableModel>> Load(
-      const ModelVersionPath& version) const override {
-    usable_at_load = *usable_;
-    auto s = std::make_shared<ServableModel>();
-    s->id = version.id;
-    s->dir = version.dir;
-    return std::shared_ptr<const ServableModel>(s);
-  }
-  absl::StatusOr<uavcr::v1::ModelInfo> ReadInfo(const ModelVersionPath& version) const override {
-    uavcr::v1::ModelInfo info;
-    info.set_name(version.id.name);
-    info.set_version(version.id.version);
-    return info;
-  }
-  mutable bool usable_at_load = false;
-
- private:
-  const bool* usable_;
-};
-
 TEST(ModelSourceOrder, TheRootIsUsableBeforeAVersionFromItLoads) {
   bool usable = false;
-  auto loader = std::make_shared<StateAtLoadLoader>(&usable);
-  ModelRegistry registry(ModelRegistry::Options{}, loader);
+  bool usable_at_load = false;
+  ModelRegistry registry(ModelRegistry::Options{}, std::make_shared<AcceptingLoader>(
+                                                       [&] { usable_at_load = usable; }));
   ModelSource::Options options;
   options.model_root = "/models";
   options.on_root_state = [&usable](RootState state) { usable = state == RootState::kOk; };
@@ -233,7 +219,7 @@ TEST(ModelSourceOrder, TheRootIsUsableBeforeAVersionFromItLoads) {
   scan = WithVersion(3);
   source.PollNow();
   ASSERT_NE(registry.Active(), nullptr);
-  EXPECT_TRUE(loader->usable_at_load);
+  EXPECT_TRUE(usable_at_load);
 }
 
 TEST(ModelSourceScan, TellsMissingUnreadableIncompleteAndUsableRoots) {
