@@ -16,8 +16,8 @@ import subprocess
 import sys
 import tempfile
 
-MODELS = [4, 7]  # the versions the README compares: the last of each bundled run
-SERVED = 7
+MODELS = [4, 8]  # the versions the README compares: the last of each bundled run
+SERVED = 8
 
 
 def action_set(models, version):

@@ -2,8 +2,8 @@
 # model versions by hand. Not part of kustomization.yaml: start it when needed, delete it
 # after. See the README (Operations) ("Rolling out a new model version").
 #   kubectl -n uavcr apply -f deploy/k8s/model-publisher.yaml
-#   kubectl -n uavcr cp ./dgn/8 uavcr-model-publisher:/models/dgn/.incoming-8
-#   kubectl -n uavcr exec uavcr-model-publisher -- mv -T /models/dgn/.incoming-8 /models/dgn/8
+#   kubectl -n uavcr cp ./dgn/9 uavcr-model-publisher:/models/dgn/.incoming-9
+#   kubectl -n uavcr exec uavcr-model-publisher -- mv -T /models/dgn/.incoming-9 /models/dgn/9
 #   kubectl -n uavcr delete pod uavcr-model-publisher
 apiVersion: v1
 kind: Pod
