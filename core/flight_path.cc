@@ -68,6 +68,9 @@ class PathEval {
   // d_east = v/w (cos psi0 - cos psi1) = 2 v/w sin(psi0 + wt/2) sin(wt/2), and likewise
   // north: a chord of length v t sinc(wt/2) along the mean track psi0 + wt/2.
   Eigen::Vector2d Arc(double t_s) const {
+    // Every straight path and every passage starts here: the start itself, without the
+    // sine and cosine of a zero-length chord (which only add +-0 to it).
+    if (t_s == 0.0) return p_.start_m;
     const double half = 0.5 * w_rad_ * t_s;
     const double chord = p_.speed_mps * t_s * Sinc(half);
     const double dir = psi0_rad_ + half;
