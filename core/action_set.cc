@@ -125,6 +125,12 @@ std::vector<std::string> ActionSet::BuiltinNames() {
 
 const ActionSet& ActionSet::Paper() { return Builtins().front().set; }
 
+std::vector<std::string> ActionSet::Names() const {
+  std::vector<std::string> names;
+  for (const ActionSpec& a : specs_) names.push_back(a.name);
+  return names;
+}
+
 int ActionSet::Find(std::string_view name) const {
   for (int a = 0; a < size(); ++a) {
     if (specs_[static_cast<size_t>(a)].name == name) return a;

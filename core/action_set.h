@@ -91,6 +91,8 @@ class ActionSet {
   const ActionSpec& operator[](int a) const { return specs_[static_cast<size_t>(a)]; }
   const std::vector<ActionSpec>& specs() const { return specs_; }
   std::string_view Name(int a) const { return specs_[static_cast<size_t>(a)].name; }
+  // Every action's name, in index order.
+  std::vector<std::string> Names() const;
   // Index of the action called `name`, or -1.
   int Find(std::string_view name) const;
   // The built-in name when the set equals a built-in, else "".

@@ -42,9 +42,7 @@ EpisodeResult RunEpisode(const Traffic& initial, const Policy& policy, const Sim
 }
 
 Summary Summarize(const std::vector<EpisodeStats>& episodes, const ActionSet& action_set) {
-  std::vector<std::string> names;
-  for (const ActionSpec& a : action_set.specs()) names.push_back(a.name);
-  return Summarize(episodes, names);
+  return Summarize(episodes, action_set.Names());
 }
 
 Summary Summarize(const std::vector<EpisodeStats>& episodes,

@@ -18,9 +18,13 @@
 #include <vector>
 
 #include "core/mutex.h"
-#include "core/shield.h"
 
 namespace uavcr {
+
+// Runs body(0), ..., body(count - 1), possibly at once on several threads, and returns when
+// every call has returned. Bodies touch disjoint state; the runner may run them all on the
+// calling thread.
+using ParallelRunner = std::function<void(int count, const std::function<void(int)>& body)>;
 
 class ForkJoinPool {
  public:

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <numeric>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -387,19 +386,15 @@ class Run {
   // Components whose unresolvable verdict this run gave (added to the decision by the caller
   // that owns it, so that runs on several threads do not share a counter).
   int unresolvable() const { return unresolvable_; }
-  // Advised UAVs in the traffic's components (after Prepare).
+  // Advised UAVs in the traffic (after Prepare).
   int advised() const { return advised_; }
-  // Components in the order they are decided in (after Prepare; the scratch's order).
+  // Components in the order they are decided in (after Prepare).
   const std::vector<int>& order() const { return s_.order; }
-  // Whether the advised UAV `w` is within reach of the advised UAV `i` (the broad phase's
-  // pairs, after Prepare).
-  template <typename F>
-  void ForEachNearAdvised(int i, F f) const {
-    for (int k = s_.near_begin[i]; k < s_.near_begin[i + 1]; ++k) {
-      if (s_.involved[s_.near[k]]) f(s_.near[k]);
-    }
-  }
-  bool involved(int i) const { return s_.involved[i]; }
+  // After Prepare: the components grouped into clusters that do not interact (no advised UAV
+  // of one within reach of an advised UAV of another: the broad phase's pairs), each
+  // cluster's components in order(); the clusters largest first (by UAVs), so that a runner
+  // handing them out in turn does not start the big ones last.
+  std::vector<std::vector<int>> Clusters(const std::vector<std::vector<int>>& components) const;
   int slots() const { return slots_; }
 
  private:
@@ -522,6 +517,53 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
     if (a != b) return a < b;
     return components[x].front() < components[y].front();
   });
+}
+
+std::vector<std::vector<int>> Run::Clusters(
+    const std::vector<std::vector<int>>& components) const {
+  std::vector<int> component_of(traffic_.uavs.size(), -1);
+  for (size_t c = 0; c < components.size(); ++c) {
+    for (int i : components[c]) component_of[i] = static_cast<int>(c);
+  }
+  // Union-find over the components.
+  std::vector<int> parent(components.size());
+  for (size_t c = 0; c < parent.size(); ++c) parent[c] = static_cast<int>(c);
+  const auto root = [&parent](int c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
+    return c;
+  };
+  for (int i = 0; i < traffic_.size(); ++i) {
+    // An advised UAV outside every component (a policy may advise one) is never decided.
+    if (!s_.involved[i] || component_of[i] < 0) continue;
+    for (int k = s_.near_begin[i]; k < s_.near_begin[i + 1]; ++k) {
+      const int w = s_.near[k];
+      if (!s_.involved[w] || component_of[w] < 0) continue;
+      const int a = root(component_of[i]);
+      const int b = root(component_of[w]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  std::vector<int> cluster_of(components.size(), -1);
+  std::vector<std::vector<int>> clusters;
+  std::vector<int> weight;
+  for (int c : s_.order) {
+    int& k = cluster_of[root(c)];
+    if (k < 0) {
+      k = static_cast<int>(clusters.size());
+      clusters.emplace_back();
+      weight.push_back(0);
+    }
+    clusters[k].push_back(c);
+    weight[k] += static_cast<int>(components[c].size());
+  }
+  std::vector<int> by_weight(clusters.size());
+  for (size_t k = 0; k < by_weight.size(); ++k) by_weight[k] = static_cast<int>(k);
+  std::stable_sort(by_weight.begin(), by_weight.end(),
+                   [&weight](int x, int y) { return weight[x] > weight[y]; });
+  std::vector<std::vector<int>> out;
+  out.reserve(clusters.size());
+  for (int k : by_weight) out.push_back(std::move(clusters[k]));
+  return out;
 }
 
 const FlightPath& Run::BeliefPath(int i) {
@@ -1008,79 +1050,29 @@ Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic
   const std::vector<std::vector<int>> components = graph.Components();
   if (components.empty()) return decision;
   const SeparationParams& sep = graph.separation();
-  if (runner == nullptr || !*runner) {
-    // Taken after the inner policy ran, so a shield inside a shield does not share it.
-    Scratch& scratch = ThreadScratch();
-    Run run(options_, inner_->actions(), sep, traffic, decision, scratch);
-    run.Prepare(components);
-    for (int c : scratch.order) run.Component(components[c]);
-    decision.unresolvable_components += run.unresolvable();
-    return decision;
-  }
-  Scratch& prepared = ThreadPrepared();
+  // A run that may spread prepares apart from the scratch its own thread then uses for a
+  // cluster. Taken after the inner policy ran, so a shield inside a shield does not share it.
+  const bool may_spread = runner != nullptr && *runner;
+  Scratch& prepared = may_spread ? ThreadPrepared() : ThreadScratch();
   Run run(options_, inner_->actions(), sep, traffic, decision, prepared);
   run.Prepare(components);
-  if (run.advised() < min_advised) {
+  if (!may_spread || run.advised() < min_advised) {
     for (int c : run.order()) run.Component(components[c]);
     decision.unresolvable_components += run.unresolvable();
     return decision;
   }
-  // Clusters: components joined when an advised UAV of one is within reach of an advised UAV
-  // of the other (union-find over the components).
-  std::vector<int> component_of(traffic.uavs.size(), -1);
-  for (size_t c = 0; c < components.size(); ++c) {
-    for (int i : components[c]) component_of[i] = static_cast<int>(c);
-  }
-  std::vector<int> parent(components.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  const auto root = [&parent](int c) {
-    while (parent[c] != c) c = parent[c] = parent[parent[c]];
-    return c;
-  };
-  for (int i = 0; i < traffic.size(); ++i) {
-    if (!run.involved(i)) continue;
-    if (component_of[i] < 0) continue;  // advised by the policy outside every conflict
-    run.ForEachNearAdvised(i, [&](int w) {
-      if (component_of[w] < 0) return;
-      const int a = root(component_of[i]);
-      const int b = root(component_of[w]);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    });
-  }
-  // Each cluster's components in the order of the sequential run.
-  std::vector<int> cluster_of(components.size(), -1);
-  std::vector<std::vector<int>> clusters;
-  for (int c : run.order()) {
-    int& k = cluster_of[root(c)];
-    if (k < 0) {
-      k = static_cast<int>(clusters.size());
-      clusters.emplace_back();
-    }
-    clusters[k].push_back(c);
-  }
-  // Handed out largest first (by UAVs in their components, the cost's rough measure), so that
-  // the big ones do not start last; the verdict does not depend on the order.
-  std::vector<int> weight(clusters.size(), 0);
-  for (size_t k = 0; k < clusters.size(); ++k) {
-    for (int c : clusters[k]) weight[k] += static_cast<int>(components[c].size());
-  }
-  std::vector<int> by_weight(clusters.size());
-  std::iota(by_weight.begin(), by_weight.end(), 0);
-  std::stable_sort(by_weight.begin(), by_weight.end(),
-                   [&weight](int x, int y) { return weight[x] > weight[y]; });
+  const std::vector<std::vector<int>> clusters = run.Clusters(components);
   std::vector<int> unresolvable(clusters.size(), 0);
   const uint64_t call = next_parallel_call.fetch_add(1, std::memory_order_relaxed);
-  const Scratch& from = prepared;
   const ActionSet& actions = inner_->actions();
   const int slots = run.slots();
-  (*runner)(static_cast<int>(clusters.size()), [&](int body) {
-    const int k = by_weight[body];
+  (*runner)(static_cast<int>(clusters.size()), [&](int k) {
     // Every thread's scratch starts from the prepared state once per call; clusters after
     // the first on a thread find it as the sequential run would (they share no UAV within
     // reach with the clusters before them).
     Scratch& mine = ThreadScratch();
     if (ThreadPreparedCall() != call) {
-      CopyPrepared(from, slots, options_, &mine);
+      CopyPrepared(prepared, slots, options_, &mine);
       ThreadPreparedCall() = call;
     }
     Run cluster_run(options_, actions, sep, traffic, decision, mine);

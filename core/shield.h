@@ -94,16 +94,17 @@
 // n. Evaluating a candidate then only reads and writes those (PassPair and the flight-path
 // functions do not allocate, and the states handed between pieces carry no id string), so no
 // candidate allocates. A warm thread allocates per call only the returned Decision, the inner
-// policy's own allocations, the graph's component lists and the broad phase's result.
+// policy's own allocations, the graph's component lists and the broad phase's result (and,
+// spreading a large snapshot over threads, the cluster lists).
 #ifndef UAVCR_CORE_SHIELD_H_
 #define UAVCR_CORE_SHIELD_H_
 
-#include <functional>
 #include <memory>
 #include <string>
 
 #include "core/conflict_graph.h"
 #include "core/cpa.h"
+#include "core/fork_join.h"
 #include "core/params.h"
 #include "core/policy.h"
 #include "core/policy_registry.h"
@@ -123,11 +124,6 @@ struct ShieldOptions {
   double decision_interval_s = kDecisionIntervalS;
   double yaw_rate_deg_per_s = kMaxYawRateDegPerS;
 };
-
-// Runs body(0), ..., body(count - 1), possibly at once on several threads, and returns when
-// every call has returned. Bodies touch disjoint state; the runner may run them all on the
-// calling thread.
-using ParallelRunner = std::function<void(int count, const std::function<void(int)>& body)>;
 
 // Verify spreads clusters over a runner only when this many advised UAVs or more are in the
 // snapshot's components: below it (every Algorithm 1 encounter, most requests) handing work

@@ -8,6 +8,7 @@
 #include <set>
 #include <utility>
 
+#include "core/action_set.h"
 #include "core/angles.h"
 #include "core/detection.h"
 
@@ -460,9 +461,8 @@ void AppendLegend(const EpisodeResult& result, const EpisodeSvgOptions& options,
   line(Fmt("|deviation| mean %.2f deg, max %.1f deg", s.mean_abs_deviation_deg,
            s.max_abs_deviation_deg));
   {
-    const std::vector<std::string> names = options.action_names.empty()
-                                               ? std::vector<std::string>{"LEFT", "NONE", "RIGHT"}
-                                               : options.action_names;
+    const std::vector<std::string> names =
+        options.action_names.empty() ? ActionSet::Paper().Names() : options.action_names;
     std::string counts = "advised:";
     for (size_t a = 0; a < names.size() && a < s.action_counts.size(); ++a) {
       counts += Fmt("%s %s %d", a > 0 ? "," : "", names[a].c_str(), s.action_counts[a]);

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "core/action_set.h"
+
 namespace uavcr::report {
 
 std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
@@ -17,9 +19,7 @@ std::string FormatEvalTable(const std::vector<EvalReport>& reports) {
       if (p.summary.action_names.size() > names.size()) names = p.summary.action_names;
     }
   }
-  if (names.empty()) {
-    for (int a = 0; a < kNumActions; ++a) names.emplace_back(ActionName(static_cast<Action>(a)));
-  }
+  if (names.empty()) names = ActionSet::Paper().Names();
   if (names.size() > static_cast<size_t>(kMaxActions)) names.resize(kMaxActions);
   std::vector<int> widths;
   for (const std::string& n : names) widths.push_back(std::max(6, static_cast<int>(n.size())));

@@ -95,11 +95,11 @@ void ModelSource::Stop() {
 void ModelSource::PollNow() {
   MutexLock poll(&poll_mu_);
   Scan scan;
+  bool scanned = false;
   if (options_.model_root.empty()) {
     scan.state = RootState::kNotConfigured;
     scan.reason = "no model root is configured (--model-dir)";
   } else {
-    bool scanned = false;
     try {
       scan = scan_(options_.model_root);
       scanned = true;
@@ -108,15 +108,13 @@ void ModelSource::PollNow() {
       scan.state = RootState::kUnreadable;
       scan.reason = absl::StrCat(options_.model_root.string(), ": the scan failed: ", e.what());
     }
-    // The root's state is recorded before the registry loads from it, so that whoever sees
-    // a model serving from this scan also sees the root usable.
-    const RootStatus before = Record(scan);
-    // A failed scan says nothing of what is on disk: the registry keeps what it knows.
-    if (scanned) registry_->Sync(scan.versions);
-    Log(scan, before);
-    return;
   }
-  Log(scan, Record(scan));
+  // The root's state is recorded before the registry loads from it, so that whoever sees a
+  // model serving from this scan also sees the root usable.
+  const RootStatus before = Record(scan);
+  // A failed scan says nothing of what is on disk: the registry keeps what it knows.
+  if (scanned) registry_->Sync(scan.versions);
+  Log(scan, before);
 }
 
 ModelSource::RootStatus ModelSource::Record(const Scan& scan) {

@@ -25,10 +25,8 @@ constexpr std::array<const char*, 6> kTrailing = {
 }  // namespace
 
 std::vector<std::string> ActionColumns(const ActionSet& actions) {
-  std::vector<std::string> out;
-  for (int a = 0; a < actions.size(); ++a) {
-    out.push_back(absl::AsciiStrToLower(std::string(actions.Name(a))));
-  }
+  std::vector<std::string> out = actions.Names();
+  for (std::string& name : out) absl::AsciiStrToLower(&name);
   return out;
 }
 

@@ -95,9 +95,7 @@ absl::Status WriteEpisodeSvgs(const Policy& policy, const std::vector<Scenario>&
   svg.separation = sim.separation;
   svg.episode_length_s = sim.episode_length_s;
   svg.notes.push_back(o.resume ? "resumption on" : "resumption off");
-  for (int a = 0; a < policy.actions().size(); ++a) {
-    svg.action_names.emplace_back(policy.actions().Name(a));
-  }
+  svg.action_names = policy.actions().Names();
   const auto files =
       report::RenderEpisodeSvgs(flown, names, svg, " (" + std::string(kDgnPolicyName) + ")");
   if (auto st = io::WriteTextFiles(o.svg_dir, files); !st.ok()) return st;
