@@ -5,7 +5,9 @@
 namespace uavcr {
 
 double WrapDeg360(double deg) {
-  double w = std::fmod(deg, 360.0);
+  // Within one turn either way fmod (which is exact) returns deg itself: skip the call, hot
+  // in every flight path and plan.
+  double w = deg > -360.0 && deg < 360.0 ? deg : std::fmod(deg, 360.0);
   if (w < 0.0) w += 360.0;
   // fmod of a tiny negative number plus 360 can round to exactly 360.
   return w >= 360.0 ? 0.0 : w;

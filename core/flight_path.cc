@@ -15,85 +15,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // where v/w (cos psi0 - cos psi1) would cancel.
 double Sinc(double x) { return x == 0.0 ? 1.0 : std::sin(x) / x; }
 
-// One path with its trigonometry done once, so PassPair evaluates many instants cheaply.
-// PositionAt, EndState and PassPair all evaluate positions here: the same instant gives the
-// same bits whichever asks.
-class PathEval {
- public:
-  explicit PathEval(const FlightPath& p) : p_(p) {
-    const bool turning = p.turn_rate_deg_per_s != 0.0 && p.turn_s > 0.0;
-    turn_s_ = turning ? std::min(p.turn_s, p.duration_s) : 0.0;
-    w_rad_ = turning ? p.turn_rate_deg_per_s * kDegToRad : 0.0;
-    psi0_rad_ = p.track_deg * kDegToRad;
-    turn_end_m_ = Arc(turn_s_);
-    const double track_end = p.track_deg + p.turn_rate_deg_per_s * turn_s_;
-    velocity_mps_ = VelocityFromTrack(track_end, p.speed_mps);
-    accelerating_ = p.accel_mps2 != 0.0 && p.accel_s > 0.0;
-    if (accelerating_) {
-      accel_s_ = std::min(p.accel_s, std::max(0.0, p.duration_s - turn_s_));
-      direction_ = VelocityFromTrack(track_end, 1.0);
-      accel_end_m_ = turn_end_m_ + direction_ * Along(accel_s_);
-      end_velocity_mps_ = direction_ * p.end_speed_mps;
-    }
-  }
-
-  double turn_s() const { return turn_s_; }
-  // Magnitude of the acceleration on the arc, v |w| (m/s^2); 0 when straight.
-  double ArcAccelerationMps2() const { return p_.speed_mps * std::abs(w_rad_); }
-  // The speed change's window [accel_begin_s, accel_end_s] and its acceleration (m/s^2).
-  bool accelerating() const { return accelerating_; }
-  double accel_begin_s() const { return turn_s_; }
-  double accel_end_s() const { return turn_s_ + accel_s_; }
-  double SpeedChangeMps2() const { return std::abs(p_.accel_mps2); }
-  double level_s() const { return p_.level_s; }
-  double VerticalSpeedAt(double t_s) const {
-    return t_s < p_.level_s ? p_.vertical_speed_mps : 0.0;
-  }
-
-  Eigen::Vector2d At(double t_s) const {
-    if (t_s <= turn_s_) return Arc(t_s);
-    if (!accelerating_) return turn_end_m_ + velocity_mps_ * (t_s - turn_s_);
-    const double tau = t_s - turn_s_;
-    if (tau <= accel_s_) return turn_end_m_ + direction_ * Along(tau);
-    return accel_end_m_ + end_velocity_mps_ * (tau - accel_s_);
-  }
-  double AltAt(double t_s) const {
-    return p_.alt_m + p_.vertical_speed_mps * std::min(t_s, p_.level_s);
-  }
-  double TrackAt(double t_s) const {
-    return WrapDeg360(p_.track_deg + p_.turn_rate_deg_per_s * std::clamp(t_s, 0.0, turn_s_));
-  }
-
- private:
-  // d_east = v/w (cos psi0 - cos psi1) = 2 v/w sin(psi0 + wt/2) sin(wt/2), and likewise
-  // north: a chord of length v t sinc(wt/2) along the mean track psi0 + wt/2.
-  Eigen::Vector2d Arc(double t_s) const {
-    // Every straight path and every passage starts here: the start itself, without the
-    // sine and cosine of a zero-length chord (which only add +-0 to it).
-    if (t_s == 0.0) return p_.start_m;
-    const double half = 0.5 * w_rad_ * t_s;
-    const double chord = p_.speed_mps * t_s * Sinc(half);
-    const double dir = psi0_rad_ + half;
-    return p_.start_m + Eigen::Vector2d(chord * std::sin(dir), chord * std::cos(dir));
-  }
-  // Distance along the track tau seconds into the speed change.
-  double Along(double tau_s) const {
-    return p_.speed_mps * tau_s + 0.5 * p_.accel_mps2 * tau_s * tau_s;
-  }
-
-  FlightPath p_;
-  double turn_s_ = 0.0;
-  double w_rad_ = 0.0;
-  double psi0_rad_ = 0.0;
-  Eigen::Vector2d turn_end_m_;
-  Eigen::Vector2d velocity_mps_;
-  bool accelerating_ = false;
-  double accel_s_ = 0.0;
-  Eigen::Vector2d direction_{0.0, 0.0};
-  Eigen::Vector2d accel_end_m_{0.0, 0.0};
-  Eigen::Vector2d end_velocity_mps_{0.0, 0.0};
-};
-
 // One protected volume: a horizontal radius and the window in which the pair overlaps
 // vertically.
 struct Volume {
@@ -110,15 +31,52 @@ struct Sample {
   double gap_m = 0.0;  // |alt_b - alt_a|
 };
 
-Sample SampleAt(const PathEval& a, const PathEval& b, double t_s) {
+// The pair at t_s with a at pa and b at pb.
+Sample MakeSample(const FlightPathEval& a, const FlightPathEval& b, double t_s,
+                  const Eigen::Vector2d& pa, const Eigen::Vector2d& pb) {
   Sample s;
   s.t_s = t_s;
-  s.rel_m = b.At(t_s) - a.At(t_s);
+  s.rel_m = pb - pa;
   // The same arithmetic as ComputePair's distance, so LoS at an instant agrees with it.
   s.distance_m = std::sqrt(s.rel_m.x() * s.rel_m.x() + s.rel_m.y() * s.rel_m.y());
   s.gap_m = std::abs(b.AltAt(t_s) - a.AltAt(t_s));
   return s;
 }
+
+Sample SampleAt(const FlightPathEval& a, const FlightPathEval& b, double t_s) {
+  return MakeSample(a, b, t_s, a.At(t_s), b.At(t_s));
+}
+
+// Positions along a turn at equal steps of time from `from` (the position at t0_s), for the
+// sub-steps of an arc piece: on the arc p(t) = c + (v/w) (-cos psi, sin psi), so each step
+// rotates that radius vector by w step. Two sines and cosines for the piece instead of two per
+// sub-step; the positions differ from At's by rounding (about 1e-15 of the turn radius a
+// step), far inside the sub-steps' tolerance.
+class ArcSteps {
+ public:
+  ArcSteps() = default;
+  ArcSteps(const FlightPathEval& e, double t0_s, double step_s, const Eigen::Vector2d& from)
+      : from_(from) {
+    const double w = e.turn_rate_rad_per_s();
+    const double psi = e.track_rad_at_start() + w * t0_s;
+    const double r = e.path().speed_mps / w;
+    q0_ = Eigen::Vector2d(-r * std::cos(psi), r * std::sin(psi));
+    q_ = q0_;
+    cos_ = std::cos(w * step_s);
+    sin_ = std::sin(w * step_s);
+  }
+  Eigen::Vector2d Next() {
+    q_ = Eigen::Vector2d(q_.x() * cos_ + q_.y() * sin_, q_.y() * cos_ - q_.x() * sin_);
+    return from_ + (q_ - q0_);
+  }
+
+ private:
+  Eigen::Vector2d from_{0.0, 0.0};
+  Eigen::Vector2d q0_{0.0, 0.0};
+  Eigen::Vector2d q_{0.0, 0.0};
+  double cos_ = 1.0;
+  double sin_ = 0.0;
+};
 
 bool Inside(const Sample& s, const Volume& v) {
   return s.distance_m < v.radius_m && s.gap_m < v.half_height_m;
@@ -184,6 +142,71 @@ int ArcSubsteps(double tau_s, double acceleration_mps2) {
 
 }  // namespace
 
+FlightPathEval::FlightPathEval(const FlightPath& p) : p_(p) {
+  const bool turning = p.turn_rate_deg_per_s != 0.0 && p.turn_s > 0.0;
+  turn_s_ = turning ? std::min(p.turn_s, p.duration_s) : 0.0;
+  w_rad_ = turning ? p.turn_rate_deg_per_s * kDegToRad : 0.0;
+  psi0_rad_ = p.track_deg * kDegToRad;
+  turn_end_m_ = Arc(turn_s_);
+  const double track_end = p.track_deg + p.turn_rate_deg_per_s * turn_s_;
+  velocity_mps_ = VelocityFromTrack(track_end, p.speed_mps);
+  accelerating_ = p.accel_mps2 != 0.0 && p.accel_s > 0.0;
+  if (accelerating_) {
+    accel_s_ = std::min(p.accel_s, std::max(0.0, p.duration_s - turn_s_));
+    direction_ = VelocityFromTrack(track_end, 1.0);
+    accel_end_m_ = turn_end_m_ + direction_ * Along(accel_s_);
+    end_velocity_mps_ = direction_ * p.end_speed_mps;
+  }
+}
+
+FlightPathEval::FlightPathEval(const FlightPath& p, const FlightPathEval& like) {
+  FlightPath same = like.p_;
+  same.duration_s = p.duration_s;
+  const bool turning = p.turn_rate_deg_per_s != 0.0 && p.turn_s > 0.0;
+  const double turn_s = turning ? std::min(p.turn_s, p.duration_s) : 0.0;
+  const bool accelerating = p.accel_mps2 != 0.0 && p.accel_s > 0.0;
+  if (same == p && turn_s == like.turn_s_ &&
+      (!accelerating || std::min(p.accel_s, std::max(0.0, p.duration_s - turn_s)) == like.accel_s_)) {
+    // Nothing the constructor derives depends on the duration then.
+    *this = like;
+    p_.duration_s = p.duration_s;
+  } else {
+    *this = FlightPathEval(p);
+  }
+}
+
+Eigen::Vector2d FlightPathEval::At(double t_s) const {
+  if (t_s <= turn_s_) return Arc(t_s);
+  if (!accelerating_) return turn_end_m_ + velocity_mps_ * (t_s - turn_s_);
+  const double tau = t_s - turn_s_;
+  if (tau <= accel_s_) return turn_end_m_ + direction_ * Along(tau);
+  return accel_end_m_ + end_velocity_mps_ * (tau - accel_s_);
+}
+
+double FlightPathEval::AltAt(double t_s) const {
+  return p_.alt_m + p_.vertical_speed_mps * std::min(t_s, p_.level_s);
+}
+
+double FlightPathEval::TrackAt(double t_s) const {
+  return WrapDeg360(p_.track_deg + p_.turn_rate_deg_per_s * std::clamp(t_s, 0.0, turn_s_));
+}
+
+// d_east = v/w (cos psi0 - cos psi1) = 2 v/w sin(psi0 + wt/2) sin(wt/2), and likewise
+// north: a chord of length v t sinc(wt/2) along the mean track psi0 + wt/2.
+Eigen::Vector2d FlightPathEval::Arc(double t_s) const {
+  // Every straight path and every passage starts here: the start itself, without the
+  // sine and cosine of a zero-length chord (which only add +-0 to it).
+  if (t_s == 0.0) return p_.start_m;
+  const double half = 0.5 * w_rad_ * t_s;
+  const double chord = p_.speed_mps * t_s * Sinc(half);
+  const double dir = psi0_rad_ + half;
+  return p_.start_m + Eigen::Vector2d(chord * std::sin(dir), chord * std::cos(dir));
+}
+
+double FlightPathEval::Along(double tau_s) const {
+  return p_.speed_mps * tau_s + 0.5 * p_.accel_mps2 * tau_s * tau_s;
+}
+
 FlightPath PlanFlight(const UavState& uav, double commanded_track_deg, double yaw_rate_deg_per_s,
                       double duration_s) {
   FlightPath p;
@@ -229,12 +252,18 @@ FlightPath PlanFlight(const UavState& uav, const FlightCommand& command, const F
   return p;
 }
 
-Eigen::Vector2d PositionAt(const FlightPath& path, double t_s) { return PathEval(path).At(t_s); }
+Eigen::Vector2d PositionAt(const FlightPath& path, double t_s) {
+  return FlightPathEval(path).At(t_s);
+}
 
-double TrackAt(const FlightPath& path, double t_s) { return PathEval(path).TrackAt(t_s); }
+double TrackAt(const FlightPath& path, double t_s) { return FlightPathEval(path).TrackAt(t_s); }
 
 UavState EndState(const UavState& uav, const FlightPath& path) {
-  const PathEval e(path);
+  return EndState(uav, FlightPathEval(path));
+}
+
+UavState EndState(const UavState& uav, const FlightPathEval& e) {
+  const FlightPath& path = e.path();
   UavState out = uav;
   const Eigen::Vector2d p = e.At(path.duration_s);
   out.east_m = p.x();
@@ -247,8 +276,15 @@ UavState EndState(const UavState& uav, const FlightPath& path) {
   return out;
 }
 
-PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationParams& params) {
-  const PathEval ea(a), eb(b);
+PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationParams& params,
+                     double exact_below_m) {
+  return PassPair(FlightPathEval(a), FlightPathEval(b), params, exact_below_m);
+}
+
+PairPassage PassPair(const FlightPathEval& ea, const FlightPathEval& eb,
+                     const SeparationParams& params, double exact_below_m) {
+  const FlightPath& a = ea.path();
+  const FlightPath& b = eb.path();
   const double dalt = b.alt_m - a.alt_m;
   const double dvs = b.vertical_speed_mps - a.vertical_speed_mps;
   Volume los{params.radius_m, params.half_height_m,
@@ -259,7 +295,9 @@ PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationP
   PairPassage out;
   out.min_distance_m = kInf;
   const double duration = std::max(0.0, std::min(a.duration_s, b.duration_s));
-  Sample prev = SampleAt(ea, eb, 0.0);
+  // Where each UAV is at prev's instant.
+  Eigen::Vector2d at_a = ea.At(0.0), at_b = eb.At(0.0);
+  Sample prev = MakeSample(ea, eb, 0.0, at_a, at_b);
   if (prev.gap_m < params.half_height_m && prev.distance_m < kInf) {
     out.min_distance_m = prev.distance_m;
   }
@@ -272,7 +310,7 @@ PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationP
                          std::min(std::max(ea.turn_s(), eb.turn_s()), duration), duration};
   int pieces = 3;
   const bool level_off = a.level_s < duration || b.level_s < duration;
-  for (const PathEval* e : {&ea, &eb}) {
+  for (const FlightPathEval* e : {&ea, &eb}) {
     if (e->accelerating()) piece_end[pieces++] = std::min(e->accel_end_s(), duration);
     if (e->level_s() < duration) piece_end[pieces++] = e->level_s();
   }
@@ -304,15 +342,33 @@ PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationP
     double acceleration = 0.0;
     if (ea.turn_s() >= end) acceleration += ea.ArcAccelerationMps2();
     if (eb.turn_s() >= end) acceleration += eb.ArcAccelerationMps2();
-    for (const PathEval* e : {&ea, &eb}) {
+    for (const FlightPathEval* e : {&ea, &eb}) {
       if (e->accelerating() && e->accel_begin_s() <= piece_start && e->accel_end_s() >= end) {
         acceleration += e->SpeedChangeMps2();
       }
     }
-    const int n = ArcSubsteps(tau, acceleration);
+    int n = ArcSubsteps(tau, acceleration);
+    if (n > 1 && exact_below_m < kInf) {
+      // From the piece's ends: the distance changes at most at the summed speeds, so it stays
+      // above (d0 + d1 - (v_a + v_b) tau) / 2, and so does the chord between the ends. Beyond
+      // the radius and exact_below_m one chord decides the piece as well as the sub-steps.
+      const Sample end_sample = SampleAt(ea, eb, end);  // at k = n below, the same bits
+      const double lower = 0.5 * (prev.distance_m + end_sample.distance_m -
+                                  (ea.MaxSpeedMps() + eb.MaxSpeedMps()) * tau);
+      if (lower >= std::max(exact_below_m, params.radius_m)) n = 1;
+    }
+    // A UAV turning through the piece (pieces end where turns do) steps along its arc.
+    const bool arc_a = n > 1 && ea.turn_s() >= end;
+    const bool arc_b = n > 1 && eb.turn_s() >= end;
+    ArcSteps steps_a, steps_b;
+    if (arc_a) steps_a = ArcSteps(ea, piece_start, tau / n, at_a);
+    if (arc_b) steps_b = ArcSteps(eb, piece_start, tau / n, at_b);
     for (int k = 1; k <= n; ++k) {
+      // The piece's end exactly, where the next piece (and the next passage) starts.
       const double t = k == n ? end : piece_start + tau * k / n;
-      const Sample next = SampleAt(ea, eb, t);
+      at_a = k < n && arc_a ? steps_a.Next() : ea.At(t);
+      at_b = k < n && arc_b ? steps_b.Next() : eb.At(t);
+      const Sample next = MakeSample(ea, eb, t, at_a, at_b);
       double d = 0.0, t_min = 0.0;
       if (SegmentMinimum(prev, next, los, &d, &t_min) && d < out.min_distance_m) {
         out.min_distance_m = d;

@@ -13,6 +13,8 @@
 #define UAVCR_CORE_FLIGHT_PATH_H_
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <optional>
 
@@ -42,6 +44,8 @@ struct FlightPath {
   double accel_s = 0.0;
   double end_speed_mps = 0.0;  // speed_mps when accel_s is 0
   double level_s = std::numeric_limits<double>::infinity();
+
+  bool operator==(const FlightPath&) const = default;
 };
 
 // What a UAV is commanded to fly (core/action_set.h's ActionCommand, as the simulator holds
@@ -75,6 +79,59 @@ FlightPath PlanFlight(const UavState& uav, double commanded_track_deg, double ya
 FlightPath PlanFlight(const UavState& uav, const FlightCommand& command, const FlightLimits& limits,
                       double duration_s);
 
+// A path with the trigonometry of its turn done once, for a path looked at many times (the
+// shield's plans, each against many others). Every function below evaluates a FlightPath
+// through one of these, so a FlightPathEval gives the same numbers, bit for bit.
+class FlightPathEval {
+ public:
+  FlightPathEval() : FlightPathEval(FlightPath{}) {}
+  explicit FlightPathEval(const FlightPath& path);
+  // The same, its trigonometry taken from `like` when `like` evaluates the same flight over
+  // another duration (every field but duration_s equal, the turn and any speed change ending
+  // within both): a plan's long tail and its first decision interval, say.
+  FlightPathEval(const FlightPath& path, const FlightPathEval& like);
+
+  const FlightPath& path() const { return p_; }
+  // PositionAt, TrackAt below; the altitude at t.
+  Eigen::Vector2d At(double t_s) const;
+  double TrackAt(double t_s) const;
+  double AltAt(double t_s) const;
+
+  double turn_s() const { return turn_s_; }
+  // The turn rate (rad/s, 0 when straight) and the track at t = 0 (rad).
+  double turn_rate_rad_per_s() const { return w_rad_; }
+  double track_rad_at_start() const { return psi0_rad_; }
+  double MaxSpeedMps() const { return std::max(p_.speed_mps, p_.end_speed_mps); }
+  // Magnitude of the acceleration on the arc, v |w| (m/s^2); 0 when straight.
+  double ArcAccelerationMps2() const { return p_.speed_mps * std::abs(w_rad_); }
+  // The speed change's window [accel_begin_s, accel_end_s] and its acceleration (m/s^2).
+  bool accelerating() const { return accelerating_; }
+  double accel_begin_s() const { return turn_s_; }
+  double accel_end_s() const { return turn_s_ + accel_s_; }
+  double SpeedChangeMps2() const { return std::abs(p_.accel_mps2); }
+  double level_s() const { return p_.level_s; }
+  double VerticalSpeedAt(double t_s) const {
+    return t_s < p_.level_s ? p_.vertical_speed_mps : 0.0;
+  }
+
+ private:
+  Eigen::Vector2d Arc(double t_s) const;
+  // Distance along the track tau seconds into the speed change.
+  double Along(double tau_s) const;
+
+  FlightPath p_;
+  double turn_s_ = 0.0;
+  double w_rad_ = 0.0;
+  double psi0_rad_ = 0.0;
+  Eigen::Vector2d turn_end_m_{0.0, 0.0};
+  Eigen::Vector2d velocity_mps_{0.0, 0.0};
+  bool accelerating_ = false;
+  double accel_s_ = 0.0;
+  Eigen::Vector2d direction_{0.0, 0.0};
+  Eigen::Vector2d accel_end_m_{0.0, 0.0};
+  Eigen::Vector2d end_velocity_mps_{0.0, 0.0};
+};
+
 // Position and track at time t in [0, duration_s] (exact on the arc, in the closed form
 // d_east = v/w (cos psi0 - cos psi1), d_north = v/w (sin psi1 - sin psi0), evaluated as a
 // chord so that short arcs lose no digits). PositionAt(path, 0) is start_m exactly. Track in
@@ -87,6 +144,7 @@ double TrackAt(const FlightPath& path, double t_s);
 // Its position is PositionAt(path, duration_s) bit for bit, so the next stretch starts where
 // this one's accounting ended.
 UavState EndState(const UavState& uav, const FlightPath& path);
+UavState EndState(const UavState& uav, const FlightPathEval& path);
 
 // Two paths flown over the same [0, duration] (the shorter of the two durations).
 struct PairPassage {
@@ -111,7 +169,9 @@ struct PairPassage {
 // Exact on straight pieces (closed-form CPA per pair of straight pieces, clipped to the
 // vertical-overlap window of core/cpa.h's VerticalOverlapWindow). While either UAV is on an
 // arc, not exact but sub-stepped: each arc piece is cut into n equal sub-steps and the
-// relative motion is taken as straight within each (its chord). Linear interpolation of a
+// relative motion is taken as straight within each (its chord; the positions at the
+// sub-steps come from rotating the turn's radius vector, which differs from PositionAt by
+// rounding only). Linear interpolation of a
 // path with acceleration of magnitude v |w| errs by at most tau^2/8 * max |acceleration| over a
 // sub-step of tau seconds, so the relative path errs by at most
 // tau^2/8 * (v_a |w_a| + v_b |w_b|); n is the smallest that keeps this below
@@ -124,7 +184,17 @@ struct PairPassage {
 // |w_b|) tau^2 above about 2e11 m, far from any aircraft) the bound no longer holds. Durations must
 // be finite and >= 0; with a duration of 0 only t = 0 is looked at. Non-finite positions give no
 // LoS and an infinite minimum. Symmetric: PassPair(a, b, p) == PassPair(b, a, p), bit for bit.
-PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationParams& params);
+//
+// exact_below_m, for callers that need the minimum only where it is small (the shield ranks
+// separations capped): a sub-stepped piece whose ends and the speeds keep the pair at least
+// max(exact_below_m, radius) apart throughout is taken as one chord. The flags and entries are
+// the same as without it, and so are min_distance_m and t_min_s whenever min_distance_m <
+// exact_below_m; otherwise min_distance_m is still at least exact_below_m.
+PairPassage PassPair(const FlightPath& a, const FlightPath& b, const SeparationParams& params,
+                     double exact_below_m = std::numeric_limits<double>::infinity());
+PairPassage PassPair(const FlightPathEval& a, const FlightPathEval& b,
+                     const SeparationParams& params,
+                     double exact_below_m = std::numeric_limits<double>::infinity());
 
 // Error bound of PassPair's minimum distance while either UAV is on an arc.
 inline constexpr double kArcDistanceTolM = 0.05;

@@ -23,6 +23,8 @@ constexpr int kMaxTurnsLimit = 12;
 // Slack on the broad phase's reach and on the distance bounds, for rounding.
 constexpr double kReachSlackM = 1.0;
 constexpr double kBoundSlackM = 1e-6;
+// Samples of a plan, at the decision times and the horizon: horizons up to 255 decisions.
+constexpr int kMaxSamples = 256;
 
 // What a pair (or a UAV against a set of UAVs) does over the horizon.
 struct Outcome {
@@ -79,10 +81,12 @@ class PlanStore {
 
   FlightCommand* cmd(int p) { return &cmd_[static_cast<size_t>(p) * slots_]; }
   const FlightCommand* cmd(int p) const { return &cmd_[static_cast<size_t>(p) * slots_]; }
-  const FlightPath& seg(int p, int j) const {
+  const FlightPathEval& seg(int p, int j) const {
     return seg_[static_cast<size_t>(p) * SegStride() + j];
   }
-  const FlightPath& tail(int p, int m) const { return tail_[static_cast<size_t>(p) * slots_ + m]; }
+  const FlightPathEval& tail(int p, int m) const {
+    return tail_[static_cast<size_t>(p) * slots_ + m];
+  }
   int settle(int p) const { return settle_[p]; }
   // Whether Fly has run for plan p since Add.
   bool flown(int p) const { return flown_[p] != 0; }
@@ -115,28 +119,49 @@ class PlanStore {
     vertical_linear_[p] = linear ? 1 : 0;
     alt_[p] = start.alt_m;
     vs_[p] = start.vertical_speed_mps;
-    FlightPath* seg = &seg_[static_cast<size_t>(p) * SegStride()];
-    FlightPath* tail = &tail_[static_cast<size_t>(p) * slots_];
+    FlightPathEval* seg = &seg_[static_cast<size_t>(p) * SegStride()];
+    FlightPathEval* tail = &tail_[static_cast<size_t>(p) * slots_];
     Eigen::Vector2d* pos = &position_[static_cast<size_t>(p) * samples_];
     double* alt = &altitude_[static_cast<size_t>(p) * samples_];
     UavState state = start;
     for (int j = 0; j < slots_; ++j) {
       pos[j] = state.position();
       alt[j] = state.alt_m;
-      if (j >= settle) tail[j] = PlanFlight(state, c[j], limits, horizon_s_ - j * dt_s_);
-      if (j + 1 < slots_) {
-        seg[j] = PlanFlight(state, c[j], limits, dt_s_);
-        state = EndState(state, seg[j]);
+      if (j + 1 < slots_) seg[j] = FlightPathEval(PlanFlight(state, c[j], limits, dt_s_));
+      if (j >= settle) {
+        const FlightPath flown = PlanFlight(state, c[j], limits, horizon_s_ - j * dt_s_);
+        tail[j] = j + 1 < slots_ ? FlightPathEval(flown, seg[j]) : FlightPathEval(flown);
       }
+      if (j + 1 < slots_) state = EndState(state, seg[j]);
     }
     // Samples at decision times are the pieces' end states; beyond, along the last tail.
     const double t_last = (slots_ - 1) * dt_s_;
-    const FlightPath& last = tail[slots_ - 1];
+    const FlightPathEval& last = tail[slots_ - 1];
     for (int k = slots_; k < samples_; ++k) {
       const double t = SampleTime(k) - t_last;
-      pos[k] = PositionAt(last, t);
-      alt[k] = last.alt_m + last.vertical_speed_mps * std::min(t, last.level_s);
+      pos[k] = last.At(t);
+      alt[k] = last.AltAt(t);
     }
+    // Between samples tau apart a UAV strays at most v tau / 2 from the chord joining them
+    // (it is within v (t - t_k) of one end and v (t_k+1 - t) of the other), so the samples'
+    // box grown by that holds the whole flight.
+    Eigen::Vector2d lo = pos[0], hi = pos[0];
+    for (int k = 1; k < samples_; ++k) {
+      lo = lo.cwiseMin(pos[k]);
+      hi = hi.cwiseMax(pos[k]);
+    }
+    const double grow = 0.5 * max_speed * dt_s_ + kBoundSlackM;
+    box_lo_[p] = lo.array() - grow;
+    box_hi_[p] = hi.array() + grow;
+  }
+
+  // A lower bound on the distance between plan p and plan q of `other` at any two instants:
+  // the gap between their boxes.
+  double BoxGap(int p, const PlanStore& other, int q) const {
+    const Eigen::Vector2d gap = (box_lo_[p] - other.box_hi_[q])
+                                    .cwiseMax(other.box_lo_[q] - box_hi_[p])
+                                    .cwiseMax(Eigen::Vector2d::Zero());
+    return gap.norm();
   }
 
  private:
@@ -153,6 +178,8 @@ class PlanStore {
     seg_.resize(plans * SegStride());
     tail_.resize(plans * slots_);
     position_.resize(plans * samples_);
+    box_lo_.resize(plans);
+    box_hi_.resize(plans);
   }
 
   int slots_ = 1;
@@ -168,18 +195,50 @@ class PlanStore {
   std::vector<double> alt_;
   std::vector<double> vs_;
   std::vector<FlightCommand> cmd_;
-  std::vector<FlightPath> seg_;
-  std::vector<FlightPath> tail_;
+  std::vector<FlightPathEval> seg_;
+  std::vector<FlightPathEval> tail_;
   std::vector<Eigen::Vector2d> position_;
+  std::vector<Eigen::Vector2d> box_lo_;
+  std::vector<Eigen::Vector2d> box_hi_;
 };
 
-// Passage of plan pa (in store a) against plan pb (in store b) over [0, horizon].
+// Passage of plan pa (in store a) against plan pb (in store b) over [0, horizon]. A piece
+// that the sample bound of PairBounds below keeps at cap_m or beyond can neither lose
+// separation nor lower a minimum that the ranking caps at cap_m: it is not flown, and adds
+// that bound as its minimum. So the outcome is PassPair's, piece by piece, wherever the pair
+// comes within cap_m, and a minimum at least cap_m elsewhere.
 Outcome PlanPassage(const PlanStore& a, int pa, const PlanStore& b, int pb,
-                    const SeparationParams& sep) {
+                    const SeparationParams& sep, double cap_m) {
   const int m = std::max(a.settle(pa), b.settle(pb));
+  const Eigen::Vector2d* x = a.positions(pa);
+  const Eigen::Vector2d* y = b.positions(pb);
+  const double speed = a.speed_mps(pa) + b.speed_mps(pb);
+  double d[kMaxSamples];
+  for (int k = 0; k < a.samples(); ++k) d[k] = (x[k] - y[k]).norm();
+  // Samples k0..k1 bound the pieces between them.
+  const auto floor_m = [&](int k0, int k1) {
+    double lower = kInf;
+    for (int k = k0; k < k1; ++k) {
+      const double tau = a.SampleTime(k + 1) - a.SampleTime(k);
+      lower = std::min(lower, 0.5 * (d[k] + d[k + 1] - speed * tau));
+    }
+    return lower - kBoundSlackM;
+  };
   Outcome o;
-  for (int j = 0; j < m; ++j) Merge(PassPair(a.seg(pa, j), b.seg(pb, j), sep), &o);
-  Merge(PassPair(a.tail(pa, m), b.tail(pb, m), sep), &o);
+  for (int j = 0; j < m; ++j) {
+    const double f = floor_m(j, j + 1);
+    if (f >= cap_m) {
+      o.min_m = std::min(o.min_m, f);
+    } else {
+      Merge(PassPair(a.seg(pa, j), b.seg(pb, j), sep, cap_m), &o);
+    }
+  }
+  const double f = floor_m(m, a.samples() - 1);
+  if (f >= cap_m) {
+    o.min_m = std::min(o.min_m, f);
+  } else {
+    Merge(PassPair(a.tail(pa, m), b.tail(pb, m), sep, cap_m), &o);
+  }
   return o;
 }
 
@@ -292,8 +351,9 @@ struct Scratch {
   std::vector<int> near;
   std::vector<int> near_fill;
   std::vector<Outcome> near_outcome;      // per near entry: the proposal check's passage
+  std::vector<double> near_floor_m;       // per near entry: the straight paths' closest approach
   std::vector<FlightCommand> belief_cmd;  // each UAV's held command as far as this call knows
-  std::vector<FlightPath> belief_path;    // belief_cmd held from t = 0 (valid: belief_path_ok)
+  std::vector<FlightPathEval> belief_path;  // belief_cmd held from t = 0 (valid: belief_path_ok)
   std::vector<uint8_t> belief_path_ok;
   std::vector<int> belief_plan;   // the same as a plan in `beliefs`, or -1
   std::vector<int> local_of;      // index in the current component's advised list, or -1
@@ -346,6 +406,7 @@ void CopyPrepared(const Scratch& from, int slots, const ShieldOptions& o, Scratc
   to->near_begin = from.near_begin;
   to->near = from.near;
   to->near_outcome.resize(from.near_outcome.size());
+  to->near_floor_m = from.near_floor_m;
   to->belief_cmd = from.belief_cmd;
   to->belief_path.resize(n);
   to->belief_path_ok.assign(n, 0);
@@ -408,7 +469,17 @@ class Run {
             d.target_vertical_speed_mps};
   }
   int Plan(int u, int pu);
-  const FlightPath& BeliefPath(int i);
+  // How far UAV i's belief can take it from the straight path of its current state over the
+  // horizon: its velocity differs from the straight one by at most s theta + |dv| (s its
+  // largest speed, theta the track change in radians, dv the speed change).
+  double Drift(int i) const {
+    const UavState& u = traffic_.uavs[i];
+    const FlightCommand& c = s_.belief_cmd[i];
+    const double theta_rad = std::abs(AngleDiffDeg(c.track_deg, u.track_deg)) * kDegToRad;
+    const double dv = std::abs(c.speed_mps - u.speed_mps);
+    return (std::max(c.speed_mps, u.speed_mps) * theta_rad + dv) * o_.horizon_s;
+  }
+  const FlightPathEval& BeliefPath(int i);
   int BeliefPlan(int i);
   bool CheckProposal();
   void BuildPlans();
@@ -493,10 +564,20 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
   for (int i = 0; i < n; ++i) s_.near_begin[i + 1] += s_.near_begin[i];
   s_.near.resize(s_.near_begin[n]);
   s_.near_outcome.resize(s_.near_begin[n]);
+  s_.near_floor_m.resize(s_.near_begin[n]);
   s_.near_fill.assign(s_.near_begin.begin(), s_.near_begin.end() - 1);
   for (const Conflict& c : near) {
-    if (s_.involved[c.a]) s_.near[s_.near_fill[c.a]++] = c.b;
-    if (s_.involved[c.b]) s_.near[s_.near_fill[c.b]++] = c.a;
+    // d_cpa is the straight paths' closest approach over all time (its relative-speed floor
+    // and rounding can overstate it by far less than the slack).
+    const double floor_m = c.geometry.d_cpa_m - kReachSlackM;
+    if (s_.involved[c.a]) {
+      s_.near_floor_m[s_.near_fill[c.a]] = floor_m;
+      s_.near[s_.near_fill[c.a]++] = c.b;
+    }
+    if (s_.involved[c.b]) {
+      s_.near_floor_m[s_.near_fill[c.b]] = floor_m;
+      s_.near[s_.near_fill[c.b]++] = c.a;
+    }
   }
 
   // Components by their smallest UAV id (ties: smallest index), so the outcome does not hang
@@ -566,9 +647,10 @@ std::vector<std::vector<int>> Run::Clusters(
   return out;
 }
 
-const FlightPath& Run::BeliefPath(int i) {
+const FlightPathEval& Run::BeliefPath(int i) {
   if (!s_.belief_path_ok[i]) {
-    s_.belief_path[i] = PlanFlight(traffic_.uavs[i], s_.belief_cmd[i], limits_, o_.horizon_s);
+    s_.belief_path[i] =
+        FlightPathEval(PlanFlight(traffic_.uavs[i], s_.belief_cmd[i], limits_, o_.horizon_s));
     s_.belief_path_ok[i] = 1;
   }
   return s_.belief_path[i];
@@ -595,10 +677,15 @@ bool Run::CheckProposal() {
       const int w = s_.near[k];
       // Pairs inside the component once, from their lower local index.
       if (s_.local_of[w] >= 0 && s_.local_of[w] < u) continue;
-      const PairPassage p = PassPair(BeliefPath(i), BeliefPath(w), sep_);
       Outcome& o = s_.near_outcome[k];
       o = Outcome{};
-      Merge(p, &o);
+      // A pair whose beliefs cannot come within the cap is not flown (see PlanPassage).
+      const double floor_m = s_.near_floor_m[k] - Drift(i) - Drift(w);
+      if (floor_m >= cap_m_) {
+        o.min_m = floor_m;
+      } else {
+        Merge(PassPair(BeliefPath(i), BeliefPath(w), sep_, cap_m_), &o);
+      }
       violation = violation || o.violations > 0;
       s_.min_sep_m[i] = std::min(s_.min_sep_m[i], o.min_m);
       if (s_.local_of[w] >= 0) s_.min_sep_m[w] = std::min(s_.min_sep_m[w], o.min_m);
@@ -741,7 +828,13 @@ int Run::Plan(int u, int pu) {
 Entry& Run::PairEntry(const InternalPair& p, int pu, int pv) {
   Entry& e = s_.entries[p.offset + static_cast<size_t>(pu) * s_.plan_count[p.v] + pv];
   if (e.state == Entry::kUnknown) {
-    e.bounds = PairBounds(s_.plans, Plan(p.u, pu), s_.plans, Plan(p.v, pv), sep_);
+    const int a = Plan(p.u, pu), b = Plan(p.v, pv);
+    const double gap = s_.plans.BoxGap(a, s_.plans, b);
+    if (gap >= cap_m_) {
+      e.bounds = Bounds{gap, kInf, 0};
+    } else {
+      e.bounds = PairBounds(s_.plans, a, s_.plans, b, sep_);
+    }
     e.state = Entry::kBounded;
   }
   return e;
@@ -750,7 +843,7 @@ Entry& Run::PairEntry(const InternalPair& p, int pu, int pv) {
 const Outcome& Run::Exact(const InternalPair& p, int pu, int pv) {
   Entry& e = PairEntry(p, pu, pv);
   if (e.state != Entry::kExact) {
-    e.outcome = PlanPassage(s_.plans, Plan(p.u, pu), s_.plans, Plan(p.v, pv), sep_);
+    e.outcome = PlanPassage(s_.plans, Plan(p.u, pu), s_.plans, Plan(p.v, pv), sep_, cap_m_);
     e.state = Entry::kExact;
   }
   return e.outcome;
@@ -763,7 +856,14 @@ Entry& Run::FixedEntry(int u, int pu) {
   if (e.state == Entry::kUnknown) {
     const int g = Plan(u, pu);
     for (int k = s_.fixed_begin[u]; k < s_.fixed_begin[u + 1]; ++k) {
-      const Bounds b = PairBounds(s_.plans, g, s_.beliefs, BeliefPlan(s_.fixed[k]), sep_);
+      const int w = BeliefPlan(s_.fixed[k]);
+      // Boxes apart by the cap: as good as any bound for the search (see Add).
+      const double gap = s_.plans.BoxGap(g, s_.beliefs, w);
+      if (gap >= cap_m_) {
+        e.bounds.lower_m = std::min(e.bounds.lower_m, gap);
+        continue;
+      }
+      const Bounds b = PairBounds(s_.plans, g, s_.beliefs, w, sep_);
       e.bounds.lower_m = std::min(e.bounds.lower_m, b.lower_m);
       e.bounds.upper_m = std::min(e.bounds.upper_m, b.upper_m);
       e.bounds.certain_violations += b.certain_violations;
@@ -780,8 +880,9 @@ const Outcome& Run::FixedExact(int u, int pu) {
     Outcome o;
     for (int k = s_.fixed_begin[u]; k < s_.fixed_begin[u + 1]; ++k) {
       const int w = BeliefPlan(s_.fixed[k]);
+      if (s_.plans.BoxGap(g, s_.beliefs, w) >= cap_m_) continue;
       if (PairBounds(s_.plans, g, s_.beliefs, w, sep_).lower_m >= cap_m_) continue;
-      Combine(PlanPassage(s_.plans, g, s_.beliefs, w, sep_), &o);
+      Combine(PlanPassage(s_.plans, g, s_.beliefs, w, sep_, cap_m_), &o);
     }
     e.outcome = o;
     e.state = Entry::kExact;
@@ -818,13 +919,15 @@ bool Run::Evaluate(const std::vector<int>& joint, Key* k) {
     k->deviation_deg += s_.deviation_deg[g];
   }
   if (!Better(*k, best_key_)) return false;
-  for (int u = 0; u < n_; ++u) {
-    if (!Add(FixedEntry(u, joint[u]), 1, nullptr, u, joint[u], 0, k)) return false;
-  }
+  // The component's own pairs first: they are the ones in conflict, so a losing candidate
+  // is most often cut there, before its flights against the traffic around are looked at.
   for (const InternalPair& p : s_.pairs) {
     if (!Add(PairEntry(p, joint[p.u], joint[p.v]), 0, &p, 0, joint[p.u], joint[p.v], k)) {
       return false;
     }
+  }
+  for (int u = 0; u < n_; ++u) {
+    if (!Add(FixedEntry(u, joint[u]), 1, nullptr, u, joint[u], 0, k)) return false;
   }
   return true;
 }
@@ -1000,6 +1103,10 @@ ShieldPolicy::ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions op
   }
   if (!(o.horizon_s > (o.max_turns - 1) * o.decision_interval_s) || !std::isfinite(o.horizon_s)) {
     fail("horizon_s=" + std::to_string(o.horizon_s) + " must exceed (max_turns - 1) decisions");
+  }
+  if (std::ceil(o.horizon_s / o.decision_interval_s - 1e-9) + 1 > kMaxSamples) {
+    fail("horizon_s=" + std::to_string(o.horizon_s) + " spans more than " +
+         std::to_string(kMaxSamples - 1) + " decisions");
   }
   if (!(o.yaw_rate_deg_per_s > 0.0)) {
     fail("yaw_rate_deg_per_s=" + std::to_string(o.yaw_rate_deg_per_s) + " must be positive");

@@ -52,12 +52,19 @@
 //   - above: bounded, deterministic: from the best seed, best-response sweeps over the UAVs
 //     in id order (each UAV takes its best plan given the others) until a sweep improves
 //     nothing or search_budget joint plans have been evaluated.
-// A pair of plans costs PassPair only when cheap bounds cannot decide it: from the plans'
-// positions at the decision times, a lower bound on their distance (speeds bound how fast it
-// changes), an upper bound (the closest sample) and a certain loss of separation (a sample
-// inside the LoS volume when t = 0 is not). Outcomes are computed once, on first use, and
-// plans are flown when first needed. Measured (BM_Shield, BM_ShieldCheck): a kept proposal
-// costs about 1 us per UAV; a search 20-200 us for 2-8 UAVs.
+// A pair of plans costs PassPair only when cheap bounds cannot decide it: first the gap
+// between the boxes that hold each plan's whole flight; then, from the plans' positions at
+// the decision times, a lower bound on their distance (speeds bound how fast it changes), an
+// upper bound (the closest sample) and a certain loss of separation (a sample inside the LoS
+// volume when t = 0 is not). The proposal check skips a pair whose straight paths' closest
+// approach, less how far each belief can drift from its straight path, stays beyond
+// radius + comfort_margin_m. Within a pair's passage, a decision interval (or a sub-stepped
+// turn) that its ends and the speeds keep beyond radius + comfort_margin_m is not flown in
+// detail (PassPair's exact_below_m). None of these changes a verdict: beyond that distance
+// no pair loses separation and the ranking caps the separation there. Outcomes are computed
+// once, on first use, and plans are flown when first needed. Measured (BM_Shield,
+// BM_ShieldCheck): a kept proposal costs about 1 us per UAV; a search 20-200 us for 2-8
+// UAVs.
 //
 // Only the first decision of the chosen plan is sent (the next request re-plans): an action
 // of the set with what it commands (SetAction: target track WrapDeg360(track +

@@ -190,10 +190,11 @@ void Simulator::Step(double dt_s) {
   AccountSeparation(/*count_inside_at_start=*/false);
   for (size_t i = 0; i < traffic_.uavs.size(); ++i) {
     UavState& u = traffic_.uavs[i];
-    const FlightPath& path = paths_[i];
+    const FlightPathEval& eval = paths_[i];
+    const FlightPath& path = eval.path();
     const double remaining_before = RemainingRouteM(u);
     // In place rather than u = EndState(u, path): the route would be copied every step.
-    const UavState moved = EndState(UavState{}, path);
+    const UavState moved = EndState(UavState{}, eval);
     u.east_m = moved.east_m;
     u.north_m = moved.north_m;
     u.alt_m = moved.alt_m;
@@ -247,13 +248,13 @@ void Simulator::PlanPaths(double dt_s) {
   for (size_t i = 0; i < traffic_.uavs.size(); ++i) {
     const FlightCommand command{commanded_track_deg_[i], commanded_speed_mps_[i],
                                 commanded_vertical_speed_mps_[i]};
-    paths_[i] = PlanFlight(traffic_.uavs[i], command, limits, dt_s);
+    paths_[i] = FlightPathEval(PlanFlight(traffic_.uavs[i], command, limits, dt_s));
   }
 }
 
 void Simulator::AccountSeparation(bool count_inside_at_start) {
   const SeparationParams& sep = options_.separation;
-  const double dt = paths_.empty() ? 0.0 : paths_.front().duration_s;
+  const double dt = paths_.empty() ? 0.0 : paths_.front().path().duration_s;
   bool any_los = false;
   const auto account = [&](int a, int b) {
     const PairPassage p = PassPair(paths_[a], paths_[b], sep);
@@ -275,8 +276,8 @@ void Simulator::AccountSeparation(bool count_inside_at_start) {
         if (!PairCounts(traffic_, a, b)) continue;
         const UavState& ub = traffic_.uavs[b];
         // A speed change flies between its start and end speeds.
-        const double reach = (std::max(ua.speed_mps, paths_[a].end_speed_mps) +
-                              std::max(ub.speed_mps, paths_[b].end_speed_mps)) *
+        const double reach = (std::max(ua.speed_mps, paths_[a].path().end_speed_mps) +
+                              std::max(ub.speed_mps, paths_[b].path().end_speed_mps)) *
                                  dt +
                              kBroadPhaseMarginM;
         const double d0 = std::hypot(ub.east_m - ua.east_m, ub.north_m - ua.north_m);
@@ -290,9 +291,10 @@ void Simulator::AccountSeparation(bool count_inside_at_start) {
     double max_speed = 0.0, max_vertical_speed = 0.0;
     for (size_t i = 0; i < traffic_.uavs.size(); ++i) {
       const UavState& u = traffic_.uavs[i];
-      max_speed = std::max({max_speed, u.speed_mps, paths_[i].end_speed_mps});
+      const FlightPath& path = paths_[i].path();
+      max_speed = std::max({max_speed, u.speed_mps, path.end_speed_mps});
       max_vertical_speed = std::max({max_vertical_speed, std::abs(u.vertical_speed_mps),
-                                     std::abs(paths_[i].vertical_speed_mps)});
+                                     std::abs(path.vertical_speed_mps)});
     }
     SeparationParams reach = sep;
     reach.radius_m += 2.0 * max_speed * dt + kBroadPhaseMarginM;

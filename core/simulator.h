@@ -156,7 +156,7 @@ class Simulator {
   std::vector<double> commanded_track_deg_;
   std::vector<double> commanded_speed_mps_;
   std::vector<std::optional<double>> commanded_vertical_speed_mps_;
-  std::vector<FlightPath> paths_;  // scratch, reused every step
+  std::vector<FlightPathEval> paths_;  // scratch, reused every step
   // Per UAV: navigating its route (1) or holding an advisory (0); advised at least once;
   // when its last conflict's CPA is predicted and when it was last seen off route; path
   // flown and route progress made.

@@ -19,6 +19,16 @@ TEST(AnglesTest, WrapDeg360) {
   const double w = WrapDeg360(-1e-15);
   EXPECT_GE(w, 0.0);
   EXPECT_LT(w, 360.0);
+  // Within one turn either way it skips fmod: the same bits as through it, zero signs too.
+  for (double a : {-360.0, -359.999999, -180.0, -1e-300, -0.0, 0.0, 1e-300, 179.5, 359.9999999,
+                   std::nextafter(360.0, 0.0), std::nextafter(-360.0, 0.0)}) {
+    double through = std::fmod(a, 360.0);
+    if (through < 0.0) through += 360.0;
+    if (through >= 360.0) through = 0.0;
+    const double got = WrapDeg360(a);
+    EXPECT_EQ(got, through) << a;
+    EXPECT_EQ(std::signbit(got), std::signbit(through)) << a;
+  }
 }
 
 TEST(AnglesTest, WrapDeg180) {

@@ -261,5 +261,106 @@ TEST(FlightPathTest, PassPairIsSymmetric) {
   }
 }
 
+// Random passages of turning, accelerating and climbing UAVs within reach of each other.
+struct RandomPair {
+  FlightPath a, b;
+};
+
+RandomPair RandomPassage(std::mt19937_64& rng, int trial) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  UavState ua = Uav(0.0, 0.0, 360.0 * unit(rng), 5.0 + 15.0 * unit(rng), 100.0);
+  UavState ub = Uav(1200.0 * unit(rng) - 600.0, 1200.0 * unit(rng) - 600.0, 360.0 * unit(rng),
+                    5.0 + 15.0 * unit(rng), 80.0 + 40.0 * unit(rng));
+  ub.vertical_speed_mps = trial % 3 == 0 ? 4.0 * unit(rng) - 2.0 : 0.0;
+  const double duration = trial % 4 == 0 ? 2.0 : 15.0 * unit(rng);
+  FlightCommand ca{ua.track_deg + 90.0 * unit(rng) - 45.0, ua.speed_mps, std::nullopt};
+  FlightCommand cb{ub.track_deg + 90.0 * unit(rng) - 45.0, ub.speed_mps, std::nullopt};
+  if (trial % 5 == 0) cb.speed_mps = ub.speed_mps + 3.0 * unit(rng) - 1.5;
+  if (trial % 7 == 0) ca.vertical_speed_mps = 2.0;
+  return {PlanFlight(ua, ca, {}, duration), PlanFlight(ub, cb, {}, duration)};
+}
+
+// What a caller that ranks separations capped at exact_below_m relies on: the same flags and
+// entries; below the cap the same minimum, when and where; at or above it, a minimum at or
+// above it. Over passages that come anywhere from inside the NMAC circle to far beyond the
+// cap, and caps on either side of the radius.
+TEST(FlightPathTest, ExactBelowKeepsEveryFlagAndTheMinimumBelowIt) {
+  std::mt19937_64 rng(19);
+  int shortcut_side = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const RandomPair pair = RandomPassage(rng, trial);
+    const SeparationParams params;
+    const double cap = trial % 2 == 0 ? params.radius_m + 30.0 : 100.0;
+    const PairPassage full = PassPair(pair.a, pair.b, params);
+    const PairPassage capped = PassPair(pair.a, pair.b, params, cap);
+    EXPECT_EQ(capped.los, full.los) << trial;
+    EXPECT_EQ(capped.nmac, full.nmac) << trial;
+    EXPECT_EQ(capped.los_entries, full.los_entries) << trial;
+    EXPECT_EQ(capped.nmac_entries, full.nmac_entries) << trial;
+    if (full.min_distance_m < cap) {
+      EXPECT_EQ(capped.min_distance_m, full.min_distance_m) << trial;
+      EXPECT_EQ(capped.t_min_s, full.t_min_s) << trial;
+    } else {
+      EXPECT_GE(capped.min_distance_m, cap) << trial;
+      ++shortcut_side;
+    }
+  }
+  // Both sides of the cap were exercised.
+  EXPECT_GT(shortcut_side, 100);
+  EXPECT_LT(shortcut_side, 3900);
+}
+
+// A path evaluated once gives what the FlightPath functions give, bit for bit.
+TEST(FlightPathTest, EvaluatedPathsGiveTheSameNumbers) {
+  std::mt19937_64 rng(23);
+  for (int trial = 0; trial < 500; ++trial) {
+    const RandomPair pair = RandomPassage(rng, trial);
+    const FlightPathEval ea(pair.a), eb(pair.b);
+    EXPECT_EQ(PassPair(ea, eb, {}), PassPair(pair.a, pair.b, {})) << trial;
+    EXPECT_EQ(PassPair(ea, eb, {}, 270.0), PassPair(pair.a, pair.b, {}, 270.0)) << trial;
+    const UavState x = EndState(UavState{}, ea), y = EndState(UavState{}, pair.a);
+    EXPECT_EQ(x.east_m, y.east_m) << trial;
+    EXPECT_EQ(x.north_m, y.north_m) << trial;
+    EXPECT_EQ(x.alt_m, y.alt_m) << trial;
+    EXPECT_EQ(x.track_deg, y.track_deg) << trial;
+    EXPECT_EQ(x.speed_mps, y.speed_mps) << trial;
+    for (double t : {0.0, 0.1, 0.5 * pair.a.duration_s, pair.a.duration_s}) {
+      EXPECT_EQ(ea.At(t), PositionAt(pair.a, t)) << trial;
+      EXPECT_EQ(ea.TrackAt(t), TrackAt(pair.a, t)) << trial;
+    }
+  }
+}
+
+// Evaluating a longer flight from a shorter one's evaluation (or anything else) changes no
+// bit: turns, speed changes that end after the shorter one and level-offs included.
+TEST(FlightPathTest, EvaluationTakenFromAnotherDurationGivesTheSameNumbers) {
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 500; ++trial) {
+    UavState u = Uav(100.0 * unit(rng), 100.0 * unit(rng), 360.0 * unit(rng),
+                     5.0 + 15.0 * unit(rng), 60.0 + 100.0 * unit(rng));
+    FlightCommand c{u.track_deg + 360.0 * unit(rng) - 180.0, u.speed_mps, std::nullopt};
+    if (trial % 3 == 0) c.speed_mps += 6.0 * unit(rng) - 3.0;
+    if (trial % 4 == 0) c.vertical_speed_mps = 10.0 * unit(rng) - 5.0;
+    const double short_s = 2.0, long_s = 2.0 + 13.0 * unit(rng);
+    const FlightPath shorter = PlanFlight(u, c, {}, short_s);
+    const FlightPath longer = PlanFlight(u, c, {}, long_s);
+    const FlightPathEval direct(longer);
+    const FlightPathEval from_short(longer, FlightPathEval(shorter));
+    const FlightPathEval from_other(longer, FlightPathEval(PlanFlight(u, c.track_deg, 45.0, 2.0)));
+    const FlightPath other = PlanFlight(Uav(300.0, 0.0, 270.0, 12.0), 250.0, 90.0, long_s);
+    for (const FlightPathEval* e : {&from_short, &from_other}) {
+      EXPECT_EQ(PassPair(*e, FlightPathEval(other), {}), PassPair(direct, FlightPathEval(other), {}))
+          << trial;
+      for (double t : {0.0, 0.3, 1.0, 2.5, long_s}) {
+        EXPECT_EQ(e->At(t), direct.At(t)) << trial << " t=" << t;
+        EXPECT_EQ(e->TrackAt(t), direct.TrackAt(t)) << trial;
+        EXPECT_EQ(e->AltAt(t), direct.AltAt(t)) << trial;
+      }
+      EXPECT_EQ(e->path(), longer) << trial;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace uavcr
