@@ -43,10 +43,6 @@ Sample MakeSample(const FlightPathEval& a, const FlightPathEval& b, double t_s,
   return s;
 }
 
-Sample SampleAt(const FlightPathEval& a, const FlightPathEval& b, double t_s) {
-  return MakeSample(a, b, t_s, a.At(t_s), b.At(t_s));
-}
-
 // Positions along a turn at equal steps of time from `from` (the position at t0_s), for the
 // sub-steps of an arc piece: on the arc p(t) = c + (v/w) (-cos psi, sin psi), so each step
 // rotates that radius vector by w step. Two sines and cosines for the piece instead of two per
@@ -120,17 +116,18 @@ struct VolumeTally {
 // endpoint is inside or when the clipped minimum is below the radius; it is a new entry unless
 // it starts inside. Deciding the endpoints by their samples alone means a stretch crossing a
 // segment boundary is seen as one stretch from both sides.
-void Tally(const Sample& s0, const Sample& s1, const Volume& v, VolumeTally* tally) {
+// `below` says whether the clipped minimum is below the radius, computed only if needed.
+template <typename Below>
+void Tally(const Sample& s0, const Sample& s1, const Volume& v, Below below, VolumeTally* tally) {
   const bool in0 = Inside(s0, v);
-  bool some = in0 || Inside(s1, v);
-  if (!some) {
-    double d = 0.0, t = 0.0;
-    some = SegmentMinimum(s0, s1, v, &d, &t) && d < v.radius_m;
-  }
+  const bool some = in0 || Inside(s1, v) || below();
   if (!some) return;
   tally->any = true;
   if (!in0) ++tally->entries;
 }
+
+// Rounding between the windows of two nested volumes (m).
+constexpr double kNestedSlackM = 1e-6;
 
 // Sub-steps of an arc piece of tau seconds: (tau / n)^2 / 8 * acceleration <= tol / 2.
 int ArcSubsteps(double tau_s, double acceleration_mps2) {
@@ -176,7 +173,9 @@ FlightPathEval::FlightPathEval(const FlightPath& p, const FlightPathEval& like) 
 }
 
 Eigen::Vector2d FlightPathEval::At(double t_s) const {
-  if (t_s <= turn_s_) return Arc(t_s);
+  // Pieces of a passage end where turns do: the turn's end is known already.
+  if (t_s == turn_s_) return turn_end_m_;
+  if (t_s < turn_s_) return Arc(t_s);
   if (!accelerating_) return turn_end_m_ + velocity_mps_ * (t_s - turn_s_);
   const double tau = t_s - turn_s_;
   if (tau <= accel_s_) return turn_end_m_ + direction_ * Along(tau);
@@ -302,6 +301,8 @@ PairPassage PassPair(const FlightPathEval& ea, const FlightPathEval& eb,
     out.min_distance_m = prev.distance_m;
   }
   VolumeTally los_tally{Inside(prev, los), 0};
+  const bool nmac_inside_los = params.nmac_radius_m <= params.radius_m &&
+                               params.nmac_half_height_m <= params.half_height_m;
   VolumeTally nmac_tally{Inside(prev, nmac), 0};
 
   // Pieces between the two turn ends; on each, every UAV is either turning or straight. Speed
@@ -348,12 +349,17 @@ PairPassage PassPair(const FlightPathEval& ea, const FlightPathEval& eb,
       }
     }
     int n = ArcSubsteps(tau, acceleration);
+    // Where the UAVs are at the piece's end, once known.
+    bool end_known = false;
+    Eigen::Vector2d end_a{0.0, 0.0}, end_b{0.0, 0.0};
     if (n > 1 && exact_below_m < kInf) {
       // From the piece's ends: the distance changes at most at the summed speeds, so it stays
       // above (d0 + d1 - (v_a + v_b) tau) / 2, and so does the chord between the ends. Beyond
       // the radius and exact_below_m one chord decides the piece as well as the sub-steps.
-      const Sample end_sample = SampleAt(ea, eb, end);  // at k = n below, the same bits
-      const double lower = 0.5 * (prev.distance_m + end_sample.distance_m -
+      end_a = ea.At(end);
+      end_b = eb.At(end);
+      end_known = true;
+      const double lower = 0.5 * (prev.distance_m + (end_b - end_a).norm() -
                                   (ea.MaxSpeedMps() + eb.MaxSpeedMps()) * tau);
       if (lower >= std::max(exact_below_m, params.radius_m)) n = 1;
     }
@@ -366,16 +372,31 @@ PairPassage PassPair(const FlightPathEval& ea, const FlightPathEval& eb,
     for (int k = 1; k <= n; ++k) {
       // The piece's end exactly, where the next piece (and the next passage) starts.
       const double t = k == n ? end : piece_start + tau * k / n;
-      at_a = k < n && arc_a ? steps_a.Next() : ea.At(t);
-      at_b = k < n && arc_b ? steps_b.Next() : eb.At(t);
+      if (k == n && end_known) {
+        at_a = end_a;
+        at_b = end_b;
+      } else {
+        at_a = k < n && arc_a ? steps_a.Next() : ea.At(t);
+        at_b = k < n && arc_b ? steps_b.Next() : eb.At(t);
+      }
       const Sample next = MakeSample(ea, eb, t, at_a, at_b);
       double d = 0.0, t_min = 0.0;
-      if (SegmentMinimum(prev, next, los, &d, &t_min) && d < out.min_distance_m) {
+      const bool overlaps = SegmentMinimum(prev, next, los, &d, &t_min);
+      if (overlaps && d < out.min_distance_m) {
         out.min_distance_m = d;
         out.t_min_s = t_min;
       }
-      Tally(prev, next, los, &los_tally);
-      Tally(prev, next, nmac, &nmac_tally);
+      Tally(prev, next, los, [&] { return overlaps && d < los.radius_m; }, &los_tally);
+      // The NMAC volume lies inside the LoS one, so its clipped minimum is at least the LoS
+      // one's (the slack covers rounding): only a segment that comes that close is looked at.
+      Tally(
+          prev, next, nmac,
+          [&] {
+            if (nmac_inside_los && !(overlaps && d < nmac.radius_m + kNestedSlackM)) return false;
+            double dn = 0.0, tn = 0.0;
+            return SegmentMinimum(prev, next, nmac, &dn, &tn) && dn < nmac.radius_m;
+          },
+          &nmac_tally);
       prev = next;
     }
     piece_start = end;
