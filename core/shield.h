@@ -63,7 +63,7 @@
 // detail (PassPair's exact_below_m). None of these changes a verdict: beyond that distance
 // no pair loses separation and the ranking caps the separation there. Outcomes are computed
 // once, on first use, and plans are flown when first needed. Measured (BM_Shield,
-// BM_ShieldCheck): a kept proposal costs about 1 us per UAV; a search 20-200 us for 2-8
+// BM_ShieldCheck): a kept proposal costs about 0.4 us per UAV; a search 13-55 us for 2-8
 // UAVs.
 //
 // Only the first decision of the chosen plan is sent (the next request re-plans): an action
