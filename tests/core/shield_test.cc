@@ -583,5 +583,61 @@ TEST(ShieldTest, ClustersOnSeveralThreadsGiveTheSequentialVerdict) {
   }
 }
 
+// The shortcuts that spare the check its passages (straight closest approach less drift,
+// boxes, sample bounds, exact_below_m) must never drop a close pair. With the inner policy
+// "none" every UAV holds its track, so a kept UAV far from every changed one is predicted
+// against straight flights only: its predicted minimum must be the brute-force minimum of
+// PassPair against every other UAV of the snapshot, bit for bit below the cap, and at least
+// the cap otherwise.
+TEST(ShieldTest, KeptProposalsPredictTheBruteForceMinimum) {
+  SeparationParams sep = Standard();
+  sep.lookahead_s = 20.0;
+  const ShieldOptions options;
+  const double cap = sep.radius_m + options.comfort_margin_m;
+  const ShieldPolicy shield(std::make_shared<NonePolicy>(), options);
+  int checked = 0, below_cap = 0;
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    CityParams city;
+    city.uavs = 600;
+    city.side_m = 20000.0;
+    const Traffic t = GenerateCityTraffic(city, seed);
+    const ConflictGraph g = BuildConflictGraph(t, sep);
+    const Decision d = shield.Decide(g, t);
+    std::vector<FlightPath> straight;
+    for (const UavState& u : t.uavs) {
+      straight.push_back(PlanFlight(u, FlightCommand{u.track_deg, u.speed_mps, std::nullopt},
+                                    FlightLimits{}, options.horizon_s));
+    }
+    for (int i = 0; i < t.size(); ++i) {
+      if (!d.uavs[i].advised || d.uavs[i].shield_changed) continue;
+      // Beyond the reach of every changed UAV (the paper set's plans: under 1 km).
+      bool far = true;
+      for (int j = 0; j < t.size() && far; ++j) {
+        far = !d.uavs[j].shield_changed ||
+              std::hypot(t.uavs[j].east_m - t.uavs[i].east_m,
+                         t.uavs[j].north_m - t.uavs[i].north_m) > 1500.0;
+      }
+      if (!far) continue;
+      double brute = std::numeric_limits<double>::infinity();
+      for (int j = 0; j < t.size(); ++j) {
+        if (j != i) brute = std::min(brute, PassPair(straight[i], straight[j], sep).min_distance_m);
+      }
+      ASSERT_TRUE(d.uavs[i].predicted_min_separation_m.has_value()) << i;
+      const double predicted = *d.uavs[i].predicted_min_separation_m;
+      ++checked;
+      if (brute < cap) {
+        ++below_cap;
+        EXPECT_EQ(predicted, brute) << "seed " << seed << " uav " << i;
+      } else {
+        EXPECT_GE(predicted, cap) << "seed " << seed << " uav " << i;
+      }
+    }
+  }
+  // Both sides of the cap were looked at.
+  EXPECT_GT(checked, 100);
+  EXPECT_GT(below_cap, 20);
+  EXPECT_LT(below_cap, checked);
+}
+
 }  // namespace
 }  // namespace uavcr
