@@ -521,6 +521,24 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
   s_.local_of.assign(n, -1);
   s_.min_sep_m.assign(n, kInf);
   s_.beliefs.Reset(slots_, o_.decision_interval_s, o_.horizon_s);
+  // The track of any plan of an advised UAV stays within theta(t) of its current track: the
+  // proposal's change, or during decision interval j the set's largest turn j + 1 times (at
+  // most max_turns times), never more than 180 deg. Its velocity then differs from the
+  // straight one by at most 2 v sin(theta(t) / 2), plus |speed - v| for a speed change, so
+  // its path drifts from the straight one by at most the integral of that over the horizon.
+  // Per interval j (the last, j = max_turns, lasting to the horizon): its length within the
+  // horizon and the discrete plans' 2 sin(theta / 2).
+  const int turns = o_.max_turns;
+  double length_s[kMaxTurnsLimit + 1];
+  double chord[kMaxTurnsLimit + 1];
+  for (int j = 0; j <= turns; ++j) {
+    const double from = j * o_.decision_interval_s;
+    const double to = j < turns ? std::min(from + o_.decision_interval_s, o_.horizon_s) : o_.horizon_s;
+    length_s[j] = std::max(0.0, to - from);
+    const double theta_deg =
+        std::min(180.0, actions_.max_track_change_deg() * std::min(j + 1, turns));
+    chord[j] = 2.0 * std::sin(0.5 * theta_deg * kDegToRad);
+  }
   double max_deviation_m = 0.0;
   for (int i = 0; i < n; ++i) {
     const UavState& u = traffic_.uavs[i];
@@ -529,17 +547,14 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
     if (!advised) continue;
     s_.involved[i] = true;
     ++advised_;
-    // A path whose track stays within theta of the straight one drifts from it by at most
-    // 2 v t sin(theta / 2): the velocity difference never exceeds 2 v sin(theta / 2).
-    const double proposal_deg =
-        std::abs(AngleDiffDeg(decision_.uavs[i].target_track_deg, u.track_deg));
-    // A speed change adds at most |speed - v| to that difference.
-    const double theta_deg =
-        std::min(180.0, std::max(proposal_deg, actions_.max_track_change_deg() * o_.max_turns));
+    const double proposal_deg = std::min(
+        180.0, std::abs(AngleDiffDeg(decision_.uavs[i].target_track_deg, u.track_deg)));
+    const double proposal_chord = 2.0 * std::sin(0.5 * proposal_deg * kDegToRad);
+    double turning_s = 0.0;  // the integral of 2 sin(theta(t) / 2)
+    for (int j = 0; j <= turns; ++j) turning_s += std::max(chord[j], proposal_chord) * length_s[j];
     const double dv = std::max(std::abs(s_.belief_cmd[i].speed_mps - u.speed_mps),
                                actions_.max_speed_change_mps() * o_.max_turns);
-    const double d = 2.0 * u.speed_mps * o_.horizon_s * std::sin(0.5 * theta_deg * kDegToRad) +
-                     dv * o_.horizon_s;
+    const double d = u.speed_mps * turning_s + dv * o_.horizon_s;
     if (std::isfinite(d)) max_deviation_m = std::max(max_deviation_m, d);
   }
   // Two plans drift at most 2 max_deviation apart from the straight paths, so a pair whose
