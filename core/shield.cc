@@ -471,7 +471,8 @@ class Run {
   int Plan(int u, int pu);
   // How far UAV i's belief can take it from the straight path of its current state over the
   // horizon: its velocity differs from the straight one by at most s theta + |dv| (s its
-  // largest speed, theta the track change in radians, dv the speed change).
+  // largest speed, theta the track change in radians, dv the speed change). Looser than
+  // Prepare's 2 sin(theta / 2), but it is asked for every pair checked, and needs no sine.
   double Drift(int i) const {
     const UavState& u = traffic_.uavs[i];
     const FlightCommand& c = s_.belief_cmd[i];
