@@ -84,16 +84,30 @@ bool Wanted(const std::vector<bool>* involved, int i, int j) {
   return involved == nullptr || (*involved)[i] || (*involved)[j];
 }
 
+// The pair (i, j) is tested against radius_m + extra[i] + extra[j] (extra null: radius_m).
+double PairRadius(double r, const std::vector<double>* extra, int i, int j) {
+  return extra == nullptr ? r : r + (*extra)[i] + (*extra)[j];
+}
+
+PairGeometry ComputeWithin(const Kinematics& a, const Kinematics& b, const SeparationParams& params,
+                           const std::vector<double>* extra, int i, int j) {
+  if (extra == nullptr) return ComputePair(a, b, params);
+  SeparationParams p = params;
+  p.radius_m = PairRadius(params.radius_m, extra, i, j);
+  return ComputePair(a, b, p);
+}
+
 // All pairs of the active UAVs only (the grid's fallback).
 void ActivePairs(const Workspace& ws, const SeparationParams& params, Mode mode,
-                 const std::vector<bool>* involved, std::vector<Conflict>& out) {
+                 const std::vector<bool>* involved, const std::vector<double>* extra,
+                 std::vector<Conflict>& out) {
   const int m = static_cast<int>(ws.active.size());
   for (int p = 0; p < m; ++p) {
     const int i = ws.active[p];
     for (int q = p + 1; q < m; ++q) {
       const int j = ws.active[q];
       if (!Wanted(involved, i, j)) continue;
-      const PairGeometry g = ComputePair(ws.kin[i], ws.kin[j], params);
+      const PairGeometry g = ComputeWithin(ws.kin[i], ws.kin[j], params, extra, i, j);
       if (Accept(g, mode)) out.push_back({i, j, g});
     }
   }
@@ -123,7 +137,8 @@ constexpr int kMaxCellsPerAxisLog2 = 16;
 constexpr double kMaxCellsPerAxis = double{1 << kMaxCellsPerAxisLog2};
 
 std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& params,
-                           double lookahead_s, Mode mode, const std::vector<bool>* involved) {
+                           double lookahead_s, Mode mode, const std::vector<bool>* involved,
+                           const std::vector<double>* extra = nullptr) {
   std::vector<Conflict> out;
   if (traffic.size() < 2) return out;
   Workspace& ws = ThreadWorkspace();
@@ -136,7 +151,11 @@ std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& param
 
   // Raw swept boxes and the scale of the coordinates, for the rounding margin.
   ws.box.resize(traffic.size());
-  double scale = r, max_side = 0.0;
+  double max_extra = 0.0;
+  if (extra != nullptr) {
+    for (int i : ws.active) max_extra = std::max(max_extra, (*extra)[i]);
+  }
+  double scale = r + 2.0 * max_extra;
   for (int i : ws.active) {
     const Kinematics& k = ws.kin[i];
     const double ex = k.east_m + k.v_east_mps * t;
@@ -147,16 +166,19 @@ std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& param
     b.y0 = std::min(k.north_m, ny);
     b.y1 = std::max(k.north_m, ny);
     scale = std::max({scale, std::abs(b.x0), std::abs(b.x1), std::abs(b.y0), std::abs(b.y1)});
-    max_side = std::max({max_side, b.x1 - b.x0, b.y1 - b.y0});
   }
   // Two paths that come within R of each other at some t in [0, T] have boxes within R on
-  // each axis: inflating each by R/2 makes them overlap. The margin covers rounding in the
-  // box corners and in ComputePair's window (errors of order ulp(scale), amplified by the
-  // square root near tangency to about 1e-8 scale).
-  const double inflate = 0.5 * r + 1e-6 * scale + 1e-3;
+  // each axis: inflating each by R/2 makes them overlap (with a reach of its own per UAV,
+  // each by R/2 plus its own extra). The margin covers rounding in the box corners and in
+  // ComputePair's window (errors of order ulp(scale), amplified by the square root near
+  // tangency to about 1e-8 scale).
+  const double base_inflate = 0.5 * r + 1e-6 * scale + 1e-3;
   double gx0 = HUGE_VAL, gy0 = HUGE_VAL, gx1 = -HUGE_VAL, gy1 = -HUGE_VAL;
+  double max_box = 0.0;
   for (int i : ws.active) {
     Box& b = ws.box[i];
+    const double inflate = extra == nullptr ? base_inflate : base_inflate + (*extra)[i];
+    max_box = std::max(max_box, std::max(b.x1 - b.x0, b.y1 - b.y0) + 2.0 * inflate);
     b.x0 -= inflate;
     b.x1 += inflate;
     b.y0 -= inflate;
@@ -168,10 +190,10 @@ std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& param
   }
   // Cells as large as the largest box, so a box covers at most 2 x 2 cells (smaller cells
   // measured slower at city density: more entries for fewer box tests).
-  double cell = max_side + 2.0 * inflate;
+  double cell = max_box;
   const double ext_x = gx1 - gx0, ext_y = gy1 - gy0;
   if (!std::isfinite(cell) || !std::isfinite(ext_x) || !std::isfinite(ext_y)) {
-    ActivePairs(ws, params, mode, involved, out);
+    ActivePairs(ws, params, mode, involved, extra, out);
     return out;
   }
   // Bound the grid: cells grow until each axis has at most 2^16 of them.
@@ -233,7 +255,7 @@ std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& param
         if (std::max(bi.cx0, bj.cx0) != cx || std::max(bi.cy0, bj.cy0) != cy) continue;
         const int i = std::min(boxes[p].index, boxes[q].index);
         const int j = std::max(boxes[p].index, boxes[q].index);
-        const PairGeometry g = ComputePair(ws.kin[i], ws.kin[j], params);
+        const PairGeometry g = ComputeWithin(ws.kin[i], ws.kin[j], params, extra, i, j);
         if (Accept(g, mode)) ws.found.push_back({i, j, g});
       }
     }
@@ -285,6 +307,30 @@ std::vector<Conflict> DetectConflictsInvolving(const Traffic& traffic,
                                 " flags for " + std::to_string(traffic.uavs.size()) + " UAVs");
   }
   return Grid(traffic, params, params.lookahead_s, Mode::kConflict, &involved);
+}
+
+std::vector<Conflict> DetectConflictsInvolving(const Traffic& traffic,
+                                               const std::vector<bool>& involved,
+                                               const std::vector<double>& extra_radius_m,
+                                               const SeparationParams& params) {
+  const auto fail = [](const std::string& what) {
+    throw std::invalid_argument("DetectConflictsInvolving: " + what);
+  };
+  if (involved.size() != traffic.uavs.size()) {
+    fail(std::to_string(involved.size()) + " flags for " + std::to_string(traffic.uavs.size()) +
+         " UAVs");
+  }
+  if (extra_radius_m.size() != traffic.uavs.size()) {
+    fail(std::to_string(extra_radius_m.size()) + " extra radii for " +
+         std::to_string(traffic.uavs.size()) + " UAVs");
+  }
+  for (size_t i = 0; i < extra_radius_m.size(); ++i) {
+    if (!(extra_radius_m[i] >= 0.0) || !std::isfinite(extra_radius_m[i])) {
+      fail("extra radius of UAV " + std::to_string(i) + " is " +
+           std::to_string(extra_radius_m[i]) + ", not finite and >= 0");
+    }
+  }
+  return Grid(traffic, params, params.lookahead_s, Mode::kConflict, &involved, &extra_radius_m);
 }
 
 std::vector<Conflict> DetectLos(const Traffic& traffic, const SeparationParams& params) {

@@ -30,6 +30,16 @@ std::vector<Conflict> DetectConflicts(const Traffic& traffic, const SeparationPa
 std::vector<Conflict> DetectConflictsInvolving(const Traffic& traffic,
                                                const std::vector<bool>& involved,
                                                const SeparationParams& params);
+// The same with a reach of its own per UAV: the pair (a, b), a < b, is a conflict when
+// ComputePair with radius params.radius_m + extra_radius_m[a] + extra_radius_m[b] (added in
+// that order) says so; one finite, non-negative extra per traffic index, else
+// std::invalid_argument. For a search around a few UAVs that may leave their straight paths
+// while the rest hold theirs (the shield), the pairs of a moving UAV with a fixed one need
+// only its own drift, not twice the largest.
+std::vector<Conflict> DetectConflictsInvolving(const Traffic& traffic,
+                                               const std::vector<bool>& involved,
+                                               const std::vector<double>& extra_radius_m,
+                                               const SeparationParams& params);
 
 // Pairs currently in loss of separation (PairGeometry::los), sorted by (a, b); broad phase
 // with zero look-ahead. Every LoS pair is also a conflict.
@@ -38,14 +48,15 @@ std::vector<Conflict> DetectLos(const Traffic& traffic, const SeparationParams& 
 std::vector<Conflict> DetectLosAllPairs(const Traffic& traffic, const SeparationParams& params);
 
 // Broad phase (DetectConflicts, DetectConflictsInvolving, DetectLos): every UAV's straight path
-// over [0, look-ahead] as a box inflated by R/2 (plus a rounding margin) in a uniform grid whose
-// cell is as large as the largest box, so each box covers at most 2 x 2 cells; a pair whose
-// boxes overlap is tested once, in the lowest cell the two boxes share. Cost is about
-// O(N + candidate pairs). The grid is bounded (at most 2^16 cells per axis, cells grow to fit
-// any extent), so huge extents cost time, never memory. UAVs with non-finite kinematics
-// never conflict (see ComputePair) and are left out; a non-finite box extent (e.g. infinite
-// look-ahead) falls back to all-pairs. Scratch buffers are thread-local and reused, so
-// calls from different threads are safe and repeated calls do not allocate once warm.
+// over [0, look-ahead] as a box inflated by R/2 (plus its extra radius, if any, and a rounding
+// margin) in a uniform grid whose cell is as large as the largest box, so each box covers at
+// most 2 x 2 cells; a pair whose boxes overlap is tested once, in the lowest cell the two
+// boxes share. Cost is about O(N + candidate pairs). The grid is bounded (at most 2^16 cells
+// per axis, cells grow to fit any extent), so huge extents cost time, never memory. UAVs with
+// non-finite kinematics never conflict (see ComputePair) and are left out; a non-finite box
+// extent (e.g. infinite look-ahead) falls back to all-pairs. Scratch buffers are thread-local
+// and reused, so calls from different threads are safe and repeated calls do not allocate
+// once warm.
 
 }  // namespace uavcr
 

@@ -102,8 +102,13 @@ class PlanStore {
   const double* altitudes(int p) const { return &altitude_[static_cast<size_t>(p) * samples_]; }
 
   // Flies plan p's commands (already in cmd(p)) from `start`, which must carry no id, so the
-  // states handed between pieces never allocate.
-  void Fly(int p, const UavState& start, const FlightLimits& limits) {
+  // states handed between pieces never allocate. With `from` (a flown plan from the same start
+  // whose first `common` commands are p's), the pieces of those decision intervals are taken
+  // from it: they are the same flights, bit for bit, and their trigonometry is most of a
+  // plan's cost (k turns of one action share k - 1 with k - 1 turns).
+  void Fly(int p, const UavState& start, const FlightLimits& limits, int from = -1,
+           int common = 0) {
+    if (from < 0 || !flown(from)) common = 0;
     const FlightCommand* c = cmd(p);
     int settle = slots_ - 1;
     while (settle > 0 && c[settle - 1] == c[slots_ - 1]) --settle;
@@ -127,10 +132,17 @@ class PlanStore {
     for (int j = 0; j < slots_; ++j) {
       pos[j] = state.position();
       alt[j] = state.alt_m;
-      if (j + 1 < slots_) seg[j] = FlightPathEval(PlanFlight(state, c[j], limits, dt_s_));
+      const bool shared = j < common;
+      if (j + 1 < slots_) {
+        seg[j] = shared ? this->seg(from, j) : FlightPathEval(PlanFlight(state, c[j], limits, dt_s_));
+      }
       if (j >= settle) {
-        const FlightPath flown = PlanFlight(state, c[j], limits, horizon_s_ - j * dt_s_);
-        tail[j] = j + 1 < slots_ ? FlightPathEval(flown, seg[j]) : FlightPathEval(flown);
+        if (shared && j >= settle_[from]) {
+          tail[j] = this->tail(from, j);
+        } else {
+          const FlightPath flown = PlanFlight(state, c[j], limits, horizon_s_ - j * dt_s_);
+          tail[j] = j + 1 < slots_ ? FlightPathEval(flown, seg[j]) : FlightPathEval(flown);
+        }
       }
       if (j + 1 < slots_) state = EndState(state, seg[j]);
     }
@@ -352,6 +364,7 @@ struct Scratch {
   std::vector<int> near_fill;
   std::vector<Outcome> near_outcome;      // per near entry: the proposal check's passage
   std::vector<double> near_floor_m;       // per near entry: the straight paths' closest approach
+  std::vector<double> drift_m;            // per UAV: how far its plans can leave its straight path
   std::vector<FlightCommand> belief_cmd;  // each UAV's held command as far as this call knows
   std::vector<FlightPathEval> belief_path;  // belief_cmd held from t = 0 (valid: belief_path_ok)
   std::vector<uint8_t> belief_path_ok;
@@ -371,6 +384,8 @@ struct Scratch {
   std::vector<uint8_t> changes;    // per plan: first command differs from the proposal
   std::vector<double> deviation_deg;
   std::vector<Action> first_action;
+  std::vector<int> prefix_plan;  // per plan: a plan of the same UAV sharing its first commands
+  std::vector<int> prefix_len;   // (local index, or -1) and how many
   std::vector<InternalPair> pairs;  // sorted by (v, u)
   std::vector<int> pairs_of_v;      // pairs with v == d are [pairs_of_v[d], pairs_of_v[d + 1])
   std::vector<Entry> entries;
@@ -540,7 +555,7 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
         std::min(180.0, actions_.max_track_change_deg() * std::min(j + 1, turns));
     chord[j] = 2.0 * std::sin(0.5 * theta_deg * kDegToRad);
   }
-  double max_deviation_m = 0.0;
+  s_.drift_m.assign(n, 0.0);
   for (int i = 0; i < n; ++i) {
     const UavState& u = traffic_.uavs[i];
     const bool advised = Advised(i);
@@ -556,13 +571,16 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
     const double dv = std::max(std::abs(s_.belief_cmd[i].speed_mps - u.speed_mps),
                                actions_.max_speed_change_mps() * o_.max_turns);
     const double d = u.speed_mps * turning_s + dv * o_.horizon_s;
-    if (std::isfinite(d)) max_deviation_m = std::max(max_deviation_m, d);
+    // Non-finite kinematics never conflict (core/detection.h), whatever the reach.
+    if (std::isfinite(d)) s_.drift_m[i] = d + 0.5 * kReachSlackM;
   }
-  // Two plans drift at most 2 max_deviation apart from the straight paths, so a pair whose
-  // straight paths stay beyond cap + 2 max_deviation can neither lose separation nor change
-  // the (capped) ranking: the broad phase with that radius finds every pair that matters.
+  // A UAV's plans drift at most drift_m from its straight path and every other UAV holds its
+  // belief, which is a plan of its own (or its straight path, unadvised), so a pair whose
+  // straight paths stay beyond cap + both drifts can neither lose separation nor change the
+  // (capped) ranking: the broad phase with that reach per pair finds every pair that matters.
+  // A moving UAV and a fixed one need only the moving one's drift.
   SeparationParams reach = sep_;
-  reach.radius_m = cap_m_ + 2.0 * max_deviation_m + kReachSlackM;
+  reach.radius_m = cap_m_;
   reach.lookahead_s = o_.horizon_s;
   // Vertical plans may close a vertical gap at up to twice the largest commanded rate.
   if (actions_.commands_vertical()) {
@@ -571,7 +589,8 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
       rate = std::max(rate, std::abs(a.vertical_speed_mps));
     reach.half_height_m += 2.0 * rate * o_.horizon_s + kReachSlackM;
   }
-  const std::vector<Conflict> near = DetectConflictsInvolving(traffic_, s_.involved, reach);
+  const std::vector<Conflict> near =
+      DetectConflictsInvolving(traffic_, s_.involved, s_.drift_m, reach);
   s_.near_begin.assign(n + 1, 0);
   for (const Conflict& c : near) {
     if (s_.involved[c.a]) ++s_.near_begin[c.a + 1];
@@ -725,6 +744,8 @@ void Run::BuildPlans() {
   s_.changes.clear();
   s_.deviation_deg.clear();
   s_.first_action.clear();
+  s_.prefix_plan.clear();
+  s_.prefix_len.clear();
   s_.commands.resize(slots_);
   FlightCommand* c = s_.commands.data();
   const int none = ActionIndex(Action::kNone);
@@ -738,17 +759,32 @@ void Run::BuildPlans() {
     const FlightCommand proposed = DecisionCommand(i);
     s_.plan_begin[u] = st.size();
     s_.plan_count[u] = 0;
-    const auto add = [&](Action first) {
+    // `parent`: the plan (local index) of k - 1 decisions of the same action, or -1.
+    const auto add = [&](Action first, int parent) {
       const int p = st.Add();
       std::copy(c, c + slots_, st.cmd(p));
       s_.changes.push_back(c[0] != proposed ? 1 : 0);
       s_.deviation_deg.push_back(
           std::abs(AngleDiffDeg(c[slots_ - 1].track_deg, uav.intended_track_deg)));
       s_.first_action.push_back(first);
+      // The longer common prefix of the parent's and the proposal's (plan 0's).
+      int best = -1, best_len = 0;
+      for (int q : {parent, s_.plan_count[u] > 0 ? 0 : -1}) {
+        if (q < 0) continue;
+        const FlightCommand* qc = st.cmd(s_.plan_begin[u] + q);
+        int len = 0;
+        while (len < slots_ && qc[len] == c[len]) ++len;
+        if (len > best_len) {
+          best = q;
+          best_len = len;
+        }
+      }
+      s_.prefix_plan.push_back(best);
+      s_.prefix_len.push_back(best_len);
       return s_.plan_count[u]++;
     };
     std::fill(c, c + slots_, proposed);
-    add(proposal.action);
+    add(proposal.action, -1);
     // Discrete plan q: hold (q = 0), then q = (k - 1) (A - 1) + r: k decisions of the r-th
     // action other than NONE, then NONE.
     for (int pass = 0; pass < 2; ++pass) {
@@ -770,8 +806,10 @@ void Run::BuildPlans() {
         }
         const bool unchanged_first = c[0] == proposed;
         if (unchanged_first != (pass == 0)) continue;
+        const int parent =
+            k >= 2 ? s_.discrete_plan[static_cast<size_t>(u) * discrete + q - others] : -1;
         s_.discrete_plan[static_cast<size_t>(u) * discrete + q] =
-            same ? 0 : add(static_cast<Action>(a));
+            same ? 0 : add(static_cast<Action>(a), parent);
       }
     }
   }
@@ -836,7 +874,9 @@ void Run::BuildTables() {
 int Run::Plan(int u, int pu) {
   const int g = s_.plan_begin[u] + pu;
   if (!s_.plans.flown(g)) {
-    s_.plans.Fly(g, Bare(traffic_.uavs[s_.members[u]]), limits_);
+    const int from = s_.prefix_plan[g];
+    s_.plans.Fly(g, Bare(traffic_.uavs[s_.members[u]]), limits_,
+                 from < 0 ? -1 : s_.plan_begin[u] + from, s_.prefix_len[g]);
   }
   return g;
 }

@@ -13,9 +13,9 @@
 // decision times 0, 2, 4, ... s; each pair's passage over every piece comes from PassPair, in
 // continuous time. The traffic looked at is every UAV whose straight path comes within reach
 // of an advised UAV over the horizon: the grid broad phase of core/detection.h
-// (DetectConflictsInvolving), its radius enlarged by the largest drift any plan can make from
-// the straight path, so that pairs outside it can neither lose separation nor change the
-// ranking below. Not only the component.
+// (DetectConflictsInvolving), the radius of each pair enlarged by how far the plans of each of
+// its advised UAVs can drift from their straight paths, so that pairs outside it can neither
+// lose separation nor change the ranking below. Not only the component.
 //
 // A pair "loses separation" when it is predicted to enter the LoS volume after t = 0 or to
 // come inside the NMAC volume. A pair already in LoS counts only if it leaves and re-enters:
@@ -63,7 +63,7 @@
 // detail (PassPair's exact_below_m). None of these changes a verdict: beyond that distance
 // no pair loses separation and the ranking caps the separation there. Outcomes are computed
 // once, on first use, and plans are flown when first needed. Measured (BM_Shield,
-// BM_ShieldCheck): a kept proposal costs about 0.4 us per UAV; a search 13-55 us for 2-8
+// BM_ShieldCheck): a kept proposal costs about 0.4 us per UAV; a search 12-50 us for 2-8
 // UAVs.
 //
 // Only the first decision of the chosen plan is sent (the next request re-plans): an action

@@ -288,6 +288,51 @@ TEST(DetectionTest, InvolvingEqualsFilteredAllPairs) {
                std::invalid_argument);
 }
 
+// A reach of its own per UAV: each pair with a flagged UAV is decided by ComputePair with the
+// radius plus both UAVs' extras, exactly as the all-pairs reference with that radius decides
+// it; unflagged UAVs with a large extra (the grid's cell follows the largest box) change
+// nothing; bad extras are refused.
+TEST(DetectionTest, InvolvingWithExtraRadiiEqualsPerPairReference) {
+  const Traffic t = RandomTraffic(1500, 8000, 15, true, 43);
+  const int n = t.size();
+  std::vector<bool> involved(n, false);
+  std::vector<double> extra(n, 0.0);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> reach(0.0, 600.0);
+  for (int i = 0; i < n; ++i) {
+    involved[i] = i % 29 == 0;
+    extra[i] = involved[i] || i % 5 == 0 ? reach(rng) : 0.0;
+  }
+  SeparationParams p = WithLookahead(15);
+  p.radius_m = 270.0;
+  std::vector<Conflict> want;
+  size_t beyond_plain = 0;  // found only thanks to the extras
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      if (!involved[a] && !involved[b]) continue;
+      SeparationParams pair = p;
+      pair.radius_m = p.radius_m + extra[a] + extra[b];  // in that order, as documented
+      const PairGeometry g = ComputePair(t.uavs[a], t.uavs[b], pair);
+      if (!g.conflict) continue;
+      want.push_back({a, b, g});
+      if (!ComputePair(t.uavs[a], t.uavs[b], p).conflict) ++beyond_plain;
+    }
+  }
+  EXPECT_GT(beyond_plain, 100u);
+  ExpectSameConflicts(DetectConflictsInvolving(t, involved, extra, p), want, "extra radii");
+  // Zero extras are the plain call.
+  ExpectSameConflicts(DetectConflictsInvolving(t, involved, std::vector<double>(n, 0.0), p),
+                      DetectConflictsInvolving(t, involved, p), "zero extras");
+  for (double bad : {-1.0, std::numeric_limits<double>::quiet_NaN(),
+                     std::numeric_limits<double>::infinity()}) {
+    std::vector<double> e = extra;
+    e[3] = bad;
+    EXPECT_THROW(DetectConflictsInvolving(t, involved, e, p), std::invalid_argument) << bad;
+  }
+  EXPECT_THROW(DetectConflictsInvolving(t, involved, std::vector<double>(n - 1, 0.0), p),
+               std::invalid_argument);
+}
+
 // --- City traffic ------------------------------------------------------------------------
 
 TEST(CityTrafficTest, SeededAndWithinItsRanges) {
