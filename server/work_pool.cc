@@ -6,7 +6,12 @@
 namespace uavcr::server {
 
 WorkPool::WorkPool(int threads) {
-  for (int i = 0; i < std::max(1, threads); ++i) threads_.emplace_back([this] { Run(); });
+  const int n = std::max(1, threads);
+  {
+    MutexLock lock(&mu_);
+    handed_.resize(n);
+  }
+  for (int i = 0; i < n; ++i) threads_.emplace_back([this, i] { Run(i); });
 }
 
 WorkPool::~WorkPool() { Stop(); }
@@ -15,7 +20,12 @@ void WorkPool::Submit(std::function<void()> task) {
   {
     MutexLock lock(&mu_);
     if (!stop_) {
-      queue_.push_back(std::move(task));
+      if (idle_.empty()) {
+        queue_.push_back(std::move(task));
+      } else {
+        handed_[idle_.back()] = std::move(task);
+        idle_.pop_back();
+      }
       return;
     }
   }
@@ -32,15 +42,34 @@ void WorkPool::Stop() {
   }
 }
 
-void WorkPool::Run() {
+int WorkPool::idle() const {
+  MutexLock lock(&mu_);
+  return static_cast<int>(idle_.size());
+}
+
+void WorkPool::Run(int worker) {
   while (true) {
     std::function<void()> task;
     {
       MutexLock lock(&mu_);
-      mu_.Await([this]() UAVCR_NO_THREAD_SAFETY_ANALYSIS { return TaskOrStopLocked(); });
-      if (queue_.empty()) return;  // stopping, nothing left
-      task = std::move(queue_.front());
-      queue_.pop_front();
+      if (queue_.empty()) {
+        idle_.push_back(worker);
+        mu_.Await([this, worker]() UAVCR_NO_THREAD_SAFETY_ANALYSIS {
+          return stop_ || handed_[worker] != nullptr;
+        });
+        if (handed_[worker] != nullptr) {
+          task = std::move(handed_[worker]);
+          handed_[worker] = nullptr;
+        } else {
+          // Stopping with nothing handed over: leave the idle list, run what is queued.
+          idle_.erase(std::find(idle_.begin(), idle_.end(), worker));
+          if (queue_.empty()) return;
+        }
+      }
+      if (!task) {
+        task = std::move(queue_.front());
+        queue_.pop_front();
+      }
     }
     task();
   }

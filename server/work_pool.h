@@ -1,6 +1,12 @@
 // A fixed pool of worker threads for the work that should not run on gRPC's own threads:
-// large snapshots (server/advisory_service.h). Tasks run in submission order, each on one
+// large snapshots (server/advisory_service.h). Tasks start in submission order, each on one
 // of the pool's threads.
+//
+// A task goes to the worker that became idle last, not to whichever wakes first: at low load
+// (one request at a time) the same thread takes every request, and its thread-local scratch
+// (the shield's plans and outcome tables, a few MB for a city snapshot) stays warm in its
+// core's caches. Measured with a 1,000-UAV city snapshot at concurrency 1: the shield stage
+// took 2.17 ms with the tasks spread over two workers, 2.0 ms on one.
 //
 // Thread safety: Submit from any thread; Stop (or the destructor) from one thread, after
 // which Submit runs the task on the caller's thread.
@@ -30,13 +36,17 @@ class WorkPool {
   void Stop() ABSL_LOCKS_EXCLUDED(mu_);
 
   int threads() const { return static_cast<int>(threads_.size()); }
+  // Workers waiting for a task.
+  int idle() const ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
-  void Run() ABSL_LOCKS_EXCLUDED(mu_);
-  bool TaskOrStopLocked() const ABSL_SHARED_LOCKS_REQUIRED(mu_) { return stop_ || !queue_.empty(); }
+  void Run(int worker) ABSL_LOCKS_EXCLUDED(mu_);
 
-  Mutex mu_;
+  mutable Mutex mu_;
+  // Tasks no idle worker was there for; empty while a worker is idle.
   std::deque<std::function<void()>> queue_ ABSL_GUARDED_BY(mu_);
+  std::vector<int> idle_ ABSL_GUARDED_BY(mu_);  // idle workers, the last to become idle last
+  std::vector<std::function<void()>> handed_ ABSL_GUARDED_BY(mu_);  // per worker: its next task
   bool stop_ ABSL_GUARDED_BY(mu_) = false;
   std::vector<std::thread> threads_;  // set by the constructor, joined by Stop
 };

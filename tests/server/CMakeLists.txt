@@ -18,7 +18,8 @@ set(UAVCR_SERVER_TEST_SOURCES
   model_registry_test.cc
   model_source_test.cc
   tls_test.cc
-  validate_test.cc)
+  validate_test.cc
+  work_pool_test.cc)
 set(UAVCR_SERVER_TEST_LIBS uavcr::server uavcr::test_server uavcr::test_process
     uavcr::test_models)
 uavcr_add_test(server_test SOURCES ${UAVCR_SERVER_TEST_SOURCES} LIBS ${UAVCR_SERVER_TEST_LIBS})
