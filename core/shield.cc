@@ -572,7 +572,7 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
                                actions_.max_speed_change_mps() * o_.max_turns);
     const double d = u.speed_mps * turning_s + dv * o_.horizon_s;
     // Non-finite kinematics never conflict (core/detection.h), whatever the reach.
-    if (std::isfinite(d)) s_.drift_m[i] = d + 0.5 * kReachSlackM;
+    if (std::isfinite(d)) s_.drift_m[i] = d + 0.5 * kReachSlackM + o_.extra_reach_m;
   }
   // A UAV's plans drift at most drift_m from its straight path and every other UAV holds its
   // belief, which is a plan of its own (or its straight path, unadvised), so a pair whose
@@ -1169,6 +1169,9 @@ ShieldPolicy::ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions op
   }
   if (o.search_budget < 1) {
     fail("search_budget=" + std::to_string(o.search_budget) + " must be positive");
+  }
+  if (!(o.extra_reach_m >= 0.0) || !std::isfinite(o.extra_reach_m)) {
+    fail("extra_reach_m=" + std::to_string(o.extra_reach_m) + " must be finite, >= 0");
   }
   if (!(o.comfort_margin_m >= 0.0) || !std::isfinite(o.comfort_margin_m)) {
     fail("comfort_margin_m=" + std::to_string(o.comfort_margin_m) + " must be finite, >= 0");

@@ -130,6 +130,10 @@ struct ShieldOptions {
   double comfort_margin_m = 30.0;
   double decision_interval_s = kDecisionIntervalS;
   double yaw_rate_deg_per_s = kMaxYawRateDegPerS;
+  // Added to each advised UAV's reach in the broad phase (see Prediction). The drift bound
+  // already suffices, so no verdict changes with it; it exists so that a test can check that
+  // claim against a wider look (a reach too small would drop traffic that matters).
+  double extra_reach_m = 0.0;
 };
 
 // Verify spreads clusters over a runner only when this many advised UAVs or more are in the
@@ -141,7 +145,7 @@ class ShieldPolicy final : public Policy {
  public:
   // Throws std::invalid_argument for a null inner policy or unusable options (non-positive
   // times, yaw rate or budget, max_turns outside [1, 12], a horizon not beyond
-  // max_turns - 1 decisions, a negative margin).
+  // max_turns - 1 decisions, a negative margin or extra reach).
   ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions options = {});
 
   // The inner policy's name + "+shield", e.g. "dgn+shield".

@@ -583,6 +583,48 @@ TEST(ShieldTest, ClustersOnSeveralThreadsGiveTheSequentialVerdict) {
   }
 }
 
+// The broad phase's reach (each advised UAV's drift bound) must take in every UAV that can
+// matter: looking 600 m further around every advised UAV changes no verdict, for every
+// built-in set, on city snapshots where the shield changes many proposals. Predicted minima
+// are compared below the cap only (beyond it a value at least the cap is all they promise).
+TEST(ShieldTest, AWiderReachChangesNoVerdict) {
+  SeparationParams sep = Standard();
+  sep.lookahead_s = 20.0;
+  ShieldOptions wide;
+  wide.extra_reach_m = 600.0;
+  const double cap = sep.radius_m + ShieldOptions{}.comfort_margin_m;
+  const auto capped = [cap](Decision d) {
+    for (UavDecision& u : d.uavs) {
+      if (u.predicted_min_separation_m) {
+        u.predicted_min_separation_m = std::min(*u.predicted_min_separation_m, cap);
+      }
+    }
+    return d;
+  };
+  for (const char* set_name : {"paper", "turns15_45", "paper_speed", "paper_climb"}) {
+    const auto inner =
+        std::make_shared<MvpPolicy>(MvpOptions{.actions = *ActionSet::Builtin(set_name)});
+    const ShieldPolicy shield(inner);
+    const ShieldPolicy wider(inner, wide);
+    int changed = 0;
+    for (uint64_t seed : {1u, 2u}) {
+      CityParams city;
+      city.uavs = 600;
+      city.side_m = 12000.0;
+      const Traffic t = GenerateCityTraffic(city, seed);
+      const ConflictGraph g = BuildConflictGraph(t, sep);
+      const Decision want = shield.Decide(g, t);
+      for (const UavDecision& u : want.uavs) changed += u.shield_changed ? 1 : 0;
+      ExpectSameBits(capped(want), capped(wider.Decide(g, t)),
+                     std::string(set_name) + " seed " + std::to_string(seed));
+    }
+    EXPECT_GT(changed, 20) << set_name;
+  }
+  ShieldOptions bad;
+  bad.extra_reach_m = -1.0;
+  EXPECT_THROW(ShieldPolicy(std::make_shared<NonePolicy>(), bad), std::invalid_argument);
+}
+
 // The shortcuts that spare the check its passages (straight closest approach less drift,
 // boxes, sample bounds, exact_below_m) must never drop a close pair. With the inner policy
 // "none" every UAV holds its track, so a kept UAV far from every changed one is predicted
