@@ -30,7 +30,7 @@
 #   UAVCR_FUZZ_SECONDS   seconds per fuzz target (default 30)
 #   UAVCR_FUZZ_SEED      libFuzzer -seed, fixed so that CI runs repeat (default 1)
 #   UAVCR_TSAN_PATTERN   ctest -R pattern of the tsan phase (default
-#                        Swap|Registry|ForkJoin|Clusters|ShieldThreads)
+#                        Swap|Registry|ForkJoin|Clusters|ShieldThreads|WorkPool)
 #
 # The sanitizer builds configure with UAVCR_WITH_TORCH=OFF: no phase needs a torch target,
 # and Debian's LibTorch is not instrumented.
@@ -39,7 +39,7 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 prefix="${UAVCR_HARDENING_DIR:-$repo/build}"
 jobs="${UAVCR_JOBS:-$(nproc)}"
 fuzz_seconds="${UAVCR_FUZZ_SECONDS:-30}"
-tsan_pattern="${UAVCR_TSAN_PATTERN:-Swap|Registry|ForkJoin|Clusters|ShieldThreads}"
+tsan_pattern="${UAVCR_TSAN_PATTERN:-Swap|Registry|ForkJoin|Clusters|ShieldThreads|WorkPool}"
 default_cxx=c++
 command -v clang++ >/dev/null && default_cxx=clang++
 sanitizer_cxx="${UAVCR_SANITIZER_CXX:-$default_cxx}"
