@@ -134,7 +134,8 @@ class PlanStore {
       alt[j] = state.alt_m;
       const bool shared = j < common;
       if (j + 1 < slots_) {
-        seg[j] = shared ? this->seg(from, j) : FlightPathEval(PlanFlight(state, c[j], limits, dt_s_));
+        seg[j] = shared ? this->seg(from, j)
+                        : FlightPathEval(PlanFlight(state, c[j], limits, dt_s_));
       }
       if (j >= settle) {
         if (shared && j >= settle_[from]) {
@@ -549,7 +550,8 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
   double chord[kMaxTurnsLimit + 1];
   for (int j = 0; j <= turns; ++j) {
     const double from = j * o_.decision_interval_s;
-    const double to = j < turns ? std::min(from + o_.decision_interval_s, o_.horizon_s) : o_.horizon_s;
+    const double to =
+        j < turns ? std::min(from + o_.decision_interval_s, o_.horizon_s) : o_.horizon_s;
     length_s[j] = std::max(0.0, to - from);
     const double theta_deg =
         std::min(180.0, actions_.max_track_change_deg() * std::min(j + 1, turns));
