@@ -20,7 +20,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // 12 turns of 15 deg reach 180 deg: longer plans only come back round.
 constexpr int kMaxTurnsLimit = 12;
-// Slack on the broad phase's reach and on the distance bounds, for rounding.
+// Slack on the broad phase's reach and on the distance bounds, for rounding: each advised
+// UAV's reach carries half of kReachSlackM, so a pair of two carries all of it.
 constexpr double kReachSlackM = 1.0;
 constexpr double kBoundSlackM = 1e-6;
 // Samples of a plan, at the decision times and the horizon: horizons up to 255 decisions.
@@ -415,7 +416,8 @@ uint64_t& ThreadPreparedCall() {
 }
 std::atomic<uint64_t> next_parallel_call{1};
 
-// `to` as Prepare leaves a scratch: what Prepare computed, copied; what it only reset, reset.
+// `to` as Prepare leaves a scratch for the clusters: what they read of Prepare's results,
+// copied (not drift_m, which only Prepare uses); what Prepare only reset, reset.
 void CopyPrepared(const Scratch& from, int slots, const ShieldOptions& o, Scratch* to) {
   const size_t n = from.belief_cmd.size();
   to->involved = from.involved;
@@ -573,7 +575,9 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
     const double dv = std::max(std::abs(s_.belief_cmd[i].speed_mps - u.speed_mps),
                                actions_.max_speed_change_mps() * o_.max_turns);
     const double d = u.speed_mps * turning_s + dv * o_.horizon_s;
-    // Non-finite kinematics never conflict (core/detection.h), whatever the reach.
+    // A non-finite drift gets no extra reach: it comes from non-finite kinematics, which never
+    // conflict (core/detection.h), or from a speed so large that the bound overflows, which
+    // the service's validation and the simulator's speed range keep out.
     if (std::isfinite(d)) s_.drift_m[i] = d + 0.5 * kReachSlackM + o_.extra_reach_m;
   }
   // A UAV's plans drift at most drift_m from its straight path and every other UAV holds its

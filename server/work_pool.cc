@@ -1,6 +1,7 @@
 #include "server/work_pool.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <utility>
 
 namespace uavcr::server {
@@ -17,6 +18,7 @@ WorkPool::WorkPool(int threads) {
 WorkPool::~WorkPool() { Stop(); }
 
 void WorkPool::Submit(std::function<void()> task) {
+  if (!task) throw std::invalid_argument("WorkPool::Submit: empty task");
   {
     MutexLock lock(&mu_);
     if (!stop_) {

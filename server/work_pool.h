@@ -1,6 +1,6 @@
 // A fixed pool of worker threads for the work that should not run on gRPC's own threads:
-// large snapshots (server/advisory_service.h). Tasks start in submission order, each on one
-// of the pool's threads.
+// large snapshots (server/advisory_service.h). Tasks are taken in submission order, each by
+// one of the pool's threads (a task handed to a waking worker may start after a later one).
 //
 // A task goes to the worker that became idle last, not to whichever wakes first: at low load
 // (one request at a time) the same thread takes every request, and its thread-local scratch
@@ -31,6 +31,7 @@ class WorkPool {
   WorkPool(const WorkPool&) = delete;
   WorkPool& operator=(const WorkPool&) = delete;
 
+  // An empty `task` is refused (std::invalid_argument): a worker handed one would wait for good.
   void Submit(std::function<void()> task) ABSL_LOCKS_EXCLUDED(mu_);
   // Runs what is queued, then joins the threads. Idempotent.
   void Stop() ABSL_LOCKS_EXCLUDED(mu_);

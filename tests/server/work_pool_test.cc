@@ -7,6 +7,7 @@
 #include <future>
 #include <mutex>
 #include <set>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -27,7 +28,7 @@ TEST(WorkPoolTest, OneTaskAtATimeRunsOnTheWorkerIdleLast) {
   WorkPool pool(4);
   std::vector<std::thread::id> ran;
   for (int k = 0; k < 40; ++k) {
-    AwaitAllIdle(pool);
+    ASSERT_NO_FATAL_FAILURE(AwaitAllIdle(pool));
     std::promise<std::thread::id> done;
     pool.Submit([&done] { done.set_value(std::this_thread::get_id()); });
     ran.push_back(done.get_future().get());
@@ -72,6 +73,21 @@ TEST(WorkPoolTest, BusyWorkersShareTasksAndStopRunsTheQueue) {
     EXPECT_EQ(where, std::this_thread::get_id());
   }
   EXPECT_EQ(threads.size(), 3u);
+}
+
+// A task handed to an idle worker just before Stop still runs before Stop returns; an empty
+// task is refused.
+TEST(WorkPoolTest, StopRunsATaskHandedButNotStarted) {
+  for (int k = 0; k < 20; ++k) {
+    std::atomic<bool> ran{false};
+    WorkPool pool(2);
+    ASSERT_NO_FATAL_FAILURE(AwaitAllIdle(pool));
+    pool.Submit([&ran] { ran = true; });
+    pool.Stop();
+    EXPECT_TRUE(ran.load()) << k;
+  }
+  WorkPool pool(1);
+  EXPECT_THROW(pool.Submit(std::function<void()>()), std::invalid_argument);
 }
 
 }  // namespace
