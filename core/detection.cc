@@ -84,16 +84,13 @@ bool Wanted(const std::vector<bool>* involved, int i, int j) {
   return involved == nullptr || (*involved)[i] || (*involved)[j];
 }
 
-// The pair (i, j) is tested against radius_m + extra[i] + extra[j] (extra null: radius_m).
-double PairRadius(double r, const std::vector<double>* extra, int i, int j) {
-  return extra == nullptr ? r : r + (*extra)[i] + (*extra)[j];
-}
-
+// ComputePair of traffic indices i < j with radius_m + extra[i] + extra[j] (extra null:
+// radius_m).
 PairGeometry ComputeWithin(const Kinematics& a, const Kinematics& b, const SeparationParams& params,
                            const std::vector<double>* extra, int i, int j) {
   if (extra == nullptr) return ComputePair(a, b, params);
   SeparationParams p = params;
-  p.radius_m = PairRadius(params.radius_m, extra, i, j);
+  p.radius_m = params.radius_m + (*extra)[i] + (*extra)[j];
   return ComputePair(a, b, p);
 }
 

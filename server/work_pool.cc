@@ -54,23 +54,22 @@ void WorkPool::Run(int worker) {
     std::function<void()> task;
     {
       MutexLock lock(&mu_);
-      if (queue_.empty()) {
+      if (!queue_.empty()) {
+        task = std::move(queue_.front());
+        queue_.pop_front();
+      } else {
         idle_.push_back(worker);
         mu_.Await([this, worker]() UAVCR_NO_THREAD_SAFETY_ANALYSIS {
           return stop_ || handed_[worker] != nullptr;
         });
-        if (handed_[worker] != nullptr) {
-          task = std::move(handed_[worker]);
-          handed_[worker] = nullptr;
-        } else {
-          // Stopping with nothing handed over: leave the idle list, run what is queued.
+        if (handed_[worker] == nullptr) {
+          // Stopping with nothing handed over. Nothing is queued either: nothing is while a
+          // worker is idle, and after Stop, Submit runs its task itself.
           idle_.erase(std::find(idle_.begin(), idle_.end(), worker));
-          if (queue_.empty()) return;
+          return;
         }
-      }
-      if (!task) {
-        task = std::move(queue_.front());
-        queue_.pop_front();
+        task = std::move(handed_[worker]);
+        handed_[worker] = nullptr;
       }
     }
     task();

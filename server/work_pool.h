@@ -6,7 +6,7 @@
 // (one request at a time) the same thread takes every request, and its thread-local scratch
 // (the shield's plans and outcome tables, a few MB for a city snapshot) stays warm in its
 // core's caches. Measured with a 1,000-UAV city snapshot at concurrency 1: the shield stage
-// took 2.17 ms with the tasks spread over two workers, 2.0 ms on one.
+// takes 2.04-2.12 ms so, 2.17 ms when each task went to whichever worker woke first.
 //
 // Thread safety: Submit from any thread; Stop (or the destructor) from one thread, after
 // which Submit runs the task on the caller's thread.

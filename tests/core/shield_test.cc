@@ -536,6 +536,21 @@ void ExpectSameBits(const Decision& want, const Decision& got, const std::string
   EXPECT_EQ(differing, 0) << what;
 }
 
+// A 600-UAV city over 12 km x 12 km: dense enough that components sit within each other's
+// reach and that the shield changes many proposals.
+Traffic DenseCity(uint64_t seed) {
+  CityParams city;
+  city.uavs = 600;
+  city.side_m = 12000.0;
+  return GenerateCityTraffic(city, seed);
+}
+
+int ShieldChanges(const Decision& d) {
+  int changed = 0;
+  for (const UavDecision& u : d.uavs) changed += u.shield_changed ? 1 : 0;
+  return changed;
+}
+
 // Clusters decided on several threads give the sequential verdict bit for bit: on city
 // snapshots dense enough that components sit within each other's reach (so the clusters
 // join some of them) and that the shield changes many proposals.
@@ -550,15 +565,11 @@ TEST(ShieldTest, ClustersOnSeveralThreadsGiveTheSequentialVerdict) {
                : std::make_shared<MvpPolicy>(MvpOptions{.actions = set});
       const ShieldPolicy shield(inner);
       for (uint64_t seed : {1u, 2u}) {
-        CityParams city;
-        city.uavs = 600;
-        city.side_m = 12000.0;
-        const Traffic t = GenerateCityTraffic(city, seed);
+        const Traffic t = DenseCity(seed);
         const ConflictGraph g = BuildConflictGraph(t, sep);
         const Decision proposal = inner->Decide(g, t);
         const Decision want = shield.Verify(g, t, proposal);
-        int changed = 0;
-        for (const UavDecision& u : want.uavs) changed += u.shield_changed ? 1 : 0;
+        const int changed = ShieldChanges(want);
         const std::string what = std::string(set_name) + (none ? " none" : " mvp") +
                                  " seed " + std::to_string(seed);
         ASSERT_GT(changed, 10) << what;
@@ -608,13 +619,10 @@ TEST(ShieldTest, AWiderReachChangesNoVerdict) {
     const ShieldPolicy wider(inner, wide);
     int changed = 0;
     for (uint64_t seed : {1u, 2u}) {
-      CityParams city;
-      city.uavs = 600;
-      city.side_m = 12000.0;
-      const Traffic t = GenerateCityTraffic(city, seed);
+      const Traffic t = DenseCity(seed);
       const ConflictGraph g = BuildConflictGraph(t, sep);
       const Decision want = shield.Decide(g, t);
-      for (const UavDecision& u : want.uavs) changed += u.shield_changed ? 1 : 0;
+      changed += ShieldChanges(want);
       ExpectSameBits(capped(want), capped(wider.Decide(g, t)),
                      std::string(set_name) + " seed " + std::to_string(seed));
     }
