@@ -47,6 +47,9 @@ target_link_libraries(uavcr_trainer_train
          uavcr::trainer_evaluation absl::status
          absl::statusor absl::strings absl::str_format
   PRIVATE uavcr_warnings)
+# The ranks call Gloo itself too (trainer/gloo_rank_group.cc), not only through c10d.
+find_library(UAVCR_GLOO_LIBRARY gloo REQUIRED)
+target_link_libraries(uavcr_trainer_train PRIVATE ${UAVCR_GLOO_LIBRARY})
 # c10d's ProcessGroupGloo.hpp declares its classes only under USE_C10D_GLOO (Debian's
 # libtorch_cpu is built with Gloo; its headers come from libgloo-dev).
 set_source_files_properties(gloo_rank_group.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)

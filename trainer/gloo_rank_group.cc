@@ -1,10 +1,18 @@
-// RankGroup on LibTorch c10d: a TCPStore (rank 0 its server) for the rendezvous and a
-// ProcessGroupGloo for the collectives. c10d reports every failure as an exception; they stop
-// here and become statuses that say which rank waited for what.
+// RankGroup on Gloo, the ranks meeting through a LibTorch c10d TCPStore (rank 0 its server).
+// Two ways to run a collective (RankCollectives), with the same results: Gloo's algorithms
+// called on this thread over pairs in synchronous mode, or c10d's ProcessGroupGloo. c10d and
+// Gloo report every failure as an exception; they stop here and become statuses that say
+// which rank waited for what.
+#include <gloo/allgather_ring.h>
+#include <gloo/allreduce_halving_doubling.h>
+#include <gloo/rendezvous/context.h>
+#include <gloo/rendezvous/prefix_store.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
+#include <map>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 #include <utility>
@@ -39,14 +47,32 @@ void Await(const c10::intrusive_ptr<c10d::Work>& work) {
   work->wait();
 }
 
-class GlooRankGroup final : public RankGroup {
+// What both ways of running the collectives share: who this rank is, and its first failure.
+class GlooRanks : public RankGroup {
  public:
-  GlooRankGroup(RankOptions options, c10::intrusive_ptr<c10d::ProcessGroupGloo> group)
-      : options_(std::move(options)), group_(std::move(group)) {}
-
+  explicit GlooRanks(RankOptions options) : options_(std::move(options)) {}
   int rank() const override { return options_.rank; }
   int size() const override { return options_.ranks; }
   absl::Status status() const override { return status_; }
+
+ protected:
+  absl::Status Fail(const char* what, const std::exception& e) {
+    status_ = absl::UnavailableError(
+        absl::StrCat("rank ", options_.rank, " of ", options_.ranks, ": ", what,
+                     " failed (a rank stopped, or waited longer than --rank-timeout ",
+                     absl::FormatDuration(options_.timeout), "): ", FirstLine(e.what())));
+    return status_;
+  }
+
+  const RankOptions options_;
+  absl::Status status_;
+};
+
+// The collectives as c10d ProcessGroupGloo work items.
+class ProcessGroupRanks final : public GlooRanks {
+ public:
+  ProcessGroupRanks(RankOptions options, c10::intrusive_ptr<c10d::ProcessGroupGloo> group)
+      : GlooRanks(std::move(options)), group_(std::move(group)) {}
 
   absl::Status Average(float* data, size_t count) override {
     if (!status_.ok()) return status_;
@@ -55,12 +81,6 @@ class GlooRankGroup final : public RankGroup {
     // Every rank divides the same sum by the same N: the same bits everywhere.
     t.div_(static_cast<float>(options_.ranks));
     return absl::OkStatus();
-  }
-
-  absl::Status Sum(double* data, size_t count) override {
-    if (!status_.ok()) return status_;
-    torch::Tensor t = torch::from_blob(data, {static_cast<int64_t>(count)}, torch::kFloat64);
-    return Allreduce(t, "summing counts");
   }
 
   absl::StatusOr<std::vector<std::vector<double>>> AllGather(
@@ -96,20 +116,117 @@ class GlooRankGroup final : public RankGroup {
     return absl::OkStatus();
   }
 
-  absl::Status Fail(const char* what, const std::exception& e) {
-    status_ = absl::UnavailableError(
-        absl::StrCat("rank ", options_.rank, " of ", options_.ranks, ": ", what,
-                     " failed (a rank stopped, or ", "waited longer than --rank-timeout ",
-                     absl::FormatDuration(options_.timeout), "): ", FirstLine(e.what())));
-    return status_;
+  c10::intrusive_ptr<c10d::ProcessGroupGloo> group_;
+};
+
+// The collectives as Gloo algorithms run by the calling thread on pairs in synchronous mode
+// (blocking reads, each with the group's timeout). Through ProcessGroupGloo a collective
+// hands over to its worker thread, which waits on Gloo's device thread: on this 2-vCPU VM
+// that costs about 1 ms per collective against 0.1 ms here, at one collective per gradient
+// step of about 3 ms.
+class SyncGlooRanks final : public GlooRanks {
+ public:
+  SyncGlooRanks(RankOptions options, std::shared_ptr<gloo::rendezvous::Context> context)
+      : GlooRanks(std::move(options)), context_(std::move(context)) {}
+
+  absl::Status Average(float* data, size_t count) override {
+    if (!status_.ok()) return status_;
+    try {
+      // In pieces small enough for the sockets' buffers: both ranks of a pair send before
+      // either receives, and a blocking write larger than what the kernel buffers would wait
+      // for a read that never comes.
+      for (size_t at = 0; at < count; at += kPieceFloats) {
+        const size_t n = std::min(kPieceFloats, count - at);
+        Reduction& r = AverageOf(n);
+        std::copy(data + at, data + at + n, r.buffer.data());
+        r.algorithm->run();
+        // Halving-doubling reduces each element on one rank and sends the result to the
+        // others, and every rank divides the same sum by the same N: the same bits everywhere.
+        const float ranks = static_cast<float>(options_.ranks);
+        for (size_t i = 0; i < n; ++i) data[at + i] = r.buffer[i] / ranks;
+      }
+    } catch (const std::exception& e) {
+      return Fail("averaging gradients", e);
+    }
+    return absl::OkStatus();
   }
 
-  RankOptions options_;
-  c10::intrusive_ptr<c10d::ProcessGroupGloo> group_;
-  absl::Status status_;
+  absl::StatusOr<std::vector<std::vector<double>>> AllGather(
+      const std::vector<double>& mine) override {
+    if (!status_.ok()) return status_;
+    const size_t n = mine.size();
+    std::vector<std::vector<double>> all(options_.ranks);
+    if (n == 0) return all;
+    try {
+      Gather& g = GatherOf(n);
+      std::copy(mine.begin(), mine.end(), g.in.begin());
+      g.algorithm->run();
+      for (int r = 0; r < options_.ranks; ++r) {
+        all[r].assign(g.out.begin() + r * n, g.out.begin() + (r + 1) * n);
+      }
+    } catch (const std::exception& e) {
+      return Fail("gathering episodes", e);
+    }
+    return all;
+  }
+
+ private:
+  static constexpr size_t kPieceFloats = size_t{1} << 15;  // 128 KiB
+
+  // An algorithm holds its buffers and the pairs' slots, so it is made once per length. Every
+  // rank makes them in the same order, as the calls are collective, so their slots match.
+  struct Reduction {
+    std::vector<float> buffer;
+    std::unique_ptr<gloo::Algorithm> algorithm;
+  };
+  struct Gather {
+    std::vector<double> in, out;
+    std::unique_ptr<gloo::Algorithm> algorithm;
+  };
+
+  Reduction& AverageOf(size_t n) {
+    Reduction& r = averages_[n];
+    if (r.algorithm == nullptr) {
+      r.buffer.resize(n);
+      r.algorithm = std::make_unique<gloo::AllreduceHalvingDoubling<float>>(
+          context_, std::vector<float*>{r.buffer.data()}, static_cast<int>(n));
+    }
+    return r;
+  }
+
+  Gather& GatherOf(size_t n) {
+    Gather& g = gathers_[n];
+    if (g.algorithm == nullptr) {
+      g.in.resize(n);
+      g.out.resize(n * options_.ranks);
+      g.algorithm = std::make_unique<gloo::AllgatherRing<double>>(
+          context_, std::vector<const double*>{g.in.data()}, g.out.data(), static_cast<int>(n));
+    }
+    return g;
+  }
+
+  std::shared_ptr<gloo::rendezvous::Context> context_;
+  std::map<size_t, Reduction> averages_;
+  std::map<size_t, Gather> gathers_;
 };
 
 }  // namespace
+
+absl::Status ParseRankCollectives(const std::string& text, RankCollectives* out) {
+  if (text == "gloo") {
+    *out = RankCollectives::kGloo;
+  } else if (text == "process-group") {
+    *out = RankCollectives::kProcessGroup;
+  } else {
+    return absl::InvalidArgumentError(
+        absl::StrCat("\"", text, "\" is not one of gloo, process-group"));
+  }
+  return absl::OkStatus();
+}
+
+std::string RankCollectivesName(RankCollectives c) {
+  return c == RankCollectives::kGloo ? "gloo" : "process-group";
+}
 
 absl::Status ParseStoreAddress(const std::string& text, std::string* host, int* port) {
   const size_t colon = text.rfind(':');
@@ -152,23 +269,37 @@ absl::StatusOr<std::unique_ptr<RankGroup>> JoinRanks(
   if (options.rank == 0 && store_ready) {
     if (absl::Status s = store_ready(store->getPort()); !s.ok()) return s;
   }
-  c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
+  const std::string joined = absl::StrCat(
+      who, ": the other ranks did not all join through the store at ", where,
+      " within --rank-timeout ", absl::FormatDuration(options.timeout), " (start all ",
+      options.ranks, " ranks with the same --ranks, --store and --collectives): ");
   try {
-    auto go = c10d::ProcessGroupGloo::Options::create(Millis(options.timeout));
     // On loopback the ranks meet on 127.0.0.1; across machines on the address this host's
     // name resolves to.
-    go->devices.push_back(IsLoopback(options.store_host)
-                              ? c10d::ProcessGroupGloo::createDeviceForHostname("127.0.0.1")
-                              : c10d::ProcessGroupGloo::createDefaultDevice());
-    go->threads = 1;
-    group = c10::make_intrusive<c10d::ProcessGroupGloo>(store, options.rank, options.ranks, go);
+    std::shared_ptr<gloo::transport::Device> device =
+        IsLoopback(options.store_host)
+            ? c10d::ProcessGroupGloo::createDeviceForHostname("127.0.0.1")
+            : c10d::ProcessGroupGloo::createDefaultDevice();
+    if (options.collectives == RankCollectives::kProcessGroup) {
+      auto go = c10d::ProcessGroupGloo::Options::create(Millis(options.timeout));
+      go->devices.push_back(std::move(device));
+      go->threads = 1;
+      auto group =
+          c10::make_intrusive<c10d::ProcessGroupGloo>(store, options.rank, options.ranks, go);
+      return std::make_unique<ProcessGroupRanks>(options, std::move(group));
+    }
+    c10d::ProcessGroupGloo::GlooStore gloo_store(store);
+    gloo::rendezvous::PrefixStore prefixed("uavcr_sync", gloo_store);
+    auto context = std::make_shared<gloo::rendezvous::Context>(options.rank, options.ranks);
+    context->setTimeout(Millis(options.timeout));
+    context->connectFullMesh(prefixed, device);
+    for (int r = 0; r < options.ranks; ++r) {
+      if (r != options.rank) context->getPair(r)->setSync(/*enable=*/true, /*busyPoll=*/false);
+    }
+    return std::make_unique<SyncGlooRanks>(options, std::move(context));
   } catch (const std::exception& e) {
-    return absl::DeadlineExceededError(absl::StrCat(
-        who, ": the other ranks did not all join through the store at ", where,
-        " within --rank-timeout ", absl::FormatDuration(options.timeout), " (start all ",
-        options.ranks, " ranks with the same --ranks and --store): ", FirstLine(e.what())));
+    return absl::DeadlineExceededError(absl::StrCat(joined, FirstLine(e.what())));
   }
-  return std::make_unique<GlooRankGroup>(options, std::move(group));
 }
 
 }  // namespace uavcr::trainer

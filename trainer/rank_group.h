@@ -1,7 +1,8 @@
 // The ranks of a data-parallel training run (ARCHITECTURE.md, trainer/): N processes, on one
 // machine or several, that each fly their own episodes and take every gradient step together.
-// The collectives are LibTorch c10d's ProcessGroupGloo over a TCPStore that rank 0 hosts;
-// this header has no LibTorch include (gloo_rank_group.cc has).
+// The ranks meet through a LibTorch c10d TCPStore that rank 0 hosts; the collectives run on
+// Gloo, by default called synchronously on the calling thread (RankCollectives); this header
+// has no LibTorch include (gloo_rank_group.cc has).
 //
 // Every call below is collective: each rank of the group makes the same calls, in the same
 // order, with buffers of the same length. A failure (a peer gone, the timeout passed) is
@@ -22,6 +23,16 @@
 
 namespace uavcr::trainer {
 
+// How a collective runs. Both give the same results, bit for bit.
+enum class RankCollectives {
+  // Gloo's algorithms on pairs in synchronous mode: the calling thread writes to and blocks
+  // reading from the sockets itself, no other thread takes part.
+  kGloo,
+  // c10d's ProcessGroupGloo: each collective is queued to its worker thread, which waits on
+  // Gloo's device thread; each hop is a thread wake-up.
+  kProcessGroup,
+};
+
 struct RankOptions {
   int ranks = 1;  // processes of the run; 1: no group at all
   int rank = 0;   // this process, in [0, ranks)
@@ -31,6 +42,7 @@ struct RankOptions {
   int store_port = 0;
   // How long a rank waits for its peers: to join, and at each collective.
   absl::Duration timeout = absl::Minutes(5);
+  RankCollectives collectives = RankCollectives::kGloo;
 };
 
 // "HOST:PORT" -> host and port (port in [0, 65535]); errors name the text.
@@ -46,12 +58,24 @@ class RankGroup {
 
   // data[0..count) := their mean over the ranks. The same bits on every rank.
   virtual absl::Status Average(float* data, size_t count) = 0;
-  // data[0..count) := their sum over the ranks.
-  virtual absl::Status Sum(double* data, size_t count) = 0;
   // Every rank's `mine` (all of one length), in rank order.
   virtual absl::StatusOr<std::vector<std::vector<double>>> AllGather(
       const std::vector<double>& mine) = 0;
 };
+
+// The update rounds each of `ranks` ranks takes after a round in which `due` were due between
+// them: the whole part of (*carry + due) / ranks, the rest kept in *carry (in [0, ranks)) for
+// the next call. Over a run each rank takes the due rounds' mean, as a single process would
+// take them all; rounding the mean at every round instead took 10 % more.
+inline long long TakeDueRounds(long long due, int ranks, long long* carry) {
+  const long long total = *carry + due;
+  *carry = total % ranks;
+  return total / ranks;
+}
+
+// "gloo" / "process-group" <-> RankCollectives; errors name the text.
+absl::Status ParseRankCollectives(const std::string& text, RankCollectives* out);
+std::string RankCollectivesName(RankCollectives c);
 
 // Joins the group of `options` (ranks >= 2). Rank 0 first starts the store and calls
 // `store_ready` with the port it listens on (a local launcher starts the other ranks there);

@@ -47,6 +47,7 @@ struct Progress {
   std::string rng_state;
   long long decisions = 0;
   long long updates = 0;
+  long long due_carry = 0;  // of a run on several ranks: TakeDueRounds' carry
   std::string selection;  // the stage's SelectionState; empty without selection
 };
 
@@ -56,7 +57,8 @@ absl::Status SaveProgress(const std::filesystem::path& path, const Progress& p) 
     std::ofstream f(tmp);
     f << "stage " << p.stage << "\nstage_episode " << p.stage_episode << "\nglobal_episode "
       << p.global_episode << "\nwall_s " << absl::StrFormat("%.3f", p.wall_s) << "\ndecisions "
-      << p.decisions << "\nupdates " << p.updates << "\nversions";
+      << p.decisions << "\nupdates " << p.updates << "\ndue_carry " << p.due_carry
+      << "\nversions";
     for (int64_t v : p.versions) f << " " << v;
     f << "\nrng " << p.rng_state << "\n";
     if (!p.selection.empty()) f << "selection " << p.selection << "\n";
@@ -89,6 +91,8 @@ absl::StatusOr<Progress> LoadProgress(const std::filesystem::path& path) {
       is >> p.decisions;
     } else if (key == "updates") {
       is >> p.updates;
+    } else if (key == "due_carry") {
+      is >> p.due_carry;
     } else if (key == "versions") {
       int64_t v;
       while (is >> v) p.versions.push_back(v);
@@ -441,11 +445,11 @@ absl::Status Trainer::RunRound(int s) {
               {flies ? 1.0 : 0.0, static_cast<double>(updates.due), ready ? 1.0 : 0.0});
   auto all = ranks_->AllGather(mine);
   if (!all.ok()) return all.status();
-  double due = 0.0;
+  long long due = 0;
   int all_ready = 0;
   const long long own_decisions = row.decisions;
   for (const std::vector<double>& v : *all) {
-    due += v[1];
+    due += std::llround(v[1]);
     all_ready += v[2] != 0.0;
     // Flying ranks are 0..k: their rows come in episode order.
     if (v[0] != 0.0) EndEpisode(RowFromDoubles(v.data() + 3, v.size() - 3));
@@ -454,9 +458,9 @@ absl::Status Trainer::RunRound(int s) {
   p_.decisions -= own_decisions;
   // Every rank must be able to sample. The mean of the due rounds gives each rank as many
   // steps per episode it flies as a single process takes (each step on N minibatches).
-  const long rounds = all_ready == n ? std::lround(due / n) : 0;
+  const long long rounds = all_ready == n ? TakeDueRounds(due, n, &p_.due_carry) : 0;
   round_updates_ = EpisodeUpdates{};
-  for (long k = 0; k < rounds; ++k) Learn(&round_updates_);
+  for (long long k = 0; k < rounds; ++k) Learn(&round_updates_);
   if (!ranks_->status().ok()) return ranks_->status();
   if (rounds > 0) acting_ = learner_->ActingNet();
   return absl::OkStatus();

@@ -271,6 +271,15 @@ cli::FlagTable<O> MakeTable() {
       .DefaultMeans("(--ranks N alone: 127.0.0.1, a free port)")
       .Duration("rank-timeout", "how long a rank waits for the others: to join, at each step",
                 [](O& o) -> absl::Duration& { return o.ranks.timeout; })
+      .Custom(
+          "collectives", "NAME",
+          "how the ranks average gradients and gather episodes, with the same results: gloo "
+          "(Gloo's algorithms on the calling thread) or process-group (c10d's "
+          "ProcessGroupGloo, a thread hand-over per collective)",
+          [](absl::string_view v, O& o) -> absl::Status {
+            return ParseRankCollectives(std::string(v), &o.ranks.collectives);
+          },
+          [](const O& o) { return RankCollectivesName(o.ranks.collectives); })
       .String("preset", "NAME",
               "a recipe's flags (paper: the paper as it was); flags given win over it", &O::preset)
       .DefaultMeans("(none)")

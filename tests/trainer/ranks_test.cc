@@ -1,7 +1,8 @@
-// Data-parallel training on loopback: two ranks in two threads of this process (c10d Gloo
-// over a TCPStore on 127.0.0.1:0). Averaged gradients keep the weights of both ranks the same
-// bits, a whole training run leaves both ranks with the same checkpoint, ranks of different
-// runs are refused, and a rank whose peer never comes gives up after its timeout saying so.
+// Data-parallel training on loopback: two ranks in two threads of this process (Gloo, the
+// ranks meeting through a c10d TCPStore on 127.0.0.1:0). Averaged gradients keep the weights
+// of both ranks the same bits, a whole training run leaves both ranks with the same
+// checkpoint, the same with either way of running the collectives, ranks of different runs
+// are refused, and a rank whose peer never comes gives up after its timeout saying so.
 #include <gtest/gtest.h>
 
 #include <condition_variable>
@@ -27,7 +28,8 @@ namespace uavcr::trainer {
 namespace {
 
 // Runs body(rank, group) for ranks 0 and 1 of one group, each on its own thread.
-void OnTwoRanks(const std::function<void(int, RankGroup*)>& body) {
+void OnTwoRanks(const std::function<void(int, RankGroup*)>& body,
+                RankCollectives collectives = RankCollectives::kGloo) {
   std::mutex mu;
   std::condition_variable cv;
   int port = -1;
@@ -36,6 +38,7 @@ void OnTwoRanks(const std::function<void(int, RankGroup*)>& body) {
     o.ranks = 2;
     o.rank = rank;
     o.timeout = absl::Seconds(30);
+    o.collectives = collectives;
     if (rank == 1) {
       std::unique_lock<std::mutex> lock(mu);
       cv.wait(lock, [&] { return port >= 0; });
@@ -94,30 +97,82 @@ LearnerOptions SmallNet() {
   return o;
 }
 
-TEST(Ranks, AverageIsTheMeanWithTheSameBitsOnBothRanks) {
+class RanksCollectives : public ::testing::TestWithParam<RankCollectives> {};
+
+TEST_P(RanksCollectives, AverageIsTheMeanWithTheSameBitsOnBothRanks) {
   std::vector<float> got[2];
-  OnTwoRanks([&](int rank, RankGroup* group) {
-    EXPECT_EQ(group->rank(), rank);
-    EXPECT_EQ(group->size(), 2);
-    std::vector<float> v{1.0f + rank, 0.1f * (rank + 1), -3.0f * rank, 1e-7f};
-    ASSERT_TRUE(group->Average(v.data(), v.size()).ok());
-    got[rank] = v;
-  });
+  OnTwoRanks(
+      [&](int rank, RankGroup* group) {
+        EXPECT_EQ(group->rank(), rank);
+        EXPECT_EQ(group->size(), 2);
+        std::vector<float> v{1.0f + rank, 0.1f * (rank + 1), -3.0f * rank, 1e-7f};
+        ASSERT_TRUE(group->Average(v.data(), v.size()).ok());
+        got[rank] = v;
+      },
+      GetParam());
   EXPECT_EQ(got[0], (std::vector<float>{1.5f, (0.1f + 0.2f) / 2, -1.5f, 1e-7f}));
   ASSERT_EQ(got[0].size(), got[1].size());
   EXPECT_EQ(std::memcmp(got[0].data(), got[1].data(), sizeof(float) * got[0].size()), 0);
 }
 
-TEST(Ranks, AllGatherReturnsEveryRanksValuesInRankOrder) {
+// Longer than one of the pieces the synchronous collectives send at a time (32,768 floats),
+// and of lengths that change from call to call.
+TEST_P(RanksCollectives, LongAndVaryingAveragesAreExact) {
+  std::vector<float> got[2];
+  OnTwoRanks(
+      [&](int rank, RankGroup* group) {
+        for (size_t n : {size_t{70001}, size_t{5}, size_t{70001}, size_t{32768}}) {
+          std::vector<float> v(n);
+          for (size_t i = 0; i < n; ++i) v[i] = static_cast<float>(i % 1000) * (rank + 1);
+          ASSERT_TRUE(group->Average(v.data(), v.size()).ok());
+          for (size_t i = 0; i < n; ++i) {
+            ASSERT_EQ(v[i], static_cast<float>(i % 1000) * 1.5f) << "length " << n << " at " << i;
+          }
+          got[rank].insert(got[rank].end(), v.begin(), v.end());
+        }
+      },
+      GetParam());
+  EXPECT_EQ(got[0], got[1]);
+}
+
+TEST_P(RanksCollectives, AllGatherReturnsEveryRanksValuesInRankOrder) {
   std::vector<std::vector<double>> got[2];
-  OnTwoRanks([&](int rank, RankGroup* group) {
-    auto all = group->AllGather({10.0 * rank, 1.0 + rank});
-    ASSERT_TRUE(all.ok()) << all.status();
-    got[rank] = *all;
-  });
+  OnTwoRanks(
+      [&](int rank, RankGroup* group) {
+        auto all = group->AllGather({10.0 * rank, 1.0 + rank});
+        ASSERT_TRUE(all.ok()) << all.status();
+        got[rank] = *all;
+        auto longer = group->AllGather({-1.0 * rank, 2.0, 3.0});
+        ASSERT_TRUE(longer.ok()) << longer.status();
+        EXPECT_EQ(*longer, (std::vector<std::vector<double>>{{0.0, 2.0, 3.0}, {-1.0, 2.0, 3.0}}));
+      },
+      GetParam());
   const std::vector<std::vector<double>> want{{0.0, 1.0}, {10.0, 2.0}};
   EXPECT_EQ(got[0], want);
   EXPECT_EQ(got[1], want);
+}
+
+INSTANTIATE_TEST_SUITE_P(Both, RanksCollectives,
+                         ::testing::Values(RankCollectives::kGloo,
+                                           RankCollectives::kProcessGroup),
+                         [](const auto& info) {
+                           return info.param == RankCollectives::kGloo ? "Gloo" : "ProcessGroup";
+                         });
+
+TEST(Ranks, DueRoundsAreSharedWithoutRoundingUp) {
+  EXPECT_EQ([] { long long c = 0; return TakeDueRounds(7, 1, &c); }(), 7);
+  std::mt19937_64 rng(3);
+  for (int ranks : {2, 3, 5}) {
+    long long carry = 0, taken = 0, due = 0;
+    for (int round = 0; round < 200; ++round) {
+      const long long d = static_cast<long long>(rng() % 9);
+      due += d;
+      taken += TakeDueRounds(d, ranks, &carry);
+      ASSERT_GE(carry, 0);
+      ASSERT_LT(carry, ranks);
+      ASSERT_EQ(taken, due / ranks) << "ranks " << ranks << " round " << round;
+    }
+  }
 }
 
 // Each rank steps on its own minibatches; with the averaged gradients the two learners end
@@ -159,12 +214,11 @@ TEST_P(RanksLearner, OnDifferentBatchesStayBitForBitEqual) {
 
 INSTANTIATE_TEST_SUITE_P(Backends, RanksLearner, ::testing::Values("eigen", "torch"));
 
-TEST(Ranks, TwoRanksOfATrainingRunEndWithTheSameCheckpoint) {
-  test_support::ScopedTempDir dir("uavcr-ranks");
+TrainOptions SmallRun(const std::filesystem::path& out) {
   TrainOptions o;
   o.curriculum = *ParseCurriculum("3:12,4:9");  // 9: the last round has one rank flying
   o.seed = 5;
-  o.out_dir = dir.path() / "out";
+  o.out_dir = out;
   o.env.separation.lookahead_s = 20.0;
   o.learner = SmallNet();
   o.learner.config.obs_dim = FeatureDim(o.env.features);
@@ -172,10 +226,33 @@ TEST(Ranks, TwoRanksOfATrainingRunEndWithTheSameCheckpoint) {
   o.batch = 16;
   o.stage_eval_episodes = 2;
   o.progress = false;
-  OnTwoRanks([&](int, RankGroup* group) {
-    const absl::Status st = RunTraining(o, group);
-    EXPECT_TRUE(st.ok()) << st;
-  });
+  return o;
+}
+
+void TrainOnTwoRanks(const TrainOptions& o, RankCollectives collectives) {
+  OnTwoRanks(
+      [&](int, RankGroup* group) {
+        const absl::Status st = RunTraining(o, group);
+        EXPECT_TRUE(st.ok()) << st;
+      },
+      collectives);
+}
+
+TEST(Ranks, BothWaysOfRunningTheCollectivesTrainTheSameBits) {
+  test_support::ScopedTempDir dir("uavcr-ranks");
+  const TrainOptions gloo = SmallRun(dir.path() / "gloo");
+  const TrainOptions process_group = SmallRun(dir.path() / "process_group");
+  TrainOnTwoRanks(gloo, RankCollectives::kGloo);
+  TrainOnTwoRanks(process_group, RankCollectives::kProcessGroup);
+  const std::string a = Bytes(gloo.out_dir / "checkpoint" / "learner.bin");
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == Bytes(process_group.out_dir / "checkpoint" / "learner.bin"));
+}
+
+TEST(Ranks, TwoRanksOfATrainingRunEndWithTheSameCheckpoint) {
+  test_support::ScopedTempDir dir("uavcr-ranks");
+  const TrainOptions o = SmallRun(dir.path() / "out");
+  TrainOnTwoRanks(o, RankCollectives::kGloo);
   const std::string rank0 = Bytes(o.out_dir / "checkpoint" / "learner.bin");
   const std::string rank1 = Bytes(o.out_dir / "rank1" / "checkpoint" / "learner.bin");
   ASSERT_FALSE(rank0.empty());

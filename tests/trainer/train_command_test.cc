@@ -169,6 +169,10 @@ TEST(TrainCommand, RanksAloneLaunchLocallyAndRankWithStoreJoinsAGroup) {
   EXPECT_EQ(one->ranks.store_host, "node-a");
   EXPECT_EQ(one->ranks.store_port, 29500);
   EXPECT_EQ(one->ranks.timeout, absl::Minutes(2));
+  EXPECT_EQ(one->ranks.collectives, RankCollectives::kGloo);
+  const auto pg = Parse({"--ranks=2", "--collectives=process-group"});
+  ASSERT_TRUE(pg.ok()) << pg.status();
+  EXPECT_EQ(pg->ranks.collectives, RankCollectives::kProcessGroup);
   EXPECT_EQ(Recorded(*one, "ranks"), "3");
   // Rank 0 may listen on any free port; it prints the one it got.
   EXPECT_TRUE(Parse({"--ranks=2", "--rank=0", "--store=0.0.0.0:0"}).ok());
@@ -226,6 +230,8 @@ TEST(TrainCommand, BadRankCombinationsAreUsageErrors) {
             "--store: \"a\" is not HOST:PORT with a port in [0, 65535]");
   EXPECT_EQ(Parse({"--ranks=2", "--rank-timeout=0s"}).status().message(),
             "--rank-timeout must be positive");
+  EXPECT_EQ(Parse({"--ranks=2", "--collectives=mpi"}).status().message(),
+            "--collectives: \"mpi\" is not one of gloo, process-group");
 }
 
 TEST(TrainCommand, ActionSetChoosesTheActionsAndTheNetworksOutputs) {
