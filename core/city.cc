@@ -1,11 +1,18 @@
 #include "core/city.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <random>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
 #include <utility>
+#include <vector>
 
 #include "core/angles.h"
+#include "core/params.h"
 #include "core/random.h"
 
 namespace uavcr {
@@ -27,6 +34,44 @@ void AddRoute(const CityParams& p, std::mt19937_64* rng, UavState* u) {
   }
 }
 
+// The UAVs placed so far on a grid of cells one separation radius wide, to find a new one's
+// neighbours in the 3 x 3 cells around it.
+class PlacedGrid {
+ public:
+  bool InLossOfSeparation(const UavState& u) const {
+    const int64_t cx = Cell(u.east_m), cy = Cell(u.north_m);
+    for (int64_t dx = -1; dx <= 1; ++dx) {
+      for (int64_t dy = -1; dy <= 1; ++dy) {
+        auto it = cells_.find(Key(cx + dx, cy + dy));
+        if (it == cells_.end()) continue;
+        for (const Placed& o : it->second) {
+          if ((o.at - u.position()).norm() < kSelfSeparationRadiusM &&
+              std::abs(o.alt_m - u.alt_m) < kDefaultHalfHeightM) {
+            return true;
+          }
+        }
+      }
+    }
+    return false;
+  }
+  void Add(const UavState& u) {
+    cells_[Key(Cell(u.east_m), Cell(u.north_m))].push_back({u.position(), u.alt_m});
+  }
+
+ private:
+  struct Placed {
+    Eigen::Vector2d at;
+    double alt_m;
+  };
+  static int64_t Cell(double m) {
+    return static_cast<int64_t>(std::floor(m / kSelfSeparationRadiusM));
+  }
+  static uint64_t Key(int64_t x, int64_t y) {
+    return (static_cast<uint64_t>(x) << 32) ^ static_cast<uint32_t>(y);
+  }
+  std::unordered_map<uint64_t, std::vector<Placed>> cells_;
+};
+
 }  // namespace
 
 Traffic GenerateCityTraffic(const CityParams& params, uint64_t seed) {
@@ -36,16 +81,28 @@ Traffic GenerateCityTraffic(const CityParams& params, uint64_t seed) {
   traffic.origin = params.origin;
   traffic.uavs.reserve(params.uavs > 0 ? params.uavs : 0);
   const double half = 0.5 * params.side_m;
+  PlacedGrid placed;
   for (int i = 0; i < params.uavs; ++i) {
     UavState u;
     char id[16];
     std::snprintf(id, sizeof(id), "C%05d", i + 1);
     u.id = id;
-    u.east_m = UniformReal(rng, -half, half);
-    u.north_m = UniformReal(rng, -half, half);
-    u.track_deg = UniformReal(rng, 0.0, 360.0);
-    u.speed_mps = UniformReal(rng, params.spd_min_mps, params.spd_max_mps);
-    u.alt_m = UniformReal(rng, params.alt_min_m, params.alt_max_m);
+    for (int attempt = 0;; ++attempt) {
+      u.east_m = UniformReal(rng, -half, half);
+      u.north_m = UniformReal(rng, -half, half);
+      u.track_deg = UniformReal(rng, 0.0, 360.0);
+      u.speed_mps = UniformReal(rng, params.spd_min_mps, params.spd_max_mps);
+      u.alt_m = UniformReal(rng, params.alt_min_m, params.alt_max_m);
+      if (!params.start_apart || !placed.InLossOfSeparation(u)) break;
+      if (attempt + 1 == kCityStartApartAttempts) {
+        throw std::invalid_argument(
+            "city traffic: no place out of loss of separation for UAV " + std::to_string(i + 1) +
+            " of " + std::to_string(params.uavs) + " on a square of side " +
+            std::to_string(static_cast<long>(params.side_m)) + " m after " +
+            std::to_string(kCityStartApartAttempts) + " draws (too dense)");
+      }
+    }
+    if (params.start_apart) placed.Add(u);
     u.intended_track_deg = u.track_deg;
     if (params.max_legs > 0) AddRoute(params, &route_rng, &u);
     traffic.uavs.push_back(std::move(u));

@@ -27,7 +27,15 @@ struct CityParams {
   double leg_max_m = 800.0;
   double turn_min_deg = 30.0;
   double turn_max_deg = 90.0;
+  // Closed-loop runs: no two UAVs start in loss of separation (closer than
+  // kSelfSeparationRadiusM with less than kDefaultHalfHeightM between their altitudes). Drawn
+  // uniformly at the default density, about 0.15 pairs per UAV start so, and no advisory can
+  // undo a loss that is there at t = 0. A UAV that would is drawn again, up to
+  // kCityStartApartAttempts times (std::invalid_argument after that: too dense).
+  bool start_apart = false;
 };
+
+inline constexpr int kCityStartApartAttempts = 1000;
 
 // `params.uavs` UAVs with ids "C00001", "C00002", ...: position uniform in the square
 // [-side/2, side/2)^2 of the local frame around `params.origin`, grid track uniform in
@@ -35,7 +43,8 @@ struct CityParams {
 // cooperative, intended track = track. The same (params, seed) gives the same traffic on
 // every platform (std::mt19937_64 with core/random.h's UniformReal). Routes come from a
 // second generator seeded from `seed`, so that the states are those without routes; the
-// first leg starts along the initial track.
+// first leg starts along the initial track. With start_apart, the states up to the first
+// redrawn UAV are those without it.
 Traffic GenerateCityTraffic(const CityParams& params, uint64_t seed);
 
 }  // namespace uavcr

@@ -5,6 +5,8 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -434,17 +436,24 @@ struct FlySet {
   CityParams city;
 };
 
-FlySet CityTraffic(const FlyO& o) {
+absl::StatusOr<FlySet> CityTraffic(const FlyO& o) {
   FlySet set;
   set.city.uavs = o.city_uavs;
+  // A closed-loop run scores what the advisories do: no pair starts in loss of separation.
+  set.city.start_apart = true;
   if (o.city_routes) {
     set.city.min_legs = 2;
     set.city.max_legs = 5;
   }
   set.city.side_m = o.city_side_m > 0 ? o.city_side_m : 20000.0 * std::sqrt(o.city_uavs / 1000.0);
   for (int i = 0; i < o.episodes; ++i) {
-    set.initial.push_back(GenerateCityTraffic(
-        set.city, ScenarioSeed(SeedDomain::kEval, o.seed, static_cast<uint64_t>(i))));
+    try {
+      set.initial.push_back(GenerateCityTraffic(
+          set.city, ScenarioSeed(SeedDomain::kEval, o.seed, static_cast<uint64_t>(i))));
+    } catch (const std::invalid_argument& e) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--uavs ", o.city_uavs, " --city-side ", set.city.side_m, ": ", e.what()));
+    }
     set.names.push_back(absl::StrCat("city seed ", o.seed, " run ", i));
   }
   set.agents = o.city_uavs;
@@ -595,7 +604,7 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
     err << "uavcr-sim fly: --" << flag << " is ignored with --scenarios\n";
   }
   std::ostream* progress = o.quiet ? nullptr : &err;
-  absl::StatusOr<FlySet> set = o.city ? absl::StatusOr<FlySet>(CityTraffic(o)) : EvalTraffic(o);
+  absl::StatusOr<FlySet> set = o.city ? CityTraffic(o) : EvalTraffic(o);
   if (!set.ok()) {
     // A generated set the rule refuses is a matter of the flags alone.
     if (o.scenarios_path.empty() && absl::IsInvalidArgument(set.status())) {

@@ -4,6 +4,7 @@ foreach(stem
     action_set_test
     angles_test
     city_patch_test
+    city_test
     bluesky_vectors_test
     conflict_graph_test
     cpa_test

@@ -282,5 +282,17 @@ TEST_F(FlyTest, CityRunReportsServiceAndUnmitigatedFigures) {
   EXPECT_EQ(j["unmitigated"]["action_frequency"]["LEFT"].AsNumber(), 0.0);
 }
 
+// City runs start with no pair in loss of separation (CityParams::start_apart): a square too
+// small for that is a usage error naming the flags, before any request.
+TEST_F(FlyTest, ACityTooDenseToStartApartIsAUsageError) {
+  const std::string target = server_->server().address();
+  const char* argv[] = {"fly",        "--target", target.c_str(), "--city",  "--uavs", "300",
+                        "--city-side", "600",     "--episodes",   "1",       "--quiet"};
+  std::ostringstream out, err;
+  EXPECT_EQ(FlyCommand(static_cast<int>(std::size(argv)), argv, out, err), 2);
+  EXPECT_NE(err.str().find("--city-side 600"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find("too dense"), std::string::npos) << err.str();
+}
+
 }  // namespace
 }  // namespace uavcr::sim
