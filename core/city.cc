@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "core/angles.h"
-#include "core/params.h"
 #include "core/random.h"
 
 namespace uavcr {
@@ -38,6 +37,8 @@ void AddRoute(const CityParams& p, std::mt19937_64* rng, UavState* u) {
 // neighbours in the 3 x 3 cells around it.
 class PlacedGrid {
  public:
+  PlacedGrid(double radius_m, double half_height_m)
+      : radius_m_(radius_m), half_height_m_(half_height_m) {}
   bool InLossOfSeparation(const UavState& u) const {
     const int64_t cx = Cell(u.east_m), cy = Cell(u.north_m);
     for (int64_t dx = -1; dx <= 1; ++dx) {
@@ -45,8 +46,8 @@ class PlacedGrid {
         auto it = cells_.find(Key(cx + dx, cy + dy));
         if (it == cells_.end()) continue;
         for (const Placed& o : it->second) {
-          if ((o.at - u.position()).norm() < kSelfSeparationRadiusM &&
-              std::abs(o.alt_m - u.alt_m) < kDefaultHalfHeightM) {
+          if ((o.at - u.position()).norm() < radius_m_ &&
+              std::abs(o.alt_m - u.alt_m) < half_height_m_) {
             return true;
           }
         }
@@ -63,12 +64,11 @@ class PlacedGrid {
     Eigen::Vector2d at;
     double alt_m;
   };
-  static int64_t Cell(double m) {
-    return static_cast<int64_t>(std::floor(m / kSelfSeparationRadiusM));
-  }
+  int64_t Cell(double m) const { return static_cast<int64_t>(std::floor(m / radius_m_)); }
   static uint64_t Key(int64_t x, int64_t y) {
     return (static_cast<uint64_t>(x) << 32) ^ static_cast<uint32_t>(y);
   }
+  double radius_m_, half_height_m_;
   std::unordered_map<uint64_t, std::vector<Placed>> cells_;
 };
 
@@ -81,7 +81,13 @@ Traffic GenerateCityTraffic(const CityParams& params, uint64_t seed) {
   traffic.origin = params.origin;
   traffic.uavs.reserve(params.uavs > 0 ? params.uavs : 0);
   const double half = 0.5 * params.side_m;
-  PlacedGrid placed;
+  if (params.start_apart &&
+      (!(params.radius_m > 0.0) || !(params.half_height_m >= 0.0) || params.max_attempts < 1)) {
+    throw std::invalid_argument(
+        "city traffic: start_apart needs a positive radius, a half-height >= 0 and at least "
+        "one attempt");
+  }
+  PlacedGrid placed(params.radius_m, params.half_height_m);
   for (int i = 0; i < params.uavs; ++i) {
     UavState u;
     char id[16];
@@ -94,12 +100,12 @@ Traffic GenerateCityTraffic(const CityParams& params, uint64_t seed) {
       u.speed_mps = UniformReal(rng, params.spd_min_mps, params.spd_max_mps);
       u.alt_m = UniformReal(rng, params.alt_min_m, params.alt_max_m);
       if (!params.start_apart || !placed.InLossOfSeparation(u)) break;
-      if (attempt + 1 == kCityStartApartAttempts) {
-        throw std::invalid_argument(
-            "city traffic: no place out of loss of separation for UAV " + std::to_string(i + 1) +
-            " of " + std::to_string(params.uavs) + " on a square of side " +
-            std::to_string(static_cast<long>(params.side_m)) + " m after " +
-            std::to_string(kCityStartApartAttempts) + " draws (too dense)");
+      if (attempt + 1 == params.max_attempts) {
+        throw std::invalid_argument("city traffic: no place out of loss of separation for UAV " +
+                                    std::to_string(i + 1) + " of " + std::to_string(params.uavs) +
+                                    " on a square of side " +
+                                    std::to_string(static_cast<long>(params.side_m)) + " m after " +
+                                    std::to_string(params.max_attempts) + " draws (too dense)");
       }
     }
     if (params.start_apart) placed.Add(u);

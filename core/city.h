@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "core/geodesy.h"
+#include "core/params.h"
 #include "core/traffic.h"
 
 namespace uavcr {
@@ -27,15 +28,16 @@ struct CityParams {
   double leg_max_m = 800.0;
   double turn_min_deg = 30.0;
   double turn_max_deg = 90.0;
-  // Closed-loop runs: no two UAVs start in loss of separation (closer than
-  // kSelfSeparationRadiusM with less than kDefaultHalfHeightM between their altitudes). Drawn
+  // Closed-loop runs: no two UAVs start in loss of separation (closer than radius_m with
+  // less than half_height_m between their altitudes: the run's separation standard). Drawn
   // uniformly at the default density, about 0.15 pairs per UAV start so, and no advisory can
-  // undo a loss that is there at t = 0. A UAV that would is drawn again, up to
-  // kCityStartApartAttempts times (std::invalid_argument after that: too dense).
+  // undo a loss that is there at t = 0. A UAV that would is drawn again, up to max_attempts
+  // times (std::invalid_argument after that: too dense).
   bool start_apart = false;
+  double radius_m = kSelfSeparationRadiusM;
+  double half_height_m = kDefaultHalfHeightM;
+  int max_attempts = 1000;
 };
-
-inline constexpr int kCityStartApartAttempts = 1000;
 
 // `params.uavs` UAVs with ids "C00001", "C00002", ...: position uniform in the square
 // [-side/2, side/2)^2 of the local frame around `params.origin`, grid track uniform in

@@ -436,11 +436,14 @@ struct FlySet {
   CityParams city;
 };
 
-absl::StatusOr<FlySet> CityTraffic(const FlyO& o) {
+// `separation`: the standard the run counts losses with, which no pair starts inside.
+absl::StatusOr<FlySet> CityTraffic(const FlyO& o, const SeparationParams& separation) {
   FlySet set;
   set.city.uavs = o.city_uavs;
   // A closed-loop run scores what the advisories do: no pair starts in loss of separation.
   set.city.start_apart = true;
+  set.city.radius_m = separation.radius_m;
+  set.city.half_height_m = separation.half_height_m;
   if (o.city_routes) {
     set.city.min_legs = 2;
     set.city.max_legs = 5;
@@ -451,8 +454,11 @@ absl::StatusOr<FlySet> CityTraffic(const FlyO& o) {
       set.initial.push_back(GenerateCityTraffic(
           set.city, ScenarioSeed(SeedDomain::kEval, o.seed, static_cast<uint64_t>(i))));
     } catch (const std::invalid_argument& e) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "--uavs ", o.city_uavs, " --city-side ", set.city.side_m, ": ", e.what()));
+      return absl::InvalidArgumentError(
+          absl::StrCat("--uavs ", o.city_uavs,
+                       o.city_side_m > 0 ? absl::StrCat(" with --city-side ", o.city_side_m)
+                                         : std::string(" at the default density"),
+                       ": ", e.what()));
     }
     set.names.push_back(absl::StrCat("city seed ", o.seed, " run ", i));
   }
@@ -604,7 +610,7 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
     err << "uavcr-sim fly: --" << flag << " is ignored with --scenarios\n";
   }
   std::ostream* progress = o.quiet ? nullptr : &err;
-  absl::StatusOr<FlySet> set = o.city ? CityTraffic(o) : EvalTraffic(o);
+  absl::StatusOr<FlySet> set = o.city ? CityTraffic(o, SeparationParams{}) : EvalTraffic(o);
   if (!set.ok()) {
     // A generated set the rule refuses is a matter of the flags alone.
     if (o.scenarios_path.empty() && absl::IsInvalidArgument(set.status())) {
@@ -628,6 +634,12 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
   RemoteDecider remote(*channel, remote_options);
   auto separation = remote.ProbeSeparation(set->initial.front());
   if (!separation.ok()) return Fail(err, separation.status());
+  if (o.city && (separation->radius_m != set->city.radius_m ||
+                 separation->half_height_m != set->city.half_height_m)) {
+    // The service's model keeps another standard: start apart by that one.
+    set = CityTraffic(o, *separation);
+    if (!set.ok()) return FlyFlags().UsageError(set.status().message(), err);
+  }
 
   EpisodeLoopOptions loop;
   loop.sim.separation = *separation;

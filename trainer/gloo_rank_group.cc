@@ -1,6 +1,6 @@
 // RankGroup on Gloo, the ranks meeting through a LibTorch c10d TCPStore (rank 0 its server).
-// Two ways to run a collective (RankCollectives), with the same results: Gloo's algorithms
-// called on this thread over pairs in synchronous mode, or c10d's ProcessGroupGloo. c10d and
+// Two ways to run a collective (RankCollectives): Gloo's algorithms called on this thread over
+// pairs in synchronous mode, or c10d's ProcessGroupGloo. c10d and
 // Gloo report every failure as an exception; they stop here and become statuses that say
 // which rank waited for what.
 #include <gloo/allgather_ring.h>
@@ -64,6 +64,11 @@ class GlooRanks : public RankGroup {
     return status_;
   }
 
+  absl::Status TooLong(size_t n) const {
+    return absl::InvalidArgumentError(
+        absl::StrCat("gathering ", n, " values: at most ", kMaxGatherLength, " a rank"));
+  }
+
   const RankOptions options_;
   absl::Status status_;
 };
@@ -86,6 +91,7 @@ class ProcessGroupRanks final : public GlooRanks {
   absl::StatusOr<std::vector<std::vector<double>>> AllGather(
       const std::vector<double>& mine) override {
     if (!status_.ok()) return status_;
+    if (mine.size() > kMaxGatherLength) return TooLong(mine.size());
     const int64_t n = static_cast<int64_t>(mine.size());
     std::vector<torch::Tensor> input{
         torch::from_blob(const_cast<double*>(mine.data()), {n}, torch::kFloat64).clone()};
@@ -120,21 +126,27 @@ class ProcessGroupRanks final : public GlooRanks {
 };
 
 // The collectives as Gloo algorithms run by the calling thread on pairs in synchronous mode
-// (blocking reads, each with the group's timeout). Through ProcessGroupGloo a collective
-// hands over to its worker thread, which waits on Gloo's device thread: on this 2-vCPU VM
-// that costs about 1 ms per collective against 0.1 ms here, at one collective per gradient
-// step of about 3 ms.
+// (blocking reads and writes, each within the group's timeout). Through ProcessGroupGloo a
+// collective hands over to its worker thread, which waits on Gloo's device thread: two
+// thread wake-ups per collective, at one collective per gradient step of a few milliseconds
+// (the README measures both ways).
 class SyncGlooRanks final : public GlooRanks {
  public:
-  SyncGlooRanks(RankOptions options, std::shared_ptr<gloo::rendezvous::Context> context)
-      : GlooRanks(std::move(options)), context_(std::move(context)) {}
+  // `store` stays up as long as the group: on rank 0 it is the store's server, and Gloo's
+  // full-mesh connect reads each peer's address from it just before connecting, so a rank 0
+  // that dropped it once its own pairs were up could leave the others unable to meet.
+  SyncGlooRanks(RankOptions options, c10::intrusive_ptr<c10d::Store> store,
+                std::shared_ptr<gloo::rendezvous::Context> context)
+      : GlooRanks(std::move(options)), store_(std::move(store)), context_(std::move(context)) {}
 
   absl::Status Average(float* data, size_t count) override {
     if (!status_.ok()) return status_;
     try {
       // In pieces small enough for the sockets' buffers: both ranks of a pair send before
       // either receives, and a blocking write larger than what the kernel buffers would wait
-      // for a read that never comes.
+      // for a read that never comes. A step sends at most half a piece, 64 KiB, within the
+      // socket buffers' defaults (Gloo asks for a send buffer of the message's size, which the
+      // kernel caps at net.core.wmem_max, 208 KiB by default).
       for (size_t at = 0; at < count; at += kPieceFloats) {
         const size_t n = std::min(kPieceFloats, count - at);
         Reduction& r = AverageOf(n);
@@ -155,6 +167,7 @@ class SyncGlooRanks final : public GlooRanks {
       const std::vector<double>& mine) override {
     if (!status_.ok()) return status_;
     const size_t n = mine.size();
+    if (n > kMaxGatherLength) return TooLong(n);
     std::vector<std::vector<double>> all(options_.ranks);
     if (n == 0) return all;
     try {
@@ -205,6 +218,7 @@ class SyncGlooRanks final : public GlooRanks {
     return g;
   }
 
+  c10::intrusive_ptr<c10d::Store> store_;
   std::shared_ptr<gloo::rendezvous::Context> context_;
   std::map<size_t, Reduction> averages_;
   std::map<size_t, Gather> gathers_;
@@ -269,10 +283,10 @@ absl::StatusOr<std::unique_ptr<RankGroup>> JoinRanks(
   if (options.rank == 0 && store_ready) {
     if (absl::Status s = store_ready(store->getPort()); !s.ok()) return s;
   }
-  const std::string joined = absl::StrCat(
-      who, ": the other ranks did not all join through the store at ", where,
-      " within --rank-timeout ", absl::FormatDuration(options.timeout), " (start all ",
-      options.ranks, " ranks with the same --ranks, --store and --collectives): ");
+  const std::string joined =
+      absl::StrCat(who, ": the other ranks did not all join through the store at ", where,
+                   " within --rank-timeout ", absl::FormatDuration(options.timeout), " (start all ",
+                   options.ranks, " ranks with the same --ranks, --store and --collectives): ");
   try {
     // On loopback the ranks meet on 127.0.0.1; across machines on the address this host's
     // name resolves to.
@@ -296,7 +310,7 @@ absl::StatusOr<std::unique_ptr<RankGroup>> JoinRanks(
     for (int r = 0; r < options.ranks; ++r) {
       if (r != options.rank) context->getPair(r)->setSync(/*enable=*/true, /*busyPoll=*/false);
     }
-    return std::make_unique<SyncGlooRanks>(options, std::move(context));
+    return std::make_unique<SyncGlooRanks>(options, std::move(store), std::move(context));
   } catch (const std::exception& e) {
     return absl::DeadlineExceededError(absl::StrCat(joined, FirstLine(e.what())));
   }

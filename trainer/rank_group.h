@@ -23,7 +23,8 @@
 
 namespace uavcr::trainer {
 
-// How a collective runs. Both give the same results, bit for bit.
+// How a collective runs. Either gives every rank the same bits; the two agree with each other
+// bit for bit on two ranks (a + b = b + a), and sum in other orders on three or more.
 enum class RankCollectives {
   // Gloo's algorithms on pairs in synchronous mode: the calling thread writes to and blocks
   // reading from the sockets itself, no other thread takes part.
@@ -48,6 +49,10 @@ struct RankOptions {
 // "HOST:PORT" -> host and port (port in [0, 65535]); errors name the text.
 absl::Status ParseStoreAddress(const std::string& text, std::string* host, int* port);
 
+// AllGather is for short rows (an episode's figures): beyond this it is refused
+// (InvalidArgument), as one ring step would send it whole (see Average's pieces).
+inline constexpr size_t kMaxGatherLength = 4096;
+
 class RankGroup {
  public:
   virtual ~RankGroup() = default;
@@ -58,7 +63,7 @@ class RankGroup {
 
   // data[0..count) := their mean over the ranks. The same bits on every rank.
   virtual absl::Status Average(float* data, size_t count) = 0;
-  // Every rank's `mine` (all of one length), in rank order.
+  // Every rank's `mine` (all of one length, at most kMaxGatherLength), in rank order.
   virtual absl::StatusOr<std::vector<std::vector<double>>> AllGather(
       const std::vector<double>& mine) = 0;
 };
@@ -66,7 +71,8 @@ class RankGroup {
 // The update rounds each of `ranks` ranks takes after a round in which `due` were due between
 // them: the whole part of (*carry + due) / ranks, the rest kept in *carry (in [0, ranks)) for
 // the next call. Over a run each rank takes the due rounds' mean, as a single process would
-// take them all; rounding the mean at every round instead took 10 % more.
+// take them all; rounding the mean at every round instead took 13 % more (5,019 steps a rank
+// against 4,450 in the README's run of 3,000 episodes on two ranks).
 inline long long TakeDueRounds(long long due, int ranks, long long* carry) {
   const long long total = *carry + due;
   *carry = total % ranks;

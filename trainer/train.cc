@@ -31,7 +31,6 @@
 #include "trainer/replay_buffer.h"
 #include "trainer/stage_selection.h"
 
-
 namespace uavcr::trainer {
 namespace {
 
@@ -48,7 +47,7 @@ struct Progress {
   long long decisions = 0;
   long long updates = 0;
   long long due_carry = 0;  // of a run on several ranks: TakeDueRounds' carry
-  std::string selection;  // the stage's SelectionState; empty without selection
+  std::string selection;    // the stage's SelectionState; empty without selection
 };
 
 absl::Status SaveProgress(const std::filesystem::path& path, const Progress& p) {
@@ -57,8 +56,7 @@ absl::Status SaveProgress(const std::filesystem::path& path, const Progress& p) 
     std::ofstream f(tmp);
     f << "stage " << p.stage << "\nstage_episode " << p.stage_episode << "\nglobal_episode "
       << p.global_episode << "\nwall_s " << absl::StrFormat("%.3f", p.wall_s) << "\ndecisions "
-      << p.decisions << "\nupdates " << p.updates << "\ndue_carry " << p.due_carry
-      << "\nversions";
+      << p.decisions << "\nupdates " << p.updates << "\ndue_carry " << p.due_carry << "\nversions";
     for (int64_t v : p.versions) f << " " << v;
     f << "\nrng " << p.rng_state << "\n";
     if (!p.selection.empty()) f << "selection " << p.selection << "\n";

@@ -273,7 +273,7 @@ cli::FlagTable<O> MakeTable() {
                 [](O& o) -> absl::Duration& { return o.ranks.timeout; })
       .Custom(
           "collectives", "NAME",
-          "how the ranks average gradients and gather episodes, with the same results: gloo "
+          "how the ranks average gradients and gather episodes: gloo "
           "(Gloo's algorithms on the calling thread) or process-group (c10d's "
           "ProcessGroupGloo, a thread hand-over per collective)",
           [](absl::string_view v, O& o) -> absl::Status {

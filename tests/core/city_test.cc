@@ -38,11 +38,13 @@ CityParams FlyCity() {
 TEST(CityTest, UniformTrafficStartsWithPairsInLossOfSeparation) {
   // The reason for start_apart: at this density about 0.15 pairs per UAV start so.
   int pairs = 0;
-  for (uint64_t seed = 1; seed <= 5; ++seed) pairs += PairsInLossOfSeparation(GenerateCityTraffic(FlyCity(), seed));
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    pairs += PairsInLossOfSeparation(GenerateCityTraffic(FlyCity(), seed));
+  }
   EXPECT_GT(pairs, 5 * 40);
 }
 
-TEST(CityTest, StartApartLeavesNoPairInLossOfSeparationAndNoLossAtTimeZero) {
+TEST(CityTest, StartApartLeavesNoPairInLossOfSeparationAndFewLossesInTheFirstSecond) {
   CityParams p = FlyCity();
   p.start_apart = true;
   for (uint64_t seed = 1; seed <= 5; ++seed) {
@@ -81,14 +83,42 @@ TEST(CityTest, StartApartIsReproducibleAndRedrawsOnlyWhereNeeded) {
   const Traffic b = GenerateCityTraffic(p, 3);
   const Traffic uniform = GenerateCityTraffic(FlyCity(), 3);
   int same_prefix = 0;
-  while (same_prefix < a.size() && a.uavs[same_prefix].east_m == uniform.uavs[same_prefix].east_m)
+  while (same_prefix < a.size() && a.uavs[same_prefix].east_m == uniform.uavs[same_prefix].east_m) {
     ++same_prefix;
+  }
   EXPECT_GT(same_prefix, 0);
-  EXPECT_LT(same_prefix, a.size());
+  ASSERT_LT(same_prefix, a.size());
+  // The first UAV drawn again is one the uniform draw put in loss of separation with one
+  // before it.
+  const UavState& redrawn = uniform.uavs[same_prefix];
+  bool in_loss = false;
+  for (int i = 0; i < same_prefix; ++i) {
+    const UavState& u = uniform.uavs[i];
+    in_loss = in_loss || ((u.position() - redrawn.position()).norm() < p.radius_m &&
+                          std::abs(u.alt_m - redrawn.alt_m) < p.half_height_m);
+  }
+  EXPECT_TRUE(in_loss) << "UAV " << same_prefix << " was drawn again without need";
   for (int i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a.uavs[i].east_m, b.uavs[i].east_m) << i;
     EXPECT_EQ(a.uavs[i].alt_m, b.uavs[i].alt_m) << i;
-    EXPECT_EQ(a.uavs[i].id, uniform.uavs[i].id) << i;
+  }
+}
+
+// The run's own standard, not the default one: a larger radius leaves no pair within it.
+TEST(CityTest, StartApartKeepsTheGivenSeparation) {
+  CityParams p = FlyCity();
+  p.start_apart = true;
+  p.radius_m = 400.0;
+  p.half_height_m = 60.0;
+  const Traffic t = GenerateCityTraffic(p, 4);
+  for (int a = 0; a < t.size(); ++a) {
+    for (int b = a + 1; b < t.size(); ++b) {
+      const UavState& u = t.uavs[a];
+      const UavState& v = t.uavs[b];
+      EXPECT_FALSE((u.position() - v.position()).norm() < 400.0 &&
+                   std::abs(u.alt_m - v.alt_m) < 60.0)
+          << a << " " << b;
+    }
   }
 }
 

@@ -6,14 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <filesystem>
 
-#include "model/model_store.h"
-#include "io/text_file.h"
 #include "core/mvp.h"
 #include "core/resume.h"
 #include "core/shield.h"
+#include "io/text_file.h"
+#include "model/model_store.h"
 #include "simclient/commands.h"
 #include "tests/support/json_lite.h"
 #include "tests/support/server_harness.h"
@@ -179,8 +178,7 @@ TEST_F(FlyTest, ShieldedPoliciesThroughTheServiceGiveTheInProcessFigures) {
   const std::vector<Traffic> initial = Initial(EvalScenarios(4, 20, 8, 0));
   int64_t overrides = 0;
   for (const char* name : {"", "mvp", "mvp_continuous"}) {
-    RemoteDecider remote(server_->channel(),
-                         RemoteOptions{name, 30.0, false, v1::SHIELD_MODE_ON});
+    RemoteDecider remote(server_->channel(), RemoteOptions{name, 30.0, false, v1::SHIELD_MODE_ON});
     auto separation = remote.ProbeSeparation(initial.front());
     ASSERT_TRUE(separation.ok()) << separation.status();
     SimOptions sim;
@@ -252,8 +250,8 @@ TEST_F(FlyTest, CommandFliesAScenarioFile) {
   EXPECT_EQ(j["episodes"].AsNumber(), 5);
   EXPECT_EQ(j["agents"].AsNumber(), 4);
   // The file holds exactly the generated evaluation scenarios.
-  const FlyRun local = FlyLocal(Initial(EvalScenarios(4, 5, 12, 0)), ResumePolicy(std::make_shared<MvpPolicy>()),
-                                SimOptions{});
+  const FlyRun local = FlyLocal(Initial(EvalScenarios(4, 5, 12, 0)),
+                                ResumePolicy(std::make_shared<MvpPolicy>()), SimOptions{});
   EXPECT_EQ(j["los_per_episode"].AsNumber(), local.summary.los_per_episode);
   EXPECT_EQ(j["solved_rate"].AsNumber(), local.summary.solved_rate);
 }
@@ -286,8 +284,8 @@ TEST_F(FlyTest, CityRunReportsServiceAndUnmitigatedFigures) {
 // small for that is a usage error naming the flags, before any request.
 TEST_F(FlyTest, ACityTooDenseToStartApartIsAUsageError) {
   const std::string target = server_->server().address();
-  const char* argv[] = {"fly",        "--target", target.c_str(), "--city",  "--uavs", "300",
-                        "--city-side", "600",     "--episodes",   "1",       "--quiet"};
+  const char* argv[] = {"fly",         "--target", target.c_str(), "--city", "--uavs", "300",
+                        "--city-side", "600",      "--episodes",   "1",      "--quiet"};
   std::ostringstream out, err;
   EXPECT_EQ(FlyCommand(static_cast<int>(std::size(argv)), argv, out, err), 2);
   EXPECT_NE(err.str().find("--city-side 600"), std::string::npos) << err.str();

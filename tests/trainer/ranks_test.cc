@@ -27,19 +27,19 @@
 namespace uavcr::trainer {
 namespace {
 
-// Runs body(rank, group) for ranks 0 and 1 of one group, each on its own thread.
-void OnTwoRanks(const std::function<void(int, RankGroup*)>& body,
-                RankCollectives collectives = RankCollectives::kGloo) {
+// Runs body(rank, group) for the ranks 0..n-1 of one group, each on its own thread.
+void OnRanks(int n, const std::function<void(int, RankGroup*)>& body,
+             RankCollectives collectives = RankCollectives::kGloo) {
   std::mutex mu;
   std::condition_variable cv;
   int port = -1;
   auto join = [&](int rank) {
     RankOptions o;
-    o.ranks = 2;
+    o.ranks = n;
     o.rank = rank;
     o.timeout = absl::Seconds(30);
     o.collectives = collectives;
-    if (rank == 1) {
+    if (rank > 0) {
       std::unique_lock<std::mutex> lock(mu);
       cv.wait(lock, [&] { return port >= 0; });
       o.store_port = port;
@@ -51,7 +51,7 @@ void OnTwoRanks(const std::function<void(int, RankGroup*)>& body,
       return absl::OkStatus();
     });
     if (!group.ok()) {
-      // Release rank 1 should rank 0 fail before the store exists.
+      // Release the other ranks should rank 0 fail before the store exists.
       std::lock_guard<std::mutex> lock(mu);
       if (port < 0) port = 1;
       cv.notify_all();
@@ -59,9 +59,15 @@ void OnTwoRanks(const std::function<void(int, RankGroup*)>& body,
     ASSERT_TRUE(group.ok()) << group.status();
     body(rank, group->get());
   };
-  std::thread one(join, 1);
+  std::vector<std::thread> others;
+  for (int r = 1; r < n; ++r) others.emplace_back(join, r);
   join(0);
-  one.join();
+  for (std::thread& t : others) t.join();
+}
+
+void OnTwoRanks(const std::function<void(int, RankGroup*)>& body,
+                RankCollectives collectives = RankCollectives::kGloo) {
+  OnRanks(2, body, collectives);
 }
 
 std::string Bytes(const std::filesystem::path& path) {
@@ -152,15 +158,78 @@ TEST_P(RanksCollectives, AllGatherReturnsEveryRanksValuesInRankOrder) {
   EXPECT_EQ(got[1], want);
 }
 
+// More ranks than two: Gloo's halving-doubling takes its path for groups that are not a
+// power of two at 3, and Gloo's full-mesh connect needs rank 0's store until every rank has
+// met every other (joined again and again, as a join that lost the store failed only now and
+// then).
+TEST_P(RanksCollectives, ThreeAndFourRanksJoinAndAverageToTheSameBits) {
+  for (int n : {3, 4}) {
+    for (int join = 0; join < 5; ++join) {
+      std::vector<std::vector<float>> got(n);
+      OnRanks(
+          n,
+          [&](int rank, RankGroup* group) {
+            std::vector<float> v(40001);
+            for (size_t i = 0; i < v.size(); ++i) {
+              v[i] = static_cast<float>(rank) + 0.1f * static_cast<float>(i % 7);
+            }
+            ASSERT_TRUE(group->Average(v.data(), v.size()).ok()) << group->status();
+            auto all = group->AllGather({static_cast<double>(rank)});
+            ASSERT_TRUE(all.ok()) << all.status();
+            ASSERT_EQ(all->size(), static_cast<size_t>(n));
+            for (int r = 0; r < n; ++r) EXPECT_EQ((*all)[r], std::vector<double>{1.0 * r});
+            got[rank] = v;
+          },
+          GetParam());
+      for (int r = 1; r < n; ++r) {
+        ASSERT_EQ(got[r].size(), got[0].size());
+        EXPECT_EQ(std::memcmp(got[r].data(), got[0].data(), sizeof(float) * got[0].size()), 0)
+            << n << " ranks, rank " << r;
+      }
+      // The mean of 0..n-1 plus the same offset, to float rounding.
+      for (size_t i = 0; i < got[0].size(); i += 997) {
+        EXPECT_NEAR(got[0][i], 0.5f * (n - 1) + 0.1f * static_cast<float>(i % 7), 1e-5) << i;
+      }
+    }
+  }
+}
+
+TEST_P(RanksCollectives, RowsLongerThanTheGatherLimitAreRefused) {
+  OnTwoRanks(
+      [&](int, RankGroup* group) {
+        auto all = group->AllGather(std::vector<double>(kMaxGatherLength + 1, 1.0));
+        EXPECT_EQ(all.status().code(), absl::StatusCode::kInvalidArgument) << all.status();
+        // Refused before any message: the group goes on.
+        EXPECT_TRUE(group->AllGather({1.0}).ok());
+      },
+      GetParam());
+}
+
+TEST_P(RanksCollectives, RankZeroWithoutItsPeerTimesOutSayingSo) {
+  RankOptions o;
+  o.ranks = 2;
+  o.rank = 0;
+  o.timeout = absl::Seconds(1);
+  o.collectives = GetParam();
+  auto group = JoinRanks(o);
+  ASSERT_FALSE(group.ok());
+  EXPECT_NE(group.status().message().find("did not all join"), std::string::npos) << group.status();
+  EXPECT_NE(group.status().message().find("1s"), std::string::npos) << group.status();
+}
+
 INSTANTIATE_TEST_SUITE_P(Both, RanksCollectives,
-                         ::testing::Values(RankCollectives::kGloo,
-                                           RankCollectives::kProcessGroup),
+                         ::testing::Values(RankCollectives::kGloo, RankCollectives::kProcessGroup),
                          [](const auto& info) {
                            return info.param == RankCollectives::kGloo ? "Gloo" : "ProcessGroup";
                          });
 
 TEST(Ranks, DueRoundsAreSharedWithoutRoundingUp) {
-  EXPECT_EQ([] { long long c = 0; return TakeDueRounds(7, 1, &c); }(), 7);
+  EXPECT_EQ(
+      [] {
+        long long c = 0;
+        return TakeDueRounds(7, 1, &c);
+      }(),
+      7);
   std::mt19937_64 rng(3);
   for (int ranks : {2, 3, 5}) {
     long long carry = 0, taken = 0, due = 0;
@@ -327,15 +396,38 @@ TEST(Ranks, RanksOfDifferentRunsAreRefusedAtTheStart) {
   }
 }
 
-TEST(Ranks, RankZeroWithoutItsPeerTimesOutSayingSo) {
-  RankOptions o;
-  o.ranks = 2;
-  o.rank = 0;
-  o.timeout = absl::Seconds(1);
-  auto group = JoinRanks(o);
-  ASSERT_FALSE(group.ok());
-  EXPECT_NE(group.status().message().find("did not all join"), std::string::npos) << group.status();
-  EXPECT_NE(group.status().message().find("1s"), std::string::npos) << group.status();
+// Ranks started with different --collectives wait for each other's addresses under different
+// keys of the store: both give up after their timeout, naming the flag.
+TEST(Ranks, RanksWithDifferentCollectivesDoNotMeetAndSaySo) {
+  absl::Status got[2];
+  std::mutex mu;
+  std::condition_variable cv;
+  int port = -1;
+  auto join = [&](int rank) {
+    RankOptions o;
+    o.ranks = 2;
+    o.rank = rank;
+    o.timeout = absl::Seconds(1);
+    o.collectives = rank == 0 ? RankCollectives::kGloo : RankCollectives::kProcessGroup;
+    if (rank == 1) {
+      std::unique_lock<std::mutex> lock(mu);
+      cv.wait(lock, [&] { return port >= 0; });
+      o.store_port = port;
+    }
+    got[rank] = JoinRanks(o, [&](int p) {
+                  std::lock_guard<std::mutex> lock(mu);
+                  port = p;
+                  cv.notify_all();
+                  return absl::OkStatus();
+                }).status();
+  };
+  std::thread one(join, 1);
+  join(0);
+  one.join();
+  for (const absl::Status& st : got) {
+    EXPECT_FALSE(st.ok());
+    EXPECT_NE(st.message().find("--collectives"), std::string::npos) << st;
+  }
 }
 
 TEST(Ranks, ARankWithoutAStoreTimesOutSayingSo) {
