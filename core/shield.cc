@@ -135,8 +135,8 @@ class PlanStore {
       alt[j] = state.alt_m;
       const bool shared = j < common;
       if (j + 1 < slots_) {
-        seg[j] = shared ? this->seg(from, j)
-                        : FlightPathEval(PlanFlight(state, c[j], limits, dt_s_));
+        seg[j] =
+            shared ? this->seg(from, j) : FlightPathEval(PlanFlight(state, c[j], limits, dt_s_));
       }
       if (j >= settle) {
         if (shared && j >= settle_[from]) {
@@ -386,8 +386,8 @@ struct Scratch {
   std::vector<uint8_t> changes;    // per plan: first command differs from the proposal
   std::vector<double> deviation_deg;
   std::vector<Action> first_action;
-  std::vector<int> prefix_plan;  // per plan: a plan of the same UAV sharing its first commands
-  std::vector<int> prefix_len;   // (local index, or -1) and how many
+  std::vector<int> prefix_plan;     // per plan: a plan of the same UAV sharing its first commands
+  std::vector<int> prefix_len;      // (local index, or -1) and how many
   std::vector<InternalPair> pairs;  // sorted by (v, u)
   std::vector<int> pairs_of_v;      // pairs with v == d are [pairs_of_v[d], pairs_of_v[d + 1])
   std::vector<Entry> entries;
@@ -567,8 +567,8 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
     if (!advised) continue;
     s_.involved[i] = true;
     ++advised_;
-    const double proposal_deg = std::min(
-        180.0, std::abs(AngleDiffDeg(decision_.uavs[i].target_track_deg, u.track_deg)));
+    const double proposal_deg =
+        std::min(180.0, std::abs(AngleDiffDeg(decision_.uavs[i].target_track_deg, u.track_deg)));
     const double proposal_chord = 2.0 * std::sin(0.5 * proposal_deg * kDegToRad);
     double turning_s = 0.0;  // the integral of 2 sin(theta(t) / 2)
     for (int j = 0; j <= turns; ++j) turning_s += std::max(chord[j], proposal_chord) * length_s[j];
@@ -641,8 +641,7 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
   });
 }
 
-std::vector<std::vector<int>> Run::Clusters(
-    const std::vector<std::vector<int>>& components) const {
+std::vector<std::vector<int>> Run::Clusters(const std::vector<std::vector<int>>& components) const {
   std::vector<int> component_of(traffic_.uavs.size(), -1);
   for (size_t c = 0; c < components.size(); ++c) {
     for (int i : components[c]) component_of[i] = static_cast<int>(c);
@@ -1163,13 +1162,18 @@ ShieldPolicy::ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions op
   if (!(o.decision_interval_s > 0.0) || !std::isfinite(o.decision_interval_s)) {
     fail("decision_interval_s=" + std::to_string(o.decision_interval_s) + " must be positive");
   }
-  if (!(o.horizon_s > (o.max_turns - 1) * o.decision_interval_s) || !std::isfinite(o.horizon_s)) {
-    fail("horizon_s=" + std::to_string(o.horizon_s) + " must exceed (max_turns - 1) decisions");
+  for (const auto& [name, h] : {std::pair<const char*, double>{"horizon_s", o.horizon_s},
+                                {"non_cooperative_horizon_s", o.non_cooperative_horizon_s}}) {
+    if (!(h > (o.max_turns - 1) * o.decision_interval_s) || !std::isfinite(h)) {
+      fail(std::string(name) + "=" + std::to_string(h) + " must exceed (max_turns - 1) decisions");
+    }
+    if (std::ceil(h / o.decision_interval_s - 1e-9) + 1 > kMaxSamples) {
+      fail(std::string(name) + "=" + std::to_string(h) + " spans more than " +
+           std::to_string(kMaxSamples - 1) + " decisions");
+    }
   }
-  if (std::ceil(o.horizon_s / o.decision_interval_s - 1e-9) + 1 > kMaxSamples) {
-    fail("horizon_s=" + std::to_string(o.horizon_s) + " spans more than " +
-         std::to_string(kMaxSamples - 1) + " decisions");
-  }
+  non_cooperative_options_ = options_;
+  non_cooperative_options_.horizon_s = o.non_cooperative_horizon_s;
   if (!(o.yaw_rate_deg_per_s > 0.0)) {
     fail("yaw_rate_deg_per_s=" + std::to_string(o.yaw_rate_deg_per_s) + " must be positive");
   }
@@ -1210,9 +1214,8 @@ Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic
   return Verify(graph, traffic, std::move(proposal), nullptr);
 }
 
-Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic,
-                              Decision proposal, const ParallelRunner* runner,
-                              int min_advised) const {
+Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic, Decision proposal,
+                              const ParallelRunner* runner, int min_advised) const {
   Decision decision = std::move(proposal);
   if (decision.uavs.size() != traffic.uavs.size()) {
     throw std::logic_error("ShieldPolicy: " + inner_->Name() + " returned " +
@@ -1226,7 +1229,9 @@ Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic
   // cluster. Taken after the inner policy ran, so a shield inside a shield does not share it.
   const bool may_spread = runner != nullptr && *runner;
   Scratch& prepared = may_spread ? ThreadPrepared() : ThreadScratch();
-  Run run(options_, inner_->actions(), sep, traffic, decision, prepared);
+  const ShieldOptions& options =
+      traffic.non_cooperative() > 0 ? non_cooperative_options_ : options_;
+  Run run(options, inner_->actions(), sep, traffic, decision, prepared);
   run.Prepare(components);
   if (!may_spread || run.advised() < min_advised) {
     for (int c : run.order()) run.Component(components[c]);
@@ -1244,10 +1249,10 @@ Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic
     // reach with the clusters before them).
     Scratch& mine = ThreadScratch();
     if (ThreadPreparedCall() != call) {
-      CopyPrepared(prepared, slots, options_, &mine);
+      CopyPrepared(prepared, slots, options, &mine);
       ThreadPreparedCall() = call;
     }
-    Run cluster_run(options_, actions, sep, traffic, decision, mine);
+    Run cluster_run(options, actions, sep, traffic, decision, mine);
     for (int c : clusters[k]) cluster_run.Component(components[c]);
     unresolvable[k] = cluster_run.unresolvable();
   });

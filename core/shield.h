@@ -122,6 +122,13 @@ namespace uavcr {
 struct ShieldOptions {
   // Prediction horizon from the decision time. Must exceed (max_turns - 1) decisions.
   double horizon_s = 15.0;
+  // The horizon instead when the snapshot holds a non-cooperative UAV, which will not turn
+  // to help: the cooperative UAVs must see further to get out of its way alone. Ours, chosen
+  // on the validation domain (1,000 episodes of 4 UAVs with 1 non-cooperative, dgn v8):
+  // 15 s solved 0.841, 18 s 0.845, 20 s 0.850, 22 s 0.846. A snapshot without one is
+  // predicted over horizon_s, as before: at 20 s for everyone, 8 and 10 cooperative UAVs
+  // lost 5 and 6 episodes in 1,000. Same rules as horizon_s.
+  double non_cooperative_horizon_s = 20.0;
   // K: the longest turning plan, in 15 deg turns (one per decision).
   int max_turns = 4;
   // Complete joint candidates per component: exhaustive while P^n fits, bounded search above.
@@ -173,6 +180,7 @@ class ShieldPolicy final : public Policy {
  private:
   std::shared_ptr<const Policy> inner_;
   ShieldOptions options_;
+  ShieldOptions non_cooperative_options_;  // options_ with non_cooperative_horizon_s
 };
 
 inline constexpr std::string_view kShieldSuffix = "+shield";

@@ -633,6 +633,40 @@ TEST(ShieldTest, AWiderReachChangesNoVerdict) {
   EXPECT_THROW(ShieldPolicy(std::make_shared<NonePolicy>(), bad), std::invalid_argument);
 }
 
+// A snapshot with a non-cooperative UAV is predicted over non_cooperative_horizon_s, one
+// without over horizon_s: the same verdicts, bit for bit, as a shield whose horizon_s is the
+// one that applies, and not those of the other horizon.
+TEST(ShieldTest, NonCooperativeTrafficIsPredictedOverItsOwnHorizon) {
+  SeparationParams sep = Standard();
+  sep.lookahead_s = 20.0;
+  const auto inner = std::make_shared<MvpPolicy>();
+  ShieldOptions at15, at20;
+  at15.non_cooperative_horizon_s = 15.0;
+  at20.horizon_s = 20.0;
+  at20.non_cooperative_horizon_s = 20.0;
+  const ShieldPolicy mixed(inner);  // the defaults: 15 s, 20 s with non-cooperative traffic
+  const ShieldPolicy short_only(inner, at15), long_only(inner, at20);
+  int differs = 0;
+  for (uint64_t seed : {1u, 2u}) {
+    Traffic t = DenseCity(seed);
+    const ConflictGraph g = BuildConflictGraph(t, sep);
+    const std::string what = "seed " + std::to_string(seed);
+    ExpectSameBits(mixed.Decide(g, t), short_only.Decide(g, t), what + " cooperative");
+    for (int i = 0; i < t.size(); i += 10) t.uavs[i].cooperative = false;
+    const ConflictGraph gn = BuildConflictGraph(t, sep);
+    const Decision got = mixed.Decide(gn, t);
+    ExpectSameBits(got, long_only.Decide(gn, t), what + " non-cooperative");
+    const Decision other = short_only.Decide(gn, t);
+    for (int i = 0; i < t.size(); ++i) {
+      differs += got.uavs[i].target_track_deg != other.uavs[i].target_track_deg;
+    }
+  }
+  EXPECT_GT(differs, 0) << "the horizons gave the same advisories: the test shows nothing";
+  ShieldOptions bad;
+  bad.non_cooperative_horizon_s = 6.0;  // not beyond 3 decisions of 2 s
+  EXPECT_THROW(ShieldPolicy(std::make_shared<NonePolicy>(), bad), std::invalid_argument);
+}
+
 // The shortcuts that spare the check its passages (straight closest approach less drift,
 // boxes, sample bounds, exact_below_m) must never drop a close pair. With the inner policy
 // "none" every UAV holds its track, so a kept UAV far from every changed one is predicted
