@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/angles.h"
+#include "core/cpa.h"
 #include "core/random.h"
 
 namespace uavcr {
@@ -34,42 +35,38 @@ void AddRoute(const CityParams& p, std::mt19937_64* rng, UavState* u) {
 }
 
 // The UAVs placed so far on a grid of cells one separation radius wide, to find a new one's
-// neighbours in the 3 x 3 cells around it.
+// neighbours in the 3 x 3 cells around it; loss of separation is core/cpa.h's.
 class PlacedGrid {
  public:
-  PlacedGrid(double radius_m, double half_height_m)
-      : radius_m_(radius_m), half_height_m_(half_height_m) {}
+  PlacedGrid(double radius_m, double half_height_m) {
+    sep_.radius_m = radius_m;
+    sep_.half_height_m = half_height_m;
+  }
   bool InLossOfSeparation(const UavState& u) const {
+    const Kinematics k = KinematicsOf(u);
     const int64_t cx = Cell(u.east_m), cy = Cell(u.north_m);
     for (int64_t dx = -1; dx <= 1; ++dx) {
       for (int64_t dy = -1; dy <= 1; ++dy) {
         auto it = cells_.find(Key(cx + dx, cy + dy));
         if (it == cells_.end()) continue;
-        for (const Placed& o : it->second) {
-          if ((o.at - u.position()).norm() < radius_m_ &&
-              std::abs(o.alt_m - u.alt_m) < half_height_m_) {
-            return true;
-          }
+        for (const Kinematics& o : it->second) {
+          if (ComputePair(o, k, sep_).los) return true;
         }
       }
     }
     return false;
   }
   void Add(const UavState& u) {
-    cells_[Key(Cell(u.east_m), Cell(u.north_m))].push_back({u.position(), u.alt_m});
+    cells_[Key(Cell(u.east_m), Cell(u.north_m))].push_back(KinematicsOf(u));
   }
 
  private:
-  struct Placed {
-    Eigen::Vector2d at;
-    double alt_m;
-  };
-  int64_t Cell(double m) const { return static_cast<int64_t>(std::floor(m / radius_m_)); }
+  int64_t Cell(double m) const { return static_cast<int64_t>(std::floor(m / sep_.radius_m)); }
   static uint64_t Key(int64_t x, int64_t y) {
     return (static_cast<uint64_t>(x) << 32) ^ static_cast<uint32_t>(y);
   }
-  double radius_m_, half_height_m_;
-  std::unordered_map<uint64_t, std::vector<Placed>> cells_;
+  SeparationParams sep_;
+  std::unordered_map<uint64_t, std::vector<Kinematics>> cells_;
 };
 
 }  // namespace

@@ -1172,8 +1172,6 @@ ShieldPolicy::ShieldPolicy(std::shared_ptr<const Policy> inner, ShieldOptions op
            std::to_string(kMaxSamples - 1) + " decisions");
     }
   }
-  non_cooperative_options_ = options_;
-  non_cooperative_options_.horizon_s = o.non_cooperative_horizon_s;
   if (!(o.yaw_rate_deg_per_s > 0.0)) {
     fail("yaw_rate_deg_per_s=" + std::to_string(o.yaw_rate_deg_per_s) + " must be positive");
   }
@@ -1229,8 +1227,8 @@ Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic
   // cluster. Taken after the inner policy ran, so a shield inside a shield does not share it.
   const bool may_spread = runner != nullptr && *runner;
   Scratch& prepared = may_spread ? ThreadPrepared() : ThreadScratch();
-  const ShieldOptions& options =
-      traffic.non_cooperative() > 0 ? non_cooperative_options_ : options_;
+  ShieldOptions options = options_;
+  if (traffic.non_cooperative() > 0) options.horizon_s = options_.non_cooperative_horizon_s;
   Run run(options, inner_->actions(), sep, traffic, decision, prepared);
   run.Prepare(components);
   if (!may_spread || run.advised() < min_advised) {

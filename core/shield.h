@@ -180,7 +180,6 @@ class ShieldPolicy final : public Policy {
  private:
   std::shared_ptr<const Policy> inner_;
   ShieldOptions options_;
-  ShieldOptions non_cooperative_options_;  // options_ with non_cooperative_horizon_s
 };
 
 inline constexpr std::string_view kShieldSuffix = "+shield";

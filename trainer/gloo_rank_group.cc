@@ -1,8 +1,7 @@
 // RankGroup on Gloo, the ranks meeting through a LibTorch c10d TCPStore (rank 0 its server).
 // Two ways to run a collective (RankCollectives): Gloo's algorithms called on this thread over
-// pairs in synchronous mode, or c10d's ProcessGroupGloo. c10d and
-// Gloo report every failure as an exception; they stop here and become statuses that say
-// which rank waited for what.
+// pairs in synchronous mode, or c10d's ProcessGroupGloo. c10d and Gloo report every failure as
+// an exception; they stop here and become statuses that say which rank waited for what.
 #include <gloo/allgather_ring.h>
 #include <gloo/allreduce_halving_doubling.h>
 #include <gloo/rendezvous/context.h>
