@@ -37,6 +37,10 @@ const std::vector<NamedSet>& Builtins() {
                                       {"SLOWER", 0.0, -kSpeedStepMps, 0.0}}))},
       {"paper_climb", ActionSet(With({{"CLIMB", 0.0, 0.0, kClimbRateMps},
                                       {"DESCEND", 0.0, 0.0, -kClimbRateMps}}))},
+      {"turns15_45_speed", ActionSet(With({{"LEFT_45", -45.0, 0.0, 0.0},
+                                           {"RIGHT_45", 45.0, 0.0, 0.0},
+                                           {"FASTER", 0.0, kSpeedStepMps, 0.0},
+                                           {"SLOWER", 0.0, -kSpeedStepMps, 0.0}}))},
   };
   return *sets;
 }

@@ -82,7 +82,7 @@ class ActionSet {
   explicit ActionSet(std::vector<ActionSpec> specs);
 
   // The built-in sets, by name: "paper" (the default), "turns15_45", "paper_speed",
-  // "paper_climb". nullptr for another name.
+  // "paper_climb", "turns15_45_speed". nullptr for another name.
   static const ActionSet* Builtin(std::string_view name);
   static std::vector<std::string> BuiltinNames();
   static const ActionSet& Paper();

@@ -101,7 +101,7 @@ const cli::FlagTable<BaselinesOptions>& BaselinesFlags() {
         .Custom(
             "action-set", "NAME",
             "the actions the baselines and the shield choose from (core/action_set.h): paper "
-            "(LEFT/NONE/RIGHT 15 deg), turns15_45, paper_speed, paper_climb",
+            "(LEFT/NONE/RIGHT 15 deg), turns15_45, paper_speed, paper_climb, turns15_45_speed",
             [](absl::string_view v, BaselinesOptions& o) -> absl::Status {
               const ActionSet* set = ActionSet::Builtin(std::string_view(v.data(), v.size()));
               if (set == nullptr) {

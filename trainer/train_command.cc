@@ -287,7 +287,7 @@ cli::FlagTable<O> MakeTable() {
       .Custom(
           "action-set", "NAME",
           "the actions the model learns (core/action_set.h): paper (LEFT/NONE/RIGHT 15 deg), "
-          "turns15_45, paper_speed, paper_climb",
+          "turns15_45, paper_speed, paper_climb, turns15_45_speed",
           [](absl::string_view v, O& o) -> absl::Status {
             const ActionSet* set = ActionSet::Builtin(std::string_view(v.data(), v.size()));
             if (set == nullptr) {

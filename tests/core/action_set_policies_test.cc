@@ -147,7 +147,8 @@ TEST_P(ActionSetPolicies, ShieldResolvesAHeadOnPairWithTheSetsActions) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Builtins, ActionSetPolicies,
-                         testing::Values("paper", "turns15_45", "paper_speed", "paper_climb"));
+                         testing::Values("paper", "turns15_45", "paper_speed", "paper_climb",
+                                         "turns15_45_speed"));
 
 // A climb gives vertical separation where no turn could in time: a head-on pair at 5 m/s,
 // 310 m apart (LoS in 7 s), cannot turn 240 m apart, but one climbing and the other

@@ -39,7 +39,8 @@ TEST(ActionSetTest, PaperSetIsLeftNoneRightOfFifteenDegrees) {
 
 TEST(ActionSetTest, BuiltinsExtendThePaperSet) {
   const std::vector<std::string> names = ActionSet::BuiltinNames();
-  EXPECT_EQ(names, (std::vector<std::string>{"paper", "turns15_45", "paper_speed", "paper_climb"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"paper", "turns15_45", "paper_speed", "paper_climb",
+                                             "turns15_45_speed"}));
   for (const std::string& name : names) {
     const ActionSet* set = ActionSet::Builtin(name);
     ASSERT_NE(set, nullptr) << name;
