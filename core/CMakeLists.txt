@@ -19,6 +19,7 @@ add_library(uavcr_core STATIC
   resume.cc
   reward.cc
   route.cc
+  route_path.cc
   scenario.cc
   fork_join.cc
   shield.cc

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/route_path.h"
+
 namespace uavcr {
 namespace {
 
@@ -34,6 +36,8 @@ struct CellBox {
 // Reused scratch space, one per thread.
 struct Workspace {
   std::vector<Kinematics> kin;
+  std::vector<int> path_of;                    // by traffic index: into `paths`, or -1 (straight)
+  std::vector<PredictedPath> paths;            // the UAVs whose route turns within the look-ahead
   std::vector<int> active;                     // traffic indices with finite kinematics
   std::vector<Box> box;                        // by traffic index
   std::vector<uint64_t> entries, entries_tmp;  // cell << 32 | traffic index
@@ -54,24 +58,44 @@ Workspace& ThreadWorkspace() {
   return ws;
 }
 
-void LoadKinematics(const Traffic& traffic, Workspace& ws) {
+// route_horizon_s > 0: the UAVs on their routes are predicted along them up to that time
+// (core/route_path.h); 0: every UAV flies straight.
+void LoadKinematics(const Traffic& traffic, Workspace& ws, double route_horizon_s) {
   const int n = traffic.size();
   ws.kin.resize(n);
+  ws.path_of.assign(n, -1);
+  ws.paths.clear();
   ws.active.clear();
   for (int i = 0; i < n; ++i) {
     ws.kin[i] = KinematicsOf(traffic.uavs[i]);
-    if (Finite(ws.kin[i])) ws.active.push_back(i);
+    if (!Finite(ws.kin[i])) continue;
+    ws.active.push_back(i);
+    if (route_horizon_s > 0.0 && !traffic.uavs[i].route.empty()) {
+      const PredictedPath p = PredictPath(traffic.uavs[i], route_horizon_s);
+      if (!p.straight()) {
+        ws.path_of[i] = static_cast<int>(ws.paths.size());
+        ws.paths.push_back(p);
+      }
+    }
   }
 }
 
+// The geometry of traffic indices i < j: along their predicted paths when either turns,
+// else ComputePair with radius_m + extra[i] + extra[j] (extra null: radius_m). Paths and
+// extra radii are never both in use (the shield's reach assumes straight traffic).
+PairGeometry PairOf(const Workspace& ws, const SeparationParams& params,
+                    const std::vector<double>* extra, int i, int j);
+
 std::vector<Conflict> AllPairs(const Traffic& traffic, const SeparationParams& params, Mode mode) {
   Workspace& ws = ThreadWorkspace();
-  LoadKinematics(traffic, ws);
+  LoadKinematics(traffic, ws, mode == Mode::kConflict ? params.lookahead_s : 0.0);
   std::vector<Conflict> out;
   const int n = traffic.size();
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
-      const PairGeometry g = ComputePair(ws.kin[i], ws.kin[j], params);
+      const PairGeometry g = ws.path_of[i] < 0 && ws.path_of[j] < 0
+                                 ? ComputePair(ws.kin[i], ws.kin[j], params)
+                                 : PairOf(ws, params, nullptr, i, j);
       if (Accept(g, mode)) out.push_back({i, j, g});
     }
   }
@@ -84,14 +108,18 @@ bool Wanted(const std::vector<bool>* involved, int i, int j) {
   return involved == nullptr || (*involved)[i] || (*involved)[j];
 }
 
-// ComputePair of traffic indices i < j with radius_m + extra[i] + extra[j] (extra null:
-// radius_m).
-PairGeometry ComputeWithin(const Kinematics& a, const Kinematics& b, const SeparationParams& params,
-                           const std::vector<double>* extra, int i, int j) {
-  if (extra == nullptr) return ComputePair(a, b, params);
+PairGeometry PairOf(const Workspace& ws, const SeparationParams& params,
+                    const std::vector<double>* extra, int i, int j) {
+  if (ws.path_of[i] >= 0 || ws.path_of[j] >= 0) {
+    const auto path = [&ws](int k) {
+      return ws.path_of[k] >= 0 ? ws.paths[ws.path_of[k]] : StraightPath(ws.kin[k]);
+    };
+    return ComputePairOnPaths(path(i), path(j), params);
+  }
+  if (extra == nullptr) return ComputePair(ws.kin[i], ws.kin[j], params);
   SeparationParams p = params;
   p.radius_m = params.radius_m + (*extra)[i] + (*extra)[j];
-  return ComputePair(a, b, p);
+  return ComputePair(ws.kin[i], ws.kin[j], p);
 }
 
 // All pairs of the active UAVs only (the grid's fallback).
@@ -104,7 +132,7 @@ void ActivePairs(const Workspace& ws, const SeparationParams& params, Mode mode,
     for (int q = p + 1; q < m; ++q) {
       const int j = ws.active[q];
       if (!Wanted(involved, i, j)) continue;
-      const PairGeometry g = ComputeWithin(ws.kin[i], ws.kin[j], params, extra, i, j);
+      const PairGeometry g = PairOf(ws, params, extra, i, j);
       if (Accept(g, mode)) out.push_back({i, j, g});
     }
   }
@@ -133,13 +161,14 @@ void SortByCell(std::vector<uint64_t>& v, std::vector<uint64_t>& tmp, std::vecto
 constexpr int kMaxCellsPerAxisLog2 = 16;
 constexpr double kMaxCellsPerAxis = double{1 << kMaxCellsPerAxisLog2};
 
+// follow_routes: the UAVs on their routes are predicted along them (never with `extra`).
 std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& params,
                            double lookahead_s, Mode mode, const std::vector<bool>* involved,
-                           const std::vector<double>* extra = nullptr) {
+                           const std::vector<double>* extra, bool follow_routes) {
   std::vector<Conflict> out;
   if (traffic.size() < 2) return out;
   Workspace& ws = ThreadWorkspace();
-  LoadKinematics(traffic, ws);
+  LoadKinematics(traffic, ws, follow_routes && extra == nullptr ? lookahead_s : 0.0);
   if (ws.active.size() < 2) return out;
   // Windows only count from t = 0 on; a NaN or negative look-ahead still admits LoS (t = 0).
   const double t = lookahead_s > 0.0 ? lookahead_s : 0.0;
@@ -162,6 +191,21 @@ std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& param
     b.x1 = std::max(k.east_m, ex);
     b.y0 = std::min(k.north_m, ny);
     b.y1 = std::max(k.north_m, ny);
+    if (ws.path_of[i] >= 0) {
+      // A turning path's box holds every corner it turns at before T, and where it is at T.
+      const PredictedPath& p = ws.paths[ws.path_of[i]];
+      b = {k.east_m, k.east_m, k.north_m, k.north_m, 0, 0};
+      const auto add = [&b](const Kinematics& line, double at) {
+        const double x = line.east_m + line.v_east_mps * at;
+        const double y = line.north_m + line.v_north_mps * at;
+        b.x0 = std::min(b.x0, x);
+        b.x1 = std::max(b.x1, x);
+        b.y0 = std::min(b.y0, y);
+        b.y1 = std::max(b.y1, y);
+      };
+      for (int s = 1; s < p.size; ++s) add(p.pieces[s].line, p.pieces[s].t_start_s);
+      add(p.pieces[p.size - 1].line, t);
+    }
     scale = std::max({scale, std::abs(b.x0), std::abs(b.x1), std::abs(b.y0), std::abs(b.y1)});
   }
   // Two paths that come within R of each other at some t in [0, T] have boxes within R on
@@ -252,7 +296,7 @@ std::vector<Conflict> Grid(const Traffic& traffic, const SeparationParams& param
         if (std::max(bi.cx0, bj.cx0) != cx || std::max(bi.cy0, bj.cy0) != cy) continue;
         const int i = std::min(boxes[p].index, boxes[q].index);
         const int j = std::max(boxes[p].index, boxes[q].index);
-        const PairGeometry g = ComputeWithin(ws.kin[i], ws.kin[j], params, extra, i, j);
+        const PairGeometry g = PairOf(ws, params, extra, i, j);
         if (Accept(g, mode)) ws.found.push_back({i, j, g});
       }
     }
@@ -293,7 +337,7 @@ std::vector<Conflict> DetectAllPairs(const Traffic& traffic, const SeparationPar
 }
 
 std::vector<Conflict> DetectConflicts(const Traffic& traffic, const SeparationParams& params) {
-  return Grid(traffic, params, params.lookahead_s, Mode::kConflict, nullptr);
+  return Grid(traffic, params, params.lookahead_s, Mode::kConflict, nullptr, nullptr, true);
 }
 
 std::vector<Conflict> DetectConflictsInvolving(const Traffic& traffic,
@@ -303,7 +347,7 @@ std::vector<Conflict> DetectConflictsInvolving(const Traffic& traffic,
     throw std::invalid_argument("DetectConflictsInvolving: " + std::to_string(involved.size()) +
                                 " flags for " + std::to_string(traffic.uavs.size()) + " UAVs");
   }
-  return Grid(traffic, params, params.lookahead_s, Mode::kConflict, &involved);
+  return Grid(traffic, params, params.lookahead_s, Mode::kConflict, &involved, nullptr, true);
 }
 
 std::vector<Conflict> DetectConflictsInvolving(const Traffic& traffic,
@@ -323,15 +367,16 @@ std::vector<Conflict> DetectConflictsInvolving(const Traffic& traffic,
   }
   for (size_t i = 0; i < extra_radius_m.size(); ++i) {
     if (!(extra_radius_m[i] >= 0.0) || !std::isfinite(extra_radius_m[i])) {
-      fail("extra radius of UAV " + std::to_string(i) + " is " +
-           std::to_string(extra_radius_m[i]) + ", not finite and >= 0");
+      fail("extra radius of UAV " + std::to_string(i) + " is " + std::to_string(extra_radius_m[i]) +
+           ", not finite and >= 0");
     }
   }
-  return Grid(traffic, params, params.lookahead_s, Mode::kConflict, &involved, &extra_radius_m);
+  return Grid(traffic, params, params.lookahead_s, Mode::kConflict, &involved, &extra_radius_m,
+              false);
 }
 
 std::vector<Conflict> DetectLos(const Traffic& traffic, const SeparationParams& params) {
-  return Grid(traffic, params, 0.0, Mode::kLos, nullptr);
+  return Grid(traffic, params, 0.0, Mode::kLos, nullptr, nullptr, false);
 }
 
 std::vector<Conflict> DetectLosAllPairs(const Traffic& traffic, const SeparationParams& params) {

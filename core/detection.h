@@ -1,6 +1,13 @@
 // Conflict detection over a whole snapshot. DetectConflicts uses a uniform-grid broad phase
 // and returns exactly what DetectAllPairs (the O(N^2) reference) returns: the same pairs,
-// the same order (a < b, sorted), the same numbers (both call ComputePair).
+// the same order (a < b, sorted), the same numbers (both call ComputePair, or
+// ComputePairOnPaths for a pair with a UAV whose route turns within the look-ahead).
+//
+// Routes: a UAV on its route (core/route.h's OnRoute) is predicted along its legs, turning
+// at its waypoints as the simulator flies it (core/route_path.h); every other UAV, and every
+// UAV without a route, along its straight track. Pairs of straight UAVs get ComputePair's
+// numbers bit for bit. The shield's variant with extra radii predicts everything straight,
+// as the shield's own flights do.
 #ifndef UAVCR_CORE_DETECTION_H_
 #define UAVCR_CORE_DETECTION_H_
 
@@ -47,7 +54,7 @@ std::vector<Conflict> DetectLos(const Traffic& traffic, const SeparationParams& 
 // The O(N^2) reference for DetectLos.
 std::vector<Conflict> DetectLosAllPairs(const Traffic& traffic, const SeparationParams& params);
 
-// Broad phase (DetectConflicts, DetectConflictsInvolving, DetectLos): every UAV's straight path
+// Broad phase (DetectConflicts, DetectConflictsInvolving, DetectLos): every UAV's predicted path
 // over [0, look-ahead] as a box inflated by R/2 (plus its extra radius, if any, and a rounding
 // margin) in a uniform grid whose cell is as large as the largest box, so each box covers at
 // most 2 x 2 cells; a pair whose boxes overlap is tested once, in the lowest cell the two

@@ -23,6 +23,7 @@ foreach(stem
     resume_test
     reward_test
     route_test
+    route_path_test
     scenario_test
     shield_test
     simulator_test)

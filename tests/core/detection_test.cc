@@ -134,6 +134,43 @@ TEST(DetectionTest, CitySnapshotsAtSeveralLookaheads) {
   }
 }
 
+// Routed city traffic: the UAVs turn at waypoints within the look-ahead, so the grid's boxes
+// must hold the turning paths and the pairs must be computed along them.
+TEST(DetectionTest, RoutedCityMatchesAllPairsAndFollowsTheTurns) {
+  CityParams cp;
+  cp.uavs = 1500;
+  cp.side_m = 20000.0 * std::sqrt(1500 / 10000.0);
+  cp.min_legs = 2;
+  cp.max_legs = 5;
+  const Traffic routed = GenerateCityTraffic(cp, 78);
+  Traffic straight = routed;
+  for (UavState& u : straight.uavs) u.route.clear();
+  for (double la : {20.0, 60.0}) {
+    const std::vector<Conflict> got =
+        ExpectGridMatchesAllPairs(routed, WithLookahead(la), "routed la=" + std::to_string(la));
+    const std::vector<Conflict> flat = DetectConflicts(straight, WithLookahead(la));
+    // The turns move conflicts both ways: some appear, some vanish.
+    size_t only_routed = 0, only_straight = 0, i = 0, j = 0;
+    while (i < got.size() || j < flat.size()) {
+      const bool take_got =
+          j == flat.size() || (i < got.size() && (got[i].a < flat[j].a ||
+                                                  (got[i].a == flat[j].a && got[i].b < flat[j].b)));
+      const bool take_flat =
+          i == got.size() || (j < flat.size() && (flat[j].a < got[i].a ||
+                                                  (flat[j].a == got[i].a && flat[j].b < got[i].b)));
+      if (take_got) {
+        ++only_routed, ++i;
+      } else if (take_flat) {
+        ++only_straight, ++j;
+      } else {
+        ++i, ++j;
+      }
+    }
+    EXPECT_GT(only_routed, 0u) << la;
+    EXPECT_GT(only_straight, 0u) << la;
+  }
+}
+
 TEST(DetectionTest, ClusteredTrafficWithMixedSpeeds) {
   // Tight clusters far apart plus a few very fast UAVs that set the cell size.
   std::mt19937_64 rng(5);
@@ -323,8 +360,8 @@ TEST(DetectionTest, InvolvingWithExtraRadiiEqualsPerPairReference) {
   // Zero extras are the plain call.
   ExpectSameConflicts(DetectConflictsInvolving(t, involved, std::vector<double>(n, 0.0), p),
                       DetectConflictsInvolving(t, involved, p), "zero extras");
-  for (double bad : {-1.0, std::numeric_limits<double>::quiet_NaN(),
-                     std::numeric_limits<double>::infinity()}) {
+  for (double bad :
+       {-1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     std::vector<double> e = extra;
     e[3] = bad;
     EXPECT_THROW(DetectConflictsInvolving(t, involved, e, p), std::invalid_argument) << bad;
