@@ -10,6 +10,7 @@
 
 #include "core/angles.h"
 #include "core/flight_path.h"
+#include "core/route_path.h"
 
 namespace uavcr {
 namespace {
@@ -72,6 +73,13 @@ bool WayBackFree(const ConflictGraph& graph, const Traffic& traffic, const EastI
   const UavState& ui = traffic.uavs[i];
   const double horizon_s = std::max(o.horizon_s, sep.lookahead_s);
   const FlightPath pi = PlanFlight(ui, track_deg, o.yaw_rate_deg_per_s, horizon_s);
+  // Back on its route it turns at its next waypoints, and so do the others on theirs: the
+  // flights above hold their tracks after the commanded turn, so the turns are checked along
+  // the predicted route paths as well (core/route_path.h; the return turn itself, under 2 s,
+  // is left to the flight above).
+  UavState back = ui;
+  back.track_deg = track_deg;
+  const PredictedPath route_i = PredictPath(back, horizon_s);
   const double wanted_m = sep.radius_m + o.clearance_m;
   *min_m = std::numeric_limits<double>::infinity();
   bool free = true;
@@ -94,10 +102,25 @@ bool WayBackFree(const ConflictGraph& graph, const Traffic& traffic, const EastI
       free = false;
       return;
     }
-    if (!std::isfinite(p.min_distance_m)) return;  // never overlaps vertically
     // Closer than now counts only beyond the arc tolerance of PassPair.
     const double floor_m = std::min(wanted_m, d0 - kArcDistanceTolM);
-    if (p.min_distance_m < floor_m) free = false;
+    if (std::isfinite(p.min_distance_m) && p.min_distance_m < floor_m) {
+      free = false;
+      return;
+    }
+    UavState will = uj;
+    will.track_deg = cj.track_deg;
+    will.speed_mps = cj.speed_mps;
+    const PredictedPath route_j = PredictPath(will, horizon_s);
+    if (route_i.straight() && route_j.straight()) return;
+    SeparationParams within = sep;
+    within.radius_m = floor_m;
+    within.lookahead_s = horizon_s;
+    const PairGeometry g = ComputePairOnPaths(route_i, route_j, within);
+    if (g.conflict && g.t_in_s > 0.0) {
+      *min_m = std::min(*min_m, g.d_cpa_m);
+      free = false;
+    }
   });
   return free;
 }

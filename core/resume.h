@@ -17,7 +17,10 @@
 //     (its advised target track, speed and vertical speed, a resume decided earlier in this
 //     call, else its current track), no pair is predicted to enter the LoS volume or the NMAC
 //     volume (PassPair), and none comes closer than radius + clearance_m unless it is closer now,
-//     in which case it must not come closer than now.
+//     in which case it must not come closer than now. The same bound holds along the route
+//     paths (core/route_path.h): back on its route the UAV turns at its next waypoints within
+//     the horizon, and so does every other UAV that is, or is about to be, on its route; the
+//     flights above hold their tracks after the commanded turn.
 // Such a UAV gets UavDecision::resume (advised, action kNone, target RouteTrack, its
 // predicted minimum separation). Anyone else keeps the inner decision: a UAV off its route
 // whose way back is not free keeps its current track (or its advisory) until a later

@@ -82,6 +82,22 @@ TEST(ResumeTest, NoResumeWhenTheWayBackIsNotFree) {
   EXPECT_FALSE(d.uavs[0].resume);
 }
 
+TEST(ResumeTest, TheTurnAtTheNextWaypointIsPartOfTheWayBack) {
+  // A's route turns at (150, 100): back on it, A flies north, enters the waypoint's capture
+  // radius at (150, 70) after 7 s and turns toward (1150, 100), nearly east. D hovers at
+  // (600, 90), 450 m east of A's way north (free, straight) but on the leg after the turn:
+  // inside 270 m about 25 s in, within the 40 s horizon. Turning west instead, the way is free.
+  for (const double next_east : {1150.0, -850.0}) {
+    Traffic t = PastEncounter();
+    t.uavs[0].route = {Waypoint{150.0, 100.0, 100.0}, Waypoint{next_east, 100.0, 100.0}};
+    ASSERT_FALSE(OnRoute(t.uavs[0]));
+    t.uavs.push_back(Uav("D", 600.0, 90.0, 0.0, 0.0, 0.0));
+    t.uavs.back().route.clear();
+    const Decision d = Resumed(t);
+    EXPECT_EQ(d.uavs[0].resume, next_east < 0.0) << next_east;
+  }
+}
+
 TEST(ResumeTest, UavOnItsRouteAndNonCooperativeUavsAreNotResumed) {
   Traffic t = PastEncounter();
   t.uavs[0].track_deg = RouteTrack(t.uavs[0]) + 0.5 * kRouteTrackToleranceDeg;
