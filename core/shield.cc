@@ -542,9 +542,11 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
   s_.beliefs.Reset(slots_, o_.decision_interval_s, o_.horizon_s);
   // The track of any plan of an advised UAV stays within theta(t) of its current track: the
   // proposal's change, or during decision interval j the set's largest turn j + 1 times (at
-  // most max_turns times), never more than 180 deg. Its velocity then differs from the
-  // straight one by at most 2 v sin(theta(t) / 2), plus |speed - v| for a speed change, so
-  // its path drifts from the straight one by at most the integral of that over the horizon.
+  // most max_turns times), never more than 180 deg. Its velocity then
+  // differs from the straight one by at most 2 v sin(theta(t) / 2), plus |speed - v| for a
+  // speed change: the proposal's, or j + 1 of the set's largest speed steps, never beyond
+  // the UAV's headroom to the advised speed limits (AdvisedSpeedMps). So its path drifts from
+  // the straight one by at most the integral of that over the horizon.
   // Per interval j (the last, j = max_turns, lasting to the horizon): its length within the
   // horizon and the discrete plans' 2 sin(theta / 2).
   const int turns = o_.max_turns;
@@ -570,11 +572,18 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
     const double proposal_deg =
         std::min(180.0, std::abs(AngleDiffDeg(decision_.uavs[i].target_track_deg, u.track_deg)));
     const double proposal_chord = 2.0 * std::sin(0.5 * proposal_deg * kDegToRad);
+    const double proposal_dv = std::abs(s_.belief_cmd[i].speed_mps - u.speed_mps);
+    const double headroom = std::max(
+        {0.0, kMaxSpeedMps - u.speed_mps, u.speed_mps - kMinAdvisedSpeedMps});
     double turning_s = 0.0;  // the integral of 2 sin(theta(t) / 2)
-    for (int j = 0; j <= turns; ++j) turning_s += std::max(chord[j], proposal_chord) * length_s[j];
-    const double dv = std::max(std::abs(s_.belief_cmd[i].speed_mps - u.speed_mps),
-                               actions_.max_speed_change_mps() * o_.max_turns);
-    const double d = u.speed_mps * turning_s + dv * o_.horizon_s;
+    double speeding_m = 0.0;  // the integral of |speed - v|
+    for (int j = 0; j <= turns; ++j) {
+      turning_s += std::max(chord[j], proposal_chord) * length_s[j];
+      const double step_dv =
+          std::min(headroom, actions_.max_speed_change_mps() * std::min(j + 1, turns));
+      speeding_m += std::max(proposal_dv, step_dv) * length_s[j];
+    }
+    const double d = u.speed_mps * turning_s + speeding_m;
     // A non-finite drift gets no extra reach: it comes from non-finite kinematics, which never
     // conflict (core/detection.h), or from a speed so large that the bound overflows, which
     // the service's validation and the simulator's speed range keep out.
@@ -813,8 +822,16 @@ void Run::BuildPlans() {
         if (unchanged_first != (pass == 0)) continue;
         const int parent =
             k >= 2 ? s_.discrete_plan[static_cast<size_t>(u) * discrete + q - others] : -1;
+        // A speed step clamped at the UAV's speed limit flies what an earlier plan flies
+        // (the k - 1 steps of the same action, or hold): merged into it, so the search meets
+        // one flight once. Every predicted figure stays as it was; the advisory names the
+        // earlier plan's action (hold's NONE, not a FASTER that changes nothing).
+        int twin = same ? 0 : -1;
+        for (int p = 1; twin < 0 && p < s_.plan_count[u]; ++p) {
+          if (std::equal(c, c + slots_, st.cmd(s_.plan_begin[u] + p))) twin = p;
+        }
         s_.discrete_plan[static_cast<size_t>(u) * discrete + q] =
-            same ? 0 : add(static_cast<Action>(a), parent);
+            twin >= 0 ? twin : add(static_cast<Action>(a), parent);
       }
     }
   }

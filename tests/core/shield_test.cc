@@ -612,7 +612,8 @@ TEST(ShieldTest, AWiderReachChangesNoVerdict) {
     }
     return d;
   };
-  for (const char* set_name : {"paper", "turns15_45", "paper_speed", "paper_climb"}) {
+  for (const char* set_name :
+       {"paper", "turns15_45", "paper_speed", "paper_climb", "turns15_45_speed"}) {
     const auto inner =
         std::make_shared<MvpPolicy>(MvpOptions{.actions = *ActionSet::Builtin(set_name)});
     const ShieldPolicy shield(inner);
