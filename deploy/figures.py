@@ -16,8 +16,8 @@ import subprocess
 import sys
 import tempfile
 
-MODELS = [4, 8]  # the versions the README compares: the last of each bundled run
-SERVED = 8
+MODELS = [4, 8, 12]  # the versions the README compares: the last of each bundled run
+SERVED = 12
 
 
 def action_set(models, version):
@@ -103,8 +103,10 @@ def compared_row(a, model, agents, non_cooperative=0):
     for v in MODELS:
         pol = run_eval(a.build, model(v), agents, a.episodes, a.seed,
                        non_cooperative=non_cooperative)
-        # The last version of each set carries that set's baselines.
-        carries = v == max(w for w in MODELS if sets[w] == sets[v])
+        # The served version carries the baselines, with its action set; so does the last
+        # version of the paper's set, which the paper's baselines fly.
+        carries = v == SERVED or (sets[v] == "paper" and
+                                  v == max(w for w in MODELS if sets[w] == "paper"))
         for name, p in pol.items():
             if name.startswith("dgn"):
                 dgn[f"dgn v{v}" + name[3:]] = p
