@@ -573,9 +573,9 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
         std::min(180.0, std::abs(AngleDiffDeg(decision_.uavs[i].target_track_deg, u.track_deg)));
     const double proposal_chord = 2.0 * std::sin(0.5 * proposal_deg * kDegToRad);
     const double proposal_dv = std::abs(s_.belief_cmd[i].speed_mps - u.speed_mps);
-    const double headroom = std::max(
-        {0.0, kMaxSpeedMps - u.speed_mps, u.speed_mps - kMinAdvisedSpeedMps});
-    double turning_s = 0.0;  // the integral of 2 sin(theta(t) / 2)
+    const double headroom =
+        std::max({0.0, kMaxSpeedMps - u.speed_mps, u.speed_mps - kMinAdvisedSpeedMps});
+    double turning_s = 0.0;   // the integral of 2 sin(theta(t) / 2)
     double speeding_m = 0.0;  // the integral of |speed - v|
     for (int j = 0; j <= turns; ++j) {
       turning_s += std::max(chord[j], proposal_chord) * length_s[j];
