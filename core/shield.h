@@ -27,7 +27,9 @@
 // Each UAV's plans: its proposal (one command held), hold (NONE), and "k decisions of action
 // a, then NONE" for k = 1..max_turns and every action a of the set other than NONE (for the
 // paper's set: k turns of 15 deg to one side, one per decision, then straight); plans
-// identical to the proposal are merged into it. Joint plans are ranked
+// identical to the proposal are merged into it, and so is a plan identical to an earlier one
+// (a speed step that the UAV's speed limits turn into no change flies what the plan before
+// it flies: the earlier one stands for both). Joint plans are ranked
 // lexicographically:
 //   1. the fewest pairs (with an advised UAV of the component) that lose separation: none
 //      first;
@@ -43,7 +45,8 @@
 //
 // Search and budget, per component of n advised UAVs with P plans each (P = 1 + (A - 1)
 // max_turns for a set of A actions, + 1 for a proposal that is not a discrete plan; 9 or 10
-// for the paper's set by default, 17 or 18 for five actions):
+// for the paper's set by default, 17 or 18 for five actions, at most 25 or 26 for seven,
+// fewer where speed steps are merged):
 //   - seeds first: the proposal, then "every UAV on the same discrete plan" (all hold, all
 //     L1, all R1, ...), which often solves a compound conflict at once;
 //   - P^n <= search_budget: exhaustive, depth-first over the UAVs with branch and bound (each
