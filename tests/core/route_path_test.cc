@@ -8,6 +8,7 @@
 
 #include "core/detection.h"
 #include "core/route.h"
+#include "tests/support/uav_builder.h"
 
 namespace uavcr {
 namespace {
@@ -27,14 +28,7 @@ void ExpectSameBits(const PairGeometry& x, const PairGeometry& y) {
 }
 
 UavState Uav(double east, double north, double track, double speed) {
-  UavState u;
-  u.east_m = east;
-  u.north_m = north;
-  u.alt_m = 100.0;
-  u.track_deg = track;
-  u.intended_track_deg = track;
-  u.speed_mps = speed;
-  return u;
+  return test_support::LevelUav("", east, north, track, speed);
 }
 
 SeparationParams Standard() {
