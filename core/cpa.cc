@@ -16,15 +16,11 @@ PairGeometry ComputePair(const UavState& a, const UavState& b, const SeparationP
   return ComputePair(KinematicsOf(a), KinematicsOf(b), params);
 }
 
-namespace {
-
-bool Finite(const Kinematics& k) {
+bool IsFinite(const Kinematics& k) {
   return std::isfinite(k.east_m) && std::isfinite(k.north_m) && std::isfinite(k.alt_m) &&
          std::isfinite(k.v_east_mps) && std::isfinite(k.v_north_mps) &&
          std::isfinite(k.vertical_speed_mps);
 }
-
-}  // namespace
 
 TimeWindow VerticalOverlapWindow(double dalt_m, double dvs_mps, double half_height_m) {
   if (std::abs(dvs_mps) < kMinRelVerticalSpeedMps) {
@@ -80,7 +76,7 @@ PairGeometry ComputePair(const Kinematics& a, const Kinematics& b, const Separat
   g.t_in_s = std::clamp(g.t_in_s, -kUnboundedWindowS, kUnboundedWindowS) + 0.0;
   g.t_out_s = std::clamp(g.t_out_s, -kUnboundedWindowS, kUnboundedWindowS) + 0.0;
 
-  const bool finite = Finite(a) && Finite(b);
+  const bool finite = IsFinite(a) && IsFinite(b);
   g.los = finite && g.distance_m < r && g.vertical_gap_m < h;
   g.nmac =
       finite && g.distance_m < params.nmac_radius_m && g.vertical_gap_m < params.nmac_half_height_m;

@@ -71,6 +71,8 @@ struct Kinematics {
   double vertical_speed_mps = 0.0;
 };
 Kinematics KinematicsOf(const UavState& uav);
+// Every field finite: what ComputePair requires before it reports a conflict.
+bool IsFinite(const Kinematics& k);
 // The same computation on precomputed kinematics:
 // ComputePair(a, b, p) == ComputePair(KinematicsOf(a), KinematicsOf(b), p) exactly.
 PairGeometry ComputePair(const Kinematics& a, const Kinematics& b, const SeparationParams& params);

@@ -17,12 +17,6 @@ bool Accept(const PairGeometry& g, Mode mode) {
   return mode == Mode::kConflict ? g.conflict : g.los;
 }
 
-bool Finite(const Kinematics& k) {
-  return std::isfinite(k.east_m) && std::isfinite(k.north_m) && std::isfinite(k.alt_m) &&
-         std::isfinite(k.v_east_mps) && std::isfinite(k.v_north_mps) &&
-         std::isfinite(k.vertical_speed_mps);
-}
-
 struct Box {
   double x0, x1, y0, y1;
   int32_t cx0, cy0;  // lowest covered cell
@@ -68,7 +62,7 @@ void LoadKinematics(const Traffic& traffic, Workspace& ws, double route_horizon_
   ws.active.clear();
   for (int i = 0; i < n; ++i) {
     ws.kin[i] = KinematicsOf(traffic.uavs[i]);
-    if (!Finite(ws.kin[i])) continue;
+    if (!IsFinite(ws.kin[i])) continue;
     ws.active.push_back(i);
     if (route_horizon_s > 0.0 && !traffic.uavs[i].route.empty()) {
       const PredictedPath p = PredictPath(traffic.uavs[i], route_horizon_s);

@@ -77,9 +77,7 @@ bool WayBackFree(const ConflictGraph& graph, const Traffic& traffic, const EastI
   // flights above hold their tracks after the commanded turn, so the turns are checked along
   // the predicted route paths as well (core/route_path.h; the return turn itself, under 2 s,
   // is left to the flight above).
-  UavState back = ui;
-  back.track_deg = track_deg;
-  const PredictedPath route_i = PredictPath(back, horizon_s);
+  const PredictedPath route_i = PredictPath(ui, track_deg, ui.speed_mps, horizon_s);
   const double wanted_m = sep.radius_m + o.clearance_m;
   *min_m = std::numeric_limits<double>::infinity();
   bool free = true;
@@ -108,10 +106,7 @@ bool WayBackFree(const ConflictGraph& graph, const Traffic& traffic, const EastI
       free = false;
       return;
     }
-    UavState will = uj;
-    will.track_deg = cj.track_deg;
-    will.speed_mps = cj.speed_mps;
-    const PredictedPath route_j = PredictPath(will, horizon_s);
+    const PredictedPath route_j = PredictPath(uj, cj.track_deg, cj.speed_mps, horizon_s);
     if (route_i.straight() && route_j.straight()) return;
     SeparationParams within = sep;
     within.radius_m = floor_m;

@@ -3,16 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/angles.h"
 #include "core/route.h"
 
 namespace uavcr {
 namespace {
-
-bool Finite(const Kinematics& k) {
-  return std::isfinite(k.east_m) && std::isfinite(k.north_m) && std::isfinite(k.alt_m) &&
-         std::isfinite(k.v_east_mps) && std::isfinite(k.v_north_mps) &&
-         std::isfinite(k.vertical_speed_mps);
-}
 
 // The index of the piece of `p` flown just after time `t` (the last one starting at or
 // before it).
@@ -31,10 +26,19 @@ PredictedPath StraightPath(const Kinematics& k) {
 }
 
 PredictedPath PredictPath(const UavState& uav, double horizon_s) {
-  PredictedPath p = StraightPath(KinematicsOf(uav));
-  const double speed = uav.speed_mps;
-  if (uav.route.empty() || !(speed > 0.0) || !(horizon_s > 0.0) || !Finite(p.pieces[0].line) ||
-      !OnRoute(uav)) {
+  return PredictPath(uav, uav.track_deg, uav.speed_mps, horizon_s);
+}
+
+PredictedPath PredictPath(const UavState& uav, double track_deg, double speed_mps,
+                          double horizon_s) {
+  Kinematics now = KinematicsOf(uav);
+  const Eigen::Vector2d v = VelocityFromTrack(track_deg, speed_mps);
+  now.v_east_mps = v.x();
+  now.v_north_mps = v.y();
+  PredictedPath p = StraightPath(now);
+  const double speed = speed_mps;
+  if (uav.route.empty() || !(speed > 0.0) || !(horizon_s > 0.0) || !IsFinite(now) ||
+      !(std::abs(AngleDiffDeg(track_deg, RouteTrack(uav))) <= kRouteTrackToleranceDeg)) {
     return p;
   }
   double t = 0.0;  // start of the piece being flown
@@ -67,7 +71,7 @@ PairGeometry ComputePairOnPaths(const PredictedPath& a, const PredictedPath& b,
                                 const SeparationParams& params) {
   PairGeometry g = ComputePair(a.pieces[0].line, b.pieces[0].line, params);
   if (a.straight() && b.straight()) return g;
-  if (!Finite(a.pieces[0].line) || !Finite(b.pieces[0].line)) return g;
+  if (!IsFinite(a.pieces[0].line) || !IsFinite(b.pieces[0].line)) return g;
 
   // Both paths change pieces only at these times; between two of them the relative motion
   // is straight.

@@ -46,6 +46,10 @@ struct PredictedPath {
 // (OnRoute, core/route.h) and moves; one straight piece otherwise. Pieces start before
 // horizon_s; a UAV with no waypoint reached within the horizon has one piece.
 PredictedPath PredictPath(const UavState& uav, double horizon_s);
+// The same for `uav` flying track_deg at speed_mps instead of its own (a command about to be
+// sent), without copying the state and its route.
+PredictedPath PredictPath(const UavState& uav, double track_deg, double speed_mps,
+                          double horizon_s);
 
 // A straight path: the UAV's current motion only.
 PredictedPath StraightPath(const Kinematics& k);
