@@ -24,6 +24,8 @@ inline constexpr double kDefaultLookaheadS = 8.0;
 inline constexpr double kTurnStepDeg = 15.0;
 inline constexpr double kDecisionIntervalS = 2.0;
 inline constexpr double kEpisodeLengthS = 60.0;
+// The longest episode the front doors (eval, fly) accept: an hour of simulated flight.
+inline constexpr double kMaxEpisodeLengthS = 3600.0;
 // Ours: the simulator integrates in 1 s steps (2 per decision); "time steps in LoS" are these.
 inline constexpr double kSimStepS = 1.0;
 

@@ -98,6 +98,7 @@ std::string EvalReportsJson(const std::vector<EvalReport>& reports) {
     j.Field("agents", r.agents);
     j.Field("episodes", r.episodes);
     j.Field("resume", r.resume);
+    j.Field("episode_length_s", r.episode_length_s);
     j.Field("seed", r.seed);
     j.Field("non_cooperative", r.non_cooperative);
     j.Field("scenarios", r.scenarios);

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "core/episode.h"
+#include "core/params.h"
 #include "report/json_writer.h"
 
 namespace uavcr::report {
@@ -47,6 +48,7 @@ struct EvalReport {
   std::string domain{};  // of generated scenarios: "evaluate" or "validate"; "" for a file
   std::vector<PolicyResult> policies;
   bool resume = false;  // every policy followed by resumption (core/resume.h)
+  double episode_length_s = kEpisodeLengthS;  // simulated time per episode
 };
 
 // One row per (report, policy): agents, policy, solved, solved rate, LoS/episode, LoS

@@ -380,6 +380,8 @@ absl::Status CheckFly(const cli::ParseContext& context, FlyO& o) {
   if (!o.city && !o.scenarios_path.empty()) {
     o.ignored = context.GivenAmong({"agents", "non-cooperative", "seed"});
   }
+  // A city run lasts --duration.
+  if (o.city) o.ignored = context.GivenAmong({"episode-length"});
   return absl::OkStatus();
 }
 
@@ -417,6 +419,11 @@ cli::FlagTable<FlyO> MakeFlyFlags() {
               &FlyO::city_routes)
       .Int("uavs", "N", "city: UAVs", &FlyO::city_uavs)
       .Duration("duration", "city: simulated time per run", &FlyO::city_duration)
+      .Duration("episode-length",
+                "simulated time per episode, not city (the paper's 60 s; longer leaves advised "
+                "UAVs the time to come back to their routes)",
+                &FlyO::episode_length,
+                {.lo = absl::Seconds(kDecisionIntervalS), .hi = absl::Seconds(kMaxEpisodeLengthS)})
       .Double("city-side", "METRES", "city: side of the square, m (0 = default density)",
               &FlyO::city_side_m)
       .Switch("quiet", "no progress lines", &FlyO::quiet)
@@ -562,6 +569,7 @@ std::string FlyJson(const FlyO& o, const FlySet& set, const FlyRun& run, const F
   j.Field("policy", o.policy);
   j.Field("scenarios", set.source);
   j.Field("resume", o.resume);
+  if (!o.city) j.Field("episode_length_s", absl::ToDoubleSeconds(o.episode_length));
   WriteFiguresJson(run, &j);
   j.Key("decided_by").BeginObject();
   for (const auto& [p, n] : remote.policies()) j.Field(p, n);
@@ -607,7 +615,8 @@ const cli::FlagTable<FlyCommandOptions>& FlyFlags() {
 
 int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& err) {
   for (const std::string& flag : o.ignored) {
-    err << "uavcr-sim fly: --" << flag << " is ignored with --scenarios\n";
+    err << "uavcr-sim fly: --" << flag << " is ignored with " << (o.city ? "--city" : "--scenarios")
+        << "\n";
   }
   std::ostream* progress = o.quiet ? nullptr : &err;
   absl::StatusOr<FlySet> set = o.city ? CityTraffic(o, SeparationParams{}) : EvalTraffic(o);
@@ -643,7 +652,8 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
 
   EpisodeLoopOptions loop;
   loop.sim.separation = *separation;
-  if (o.city) loop.sim.episode_length_s = absl::ToDoubleSeconds(o.city_duration);
+  loop.sim.episode_length_s =
+      absl::ToDoubleSeconds(o.city ? o.city_duration : o.episode_length);
   loop.keep_traces = !o.svg_dir.empty();
   loop.progress = progress;
   loop.label = absl::StrCat("service:", asked.policy.empty() ? "active" : "", o.policy);

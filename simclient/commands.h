@@ -20,6 +20,7 @@
 
 #include "absl/time/time.h"
 #include "cli/flag_table.h"
+#include "core/params.h"
 #include "simclient/channels.h"
 #include "simclient/request_pool.h"
 
@@ -70,11 +71,13 @@ struct FlyCommandOptions {
   bool city_routes = false;
   int city_uavs = 1000;
   absl::Duration city_duration = absl::Seconds(120);  // simulated, per run
+  // Simulated time per generated or file episode (the city's is city_duration).
+  absl::Duration episode_length = absl::Seconds(kEpisodeLengthS);
   double city_side_m = 0.0;                           // 0 = the default density
   bool quiet = false;
   absl::Duration connect_timeout = absl::Seconds(10);
   ChannelOptions tls;
-  std::vector<std::string> ignored;  // flags given that --scenarios leaves unused
+  std::vector<std::string> ignored;  // flags given that --scenarios or --city leaves unused
 };
 const cli::FlagTable<FlyCommandOptions>& FlyFlags();
 int RunFlyCommand(const FlyCommandOptions& options, std::ostream& out, std::ostream& err);

@@ -77,6 +77,10 @@ cli::FlagTable<E> MakeEvalFlags() {
             "hand UAVs whose conflicts are behind them back to their route (every policy; "
             "README \"Routes and resumption\")",
             &E::resume, {true, false}, [](bool on) { return on ? "on" : "off"; })
+      .Double("episode-length", "SECONDS",
+              "simulated time per episode (the paper's 60 s; longer leaves advised UAVs the "
+              "time to come back to their routes)",
+              &E::episode_length_s, {.lo = kDecisionIntervalS, .hi = kMaxEpisodeLengthS})
       .Finally(CheckEval);
   return t;
 }
@@ -158,6 +162,7 @@ absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
   auto model = model::LoadModel(o.model_dir);
   if (!model.ok()) return model.status();
   SimOptions sim;
+  sim.episode_length_s = o.episode_length_s;
   sim.separation.radius_m = model->info.radius_m();
   sim.separation.half_height_m = model->info.half_height_m();
   sim.separation.lookahead_s = o.lookahead_s > 0 ? o.lookahead_s : model->info.lookahead_s();
@@ -174,12 +179,13 @@ absl::Status Evaluate(const E& o, const io::EvalSet& set, std::ostream& out) {
   std::vector<report::PolicyResult> results =
       EvaluateAll(policies, model->separation, scenarios, sim, o.baseline_lookahead_s, o.resume);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  out << absl::StrFormat("model %s/%d (%s features, look-ahead %g s)\n", model->info.name(),
-                         model->info.version(), model->info.feature_set(),
-                         sim.separation.lookahead_s);
+  out << absl::StrFormat("model %s/%d (%s features, look-ahead %g s, episodes of %g s)\n",
+                         model->info.name(), model->info.version(), model->info.feature_set(),
+                         sim.separation.lookahead_s, sim.episode_length_s);
   report::EvalReport report = ReportOf(set);
   report.policies = results;
   report.resume = o.resume;
+  report.episode_length_s = sim.episode_length_s;
   out << report::FormatEvalTable({report});
   out << absl::StrFormat("(%d policies x %d episodes of %s in %.2f s)\n", results.size(),
                          scenarios.size(), SetName(o, set), wall);

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cli/flag_table.h"
+#include "core/params.h"
 #include "core/scenario.h"
 
 namespace uavcr::trainer {
@@ -39,6 +40,8 @@ struct EvalCommandOptions {
   int svg_episodes = 20;
   // Every policy followed by resumption (core/resume.h); the policies keep their names.
   bool resume = true;
+  // Simulated time per episode: the paper's 60 s, or longer to see advised UAVs come back.
+  double episode_length_s = kEpisodeLengthS;
   std::vector<std::string> ignored;  // flags given that --scenarios or --stage leaves unused
 };
 

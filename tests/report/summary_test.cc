@@ -107,6 +107,7 @@ TEST(SummaryJsonTest, OneReportIsAnObjectAndSeveralAnArray) {
   a.seed = 18446744073709551615ULL;  // the whole uint64 range
   a.non_cooperative = 1;
   a.scenarios = "set \"x\".json";
+  a.episode_length_s = 180.0;
   a.policies = {{"dgn", SomeSummary()}, {"none", Summary{}}};
   const Json one = Json::Parse(EvalReportsJson({a}));
   EXPECT_EQ(one["agents"].AsNumber(), 4);
@@ -114,6 +115,7 @@ TEST(SummaryJsonTest, OneReportIsAnObjectAndSeveralAnArray) {
   EXPECT_EQ(one["seed"].AsNumber(), 18446744073709551615.0);
   EXPECT_EQ(one["non_cooperative"].AsNumber(), 1);
   EXPECT_FALSE(one["resume"].AsBool());
+  EXPECT_EQ(one["episode_length_s"].AsNumber(), 180.0);
   EXPECT_EQ(one["scenarios"].AsString(), "set \"x\".json");
   ASSERT_EQ(one["policies"].AsObject().size(), 2u);
   EXPECT_EQ(one["policies"].AsObject()[0].first, "dgn");  // in the order given

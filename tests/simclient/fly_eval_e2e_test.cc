@@ -150,6 +150,30 @@ TEST_F(FlyEvalE2eTest, ShieldedFlightsThroughTheServiceEqualTrainEval) {
   ExpectSameFigures(plain, eval["policies"]["mvp"], "mvp unshielded");
 }
 
+// --episode-length sets the simulated time of both front doors alike, and is recorded: the
+// same longer episodes, whose figures are not those of the paper's 60 s.
+TEST_F(FlyEvalE2eTest, LongerEpisodesAreTheSameEpisodesOnBothFrontDoors) {
+  if (!fs::exists(kBin / "uavcr-train")) GTEST_SKIP() << "uavcr-train not built";
+  const std::string model = (dir_.path() / "models" / "dgn" / "1").string();
+  const auto eval = [&](const std::string& seconds) {
+    const fs::path out = dir_.path() / ("eval_" + seconds + ".json");
+    EXPECT_TRUE(RunToExit({(kBin / "uavcr-train").string(), "eval", "--model", model, "--agents",
+                           "3", "--episodes", "30", "--seed", "5", "--episode-length", seconds,
+                           "--json", out.string()}));
+    return ReadJson(out);
+  };
+  const Json long_eval = eval("120");
+  const Json paper_eval = eval("60");
+  const Json fly = Fly("mvp", "fly_mvp_120", {"--episode-length", "2m"});
+  EXPECT_EQ(long_eval["episode_length_s"].AsNumber(), 120);
+  EXPECT_EQ(paper_eval["episode_length_s"].AsNumber(), 60);
+  EXPECT_EQ(fly["episode_length_s"].AsNumber(), 120);
+  ExpectSameFigures(fly, long_eval["policies"]["mvp"], "mvp over 120 s");
+  // Where the UAVs are at the end differs: the flag reached the simulator.
+  EXPECT_NE(long_eval["policies"]["mvp"]["final_abs_deviation_deg"].AsNumber(),
+            paper_eval["policies"]["mvp"]["final_abs_deviation_deg"].AsNumber());
+}
+
 // A scenario file written by `uavcr-sim scenarios` is one scenario set for both front doors:
 // 4 UAVs with one non-cooperative, a set neither the flags above nor eval's defaults make.
 TEST_F(FlyEvalE2eTest, FlyAndTrainEvalFlyTheSameScenarioFile) {
