@@ -87,9 +87,7 @@ std::vector<Conflict> AllPairs(const Traffic& traffic, const SeparationParams& p
   const int n = traffic.size();
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
-      const PairGeometry g = ws.path_of[i] < 0 && ws.path_of[j] < 0
-                                 ? ComputePair(ws.kin[i], ws.kin[j], params)
-                                 : PairOf(ws, params, nullptr, i, j);
+      const PairGeometry g = PairOf(ws, params, nullptr, i, j);
       if (Accept(g, mode)) out.push_back({i, j, g});
     }
   }
@@ -104,12 +102,11 @@ bool Wanted(const std::vector<bool>* involved, int i, int j) {
 
 PairGeometry PairOf(const Workspace& ws, const SeparationParams& params,
                     const std::vector<double>* extra, int i, int j) {
-  if (ws.path_of[i] >= 0 || ws.path_of[j] >= 0) {
-    const auto path = [&ws](int k) {
-      return ws.path_of[k] >= 0 ? ws.paths[ws.path_of[k]] : StraightPath(ws.kin[k]);
-    };
-    return ComputePairOnPaths(path(i), path(j), params);
-  }
+  // The stored paths by reference: only the straight side of a turning pair is built.
+  const int pi = ws.path_of[i], pj = ws.path_of[j];
+  if (pi >= 0 && pj >= 0) return ComputePairOnPaths(ws.paths[pi], ws.paths[pj], params);
+  if (pi >= 0) return ComputePairOnPaths(ws.paths[pi], StraightPath(ws.kin[j]), params);
+  if (pj >= 0) return ComputePairOnPaths(StraightPath(ws.kin[i]), ws.paths[pj], params);
   if (extra == nullptr) return ComputePair(ws.kin[i], ws.kin[j], params);
   SeparationParams p = params;
   p.radius_m = params.radius_m + (*extra)[i] + (*extra)[j];
