@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "core/angles.h"
+#include "core/route_path.h"
 
 namespace uavcr {
 namespace {
@@ -60,6 +61,18 @@ double MvpPolicy::ResolutionTrackDeg(const ConflictGraph& graph, const Traffic& 
   return TrackFromVelocity(v_new);
 }
 
+namespace {
+
+// Where `path` puts the UAV t_s from now (t_s >= 0).
+Eigen::Vector2d PositionOnPath(const PredictedPath& path, double t_s) {
+  int k = 0;
+  while (k + 1 < path.size && path.pieces[k + 1].t_start_s <= t_s) ++k;
+  const Kinematics& l = path.pieces[k].line;
+  return {l.east_m + l.v_east_mps * t_s, l.north_m + l.v_north_mps * t_s};
+}
+
+}  // namespace
+
 Eigen::Vector2d MvpPolicy::ResolutionVelocity(const ConflictGraph& graph, const Traffic& traffic,
                                               int i) const {
   const UavState& own = traffic.uavs[i];
@@ -77,6 +90,17 @@ Eigen::Vector2d MvpPolicy::ResolutionVelocity(const ConflictGraph& graph, const 
     const double dist = d_rel.norm();
     const double t_cpa = c.geometry.t_cpa_s;
     Eigen::Vector2d d_cpa = d_rel + v_rel * t_cpa;  // intruder relative to ownship at CPA
+    if (t_cpa > 0.0 && (!own.route.empty() || !other.route.empty())) {
+      // A UAV on its route turns at its waypoints, and the graph's CPA is along the route
+      // paths (core/route_path.h): the intruder where those put it then, not where the
+      // straight motion would.
+      const double horizon_s = graph.separation().lookahead_s;
+      const PredictedPath own_path = PredictPath(own, horizon_s);
+      const PredictedPath other_path = PredictPath(other, horizon_s);
+      if (!own_path.straight() || !other_path.straight()) {
+        d_cpa = PositionOnPath(other_path, t_cpa) - PositionOnPath(own_path, t_cpa);
+      }
+    }
     double d_cpa_abs = d_cpa.norm();
     const double intrusion = pz - d_cpa_abs;
     if (d_cpa_abs <= kHeadOnCpaM) {

@@ -15,7 +15,10 @@
 // moves the predicted CPA to the edge of the zone enlarged by zone_factor within |t_cpa|,
 // with BlueSky's head-on exception (CPA under 10 m: push perpendicular to the line of sight)
 // and its tangent correction for an intruder outside the zone; pushes summed over the
-// conflicts; the new track is the direction of the new velocity (speed kept).
+// conflicts; the new track is the direction of the new velocity (speed kept). For a pair
+// whose conflict is predicted along route paths (a UAV on its route turns at a waypoint
+// within the look-ahead, core/route_path.h), the CPA pushed is that of the paths: the
+// intruder's predicted position relative to the ownship's at the graph's t_cpa.
 // The protected zone is the one of the conflict graph's standard (graph.separation()), so one
 // resolver serves every standard. Non-cooperative UAVs are never advised. Thread-safe (const,
 // no shared state).

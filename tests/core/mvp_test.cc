@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/angles.h"
+#include "core/cpa.h"
 #include "core/episode.h"
 
 namespace uavcr {
@@ -109,6 +110,36 @@ TEST(MvpTest, PushesAwayFromTheCpaAndScoresByAngle) {
     }
     EXPECT_NEAR(d.uavs[i].scores[static_cast<int>(d.uavs[i].action)], best, 1e-4);
   }
+}
+
+TEST(MvpTest, PushesAwayFromTheCpaOfARouteTurn) {
+  // The ownship flies north toward a waypoint 150 m ahead and turns there east, onto a leg
+  // that rises 30 m over 5 km; the intruder flies west along y = 150. Straight, they pass
+  // 318 m apart (no conflict); along the route the ownship meets the intruder almost head-on
+  // at t = 24 s, the intruder about 27 m north of it. Each is pushed away from the other's
+  // position at that CPA: the ownship south, the intruder north (not along the straight
+  // motion's relative position at that time, 319 m to the south-east).
+  UavState own = Uav(0.0, 0.0, 0.0, 15.0);
+  own.route = {Waypoint{0.0, 150.0, 100.0}, Waypoint{5000.0, 180.0, 100.0}};
+  const UavState intruder = Uav(600.0, 150.0, 270.0, 15.0);
+  const Traffic traffic = Make({own, intruder});
+  SeparationParams sep;
+  sep.lookahead_s = 30.0;
+  ASSERT_FALSE(ComputePair(own, intruder, sep).conflict);
+  const ConflictGraph graph = BuildConflictGraph(traffic, sep);
+  ASSERT_EQ(graph.edges().size(), 1u);
+  EXPECT_NEAR(graph.edges()[0].geometry.t_cpa_s, 24.0, 0.5);
+  const MvpPolicy mvp;
+  const auto angle_deg = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * kRadToDeg;
+  };
+  const Eigen::Vector2d own_push = mvp.ResolutionVelocity(graph, traffic, 0) - own.velocity();
+  const Eigen::Vector2d intruder_push =
+      mvp.ResolutionVelocity(graph, traffic, 1) - intruder.velocity();
+  EXPECT_GT(own_push.norm(), 1.0);
+  EXPECT_GT(intruder_push.norm(), 1.0);
+  EXPECT_LT(angle_deg(own_push, Eigen::Vector2d(0.0, -1.0)), 3.0);
+  EXPECT_LT(angle_deg(intruder_push, Eigen::Vector2d(0.0, 1.0)), 3.0);
 }
 
 TEST(MvpTest, ContinuousMvpClearsAHoveringObstacle) {
