@@ -652,8 +652,7 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
 
   EpisodeLoopOptions loop;
   loop.sim.separation = *separation;
-  loop.sim.episode_length_s =
-      absl::ToDoubleSeconds(o.city ? o.city_duration : o.episode_length);
+  loop.sim.episode_length_s = absl::ToDoubleSeconds(o.city ? o.city_duration : o.episode_length);
   loop.keep_traces = !o.svg_dir.empty();
   loop.progress = progress;
   loop.label = absl::StrCat("service:", asked.policy.empty() ? "active" : "", o.policy);
