@@ -88,6 +88,9 @@ class PlanStore {
   const FlightPathEval& tail(int p, int m) const {
     return tail_[static_cast<size_t>(p) * slots_ + m];
   }
+  // The plan whose flight seg(p, j) is, bit for bit: p itself, or the plan Fly took that
+  // interval from (followed back to the first that flew it).
+  int seg_owner(int p, int j) const { return seg_owner_[static_cast<size_t>(p) * SegStride() + j]; }
   int settle(int p) const { return settle_[p]; }
   // Whether Fly has run for plan p since Add.
   bool flown(int p) const { return flown_[p] != 0; }
@@ -126,6 +129,7 @@ class PlanStore {
     alt_[p] = start.alt_m;
     vs_[p] = start.vertical_speed_mps;
     FlightPathEval* seg = &seg_[static_cast<size_t>(p) * SegStride()];
+    int* owner = &seg_owner_[static_cast<size_t>(p) * SegStride()];
     FlightPathEval* tail = &tail_[static_cast<size_t>(p) * slots_];
     Eigen::Vector2d* pos = &position_[static_cast<size_t>(p) * samples_];
     double* alt = &altitude_[static_cast<size_t>(p) * samples_];
@@ -137,6 +141,7 @@ class PlanStore {
       if (j + 1 < slots_) {
         seg[j] =
             shared ? this->seg(from, j) : FlightPathEval(PlanFlight(state, c[j], limits, dt_s_));
+        owner[j] = shared ? seg_owner(from, j) : p;
       }
       if (j >= settle) {
         if (shared && j >= settle_[from]) {
@@ -190,6 +195,7 @@ class PlanStore {
     vs_.resize(plans);
     cmd_.resize(plans * slots_);
     seg_.resize(plans * SegStride());
+    seg_owner_.resize(plans * SegStride());
     tail_.resize(plans * slots_);
     position_.resize(plans * samples_);
     box_lo_.resize(plans);
@@ -210,19 +216,43 @@ class PlanStore {
   std::vector<double> vs_;
   std::vector<FlightCommand> cmd_;
   std::vector<FlightPathEval> seg_;
+  std::vector<int> seg_owner_;
   std::vector<FlightPathEval> tail_;
   std::vector<Eigen::Vector2d> position_;
   std::vector<Eigen::Vector2d> box_lo_;
   std::vector<Eigen::Vector2d> box_hi_;
 };
 
+// One decision interval's passage of two plans' flights, kept for the other plans that fly
+// the same two flights in that interval (the k turns of an action share their first k - 1
+// intervals with the k - 1 turns): valid while stamp is the component's.
+struct SegMemo {
+  uint32_t stamp = 0;
+  Outcome piece;
+};
+
+// Where PlanPassage keeps its interval passages for one pair of UAVs: the table of the
+// pair's intervals j, indexed by the owners (PlanStore::seg_owner, local to each UAV's plans).
+struct SegMemoView {
+  SegMemo* table = nullptr;
+  int plans_a = 0, plans_b = 0;  // the two UAVs' plan counts
+  int first_a = 0, first_b = 0;  // the stores' index of each UAV's first plan
+  uint32_t stamp = 0;
+  SegMemo& At(const PlanStore& a, int pa, const PlanStore& b, int pb, int j) const {
+    const size_t oa = static_cast<size_t>(a.seg_owner(pa, j) - first_a);
+    const size_t ob = static_cast<size_t>(b.seg_owner(pb, j) - first_b);
+    return table[(static_cast<size_t>(j) * plans_a + oa) * plans_b + ob];
+  }
+};
+
 // Passage of plan pa (in store a) against plan pb (in store b) over [0, horizon]. A piece
 // that the sample bound of PairBounds below keeps at cap_m or beyond can neither lose
 // separation nor lower a minimum that the ranking caps at cap_m: it is not flown, and adds
 // that bound as its minimum. So the outcome is PassPair's, piece by piece, wherever the pair
-// comes within cap_m, and a minimum at least cap_m elsewhere.
+// comes within cap_m, and a minimum at least cap_m elsewhere. With `memo`, an interval's
+// PassPair is computed once per pair of flights (the same numbers: the same inputs).
 Outcome PlanPassage(const PlanStore& a, int pa, const PlanStore& b, int pb,
-                    const SeparationParams& sep, double cap_m) {
+                    const SeparationParams& sep, double cap_m, const SegMemoView* memo = nullptr) {
   const int m = std::max(a.settle(pa), b.settle(pb));
   const Eigen::Vector2d* x = a.positions(pa);
   const Eigen::Vector2d* y = b.positions(pb);
@@ -243,8 +273,17 @@ Outcome PlanPassage(const PlanStore& a, int pa, const PlanStore& b, int pb,
     const double f = floor_m(j, j + 1);
     if (f >= cap_m) {
       o.min_m = std::min(o.min_m, f);
-    } else {
+    } else if (memo == nullptr) {
       Merge(PassPair(a.seg(pa, j), b.seg(pb, j), sep, cap_m), &o);
+    } else {
+      SegMemo& e = memo->At(a, pa, b, pb, j);
+      if (e.stamp != memo->stamp) {
+        e.piece = Outcome{};
+        Merge(PassPair(a.seg(pa, j), b.seg(pb, j), sep, cap_m), &e.piece);
+        e.stamp = memo->stamp;
+      }
+      o.min_m = std::min(o.min_m, e.piece.min_m);
+      o.violations = (o.violations > 0 || e.piece.violations > 0) ? 1 : 0;
     }
   }
   const double f = floor_m(m, a.samples() - 1);
@@ -391,6 +430,10 @@ struct Scratch {
   std::vector<InternalPair> pairs;  // sorted by (v, u)
   std::vector<int> pairs_of_v;      // pairs with v == d are [pairs_of_v[d], pairs_of_v[d + 1])
   std::vector<Entry> entries;
+  // Per internal pair, (slots - 1) x its entries: PlanPassage's interval passages. Never
+  // cleared: an entry counts only under the current component's stamp.
+  std::vector<SegMemo> seg_memo;
+  uint32_t seg_stamp = 0;
   std::vector<int> fixed_begin;  // per local UAV: traffic UAVs that are not in the component
   std::vector<int> fixed;
   std::vector<Entry> fixed_entries;  // per plan
@@ -867,6 +910,13 @@ void Run::BuildTables() {
     entries += static_cast<size_t>(s_.plan_count[p.u]) * s_.plan_count[p.v];
   }
   s_.entries.assign(entries, Entry{});
+  const size_t memo_size = entries * static_cast<size_t>(std::max(slots_ - 1, 1));
+  if (s_.seg_memo.size() < memo_size) s_.seg_memo.resize(memo_size);
+  if (++s_.seg_stamp == 0) {
+    // After 2^32 components: old stamps could match again.
+    std::fill(s_.seg_memo.begin(), s_.seg_memo.end(), SegMemo{});
+    s_.seg_stamp = 1;
+  }
   s_.fixed_entries.assign(s_.plans.size(), Entry{});
   // The proposal's passages are known from the check: plan 0 of every UAV flies the same path
   // as its belief, bit for bit.
@@ -921,7 +971,15 @@ Entry& Run::PairEntry(const InternalPair& p, int pu, int pv) {
 const Outcome& Run::Exact(const InternalPair& p, int pu, int pv) {
   Entry& e = PairEntry(p, pu, pv);
   if (e.state != Entry::kExact) {
-    e.outcome = PlanPassage(s_.plans, Plan(p.u, pu), s_.plans, Plan(p.v, pv), sep_, cap_m_);
+    const SegMemoView memo{
+        .table = &s_.seg_memo[p.offset * static_cast<size_t>(std::max(slots_ - 1, 1))],
+        .plans_a = s_.plan_count[p.u],
+        .plans_b = s_.plan_count[p.v],
+        .first_a = s_.plan_begin[p.u],
+        .first_b = s_.plan_begin[p.v],
+        .stamp = s_.seg_stamp};
+    e.outcome =
+        PlanPassage(s_.plans, Plan(p.u, pu), s_.plans, Plan(p.v, pv), sep_, cap_m_, &memo);
     e.state = Entry::kExact;
   }
   return e.outcome;

@@ -65,7 +65,9 @@
 // turn) that its ends and the speeds keep beyond radius + comfort_margin_m is not flown in
 // detail (PassPair's exact_below_m). None of these changes a verdict: beyond that distance
 // no pair loses separation and the ranking caps the separation there. Outcomes are computed
-// once, on first use, and plans are flown when first needed. Measured (BM_Shield,
+// once, on first use, and plans are flown when first needed; a decision interval that two
+// pairs of plans fly alike (k turns share their first k - 1 intervals with k - 1 turns) is
+// passed once for all of them. Measured (BM_Shield,
 // BM_ShieldCheck): a kept proposal costs about 0.4 us per UAV; a search 12-50 us for 2-8
 // UAVs.
 //
