@@ -61,18 +61,6 @@ double MvpPolicy::ResolutionTrackDeg(const ConflictGraph& graph, const Traffic& 
   return TrackFromVelocity(v_new);
 }
 
-namespace {
-
-// Where `path` puts the UAV t_s from now (t_s >= 0).
-Eigen::Vector2d PositionOnPath(const PredictedPath& path, double t_s) {
-  int k = 0;
-  while (k + 1 < path.size && path.pieces[k + 1].t_start_s <= t_s) ++k;
-  const Kinematics& l = path.pieces[k].line;
-  return {l.east_m + l.v_east_mps * t_s, l.north_m + l.v_north_mps * t_s};
-}
-
-}  // namespace
-
 Eigen::Vector2d MvpPolicy::ResolutionVelocity(const ConflictGraph& graph, const Traffic& traffic,
                                               int i) const {
   const UavState& own = traffic.uavs[i];

@@ -25,6 +25,11 @@ PredictedPath StraightPath(const Kinematics& k) {
   return p;
 }
 
+Eigen::Vector2d PositionOnPath(const PredictedPath& path, double t_s) {
+  const Kinematics& l = path.pieces[PieceAt(path, t_s)].line;
+  return {l.east_m + l.v_east_mps * t_s, l.north_m + l.v_north_mps * t_s};
+}
+
 PredictedPath PredictPath(const UavState& uav, double horizon_s) {
   return PredictPath(uav, uav.track_deg, uav.speed_mps, horizon_s);
 }

@@ -15,6 +15,7 @@
 #ifndef UAVCR_CORE_ROUTE_PATH_H_
 #define UAVCR_CORE_ROUTE_PATH_H_
 
+#include <Eigen/Core>
 #include <array>
 
 #include "core/cpa.h"
@@ -53,6 +54,10 @@ PredictedPath PredictPath(const UavState& uav, double track_deg, double speed_mp
 
 // A straight path: the UAV's current motion only.
 PredictedPath StraightPath(const Kinematics& k);
+
+// Where `path` puts the UAV t_s from now (east, north; the last piece extended beyond the
+// horizon, as ComputePairOnPaths takes it).
+Eigen::Vector2d PositionOnPath(const PredictedPath& path, double t_s);
 
 // The pair's geometry along the two paths. Two straight paths give ComputePair's result bit
 // for bit. Otherwise:

@@ -530,6 +530,8 @@ class Run {
             d.target_vertical_speed_mps};
   }
   int Plan(int u, int pu);
+  // Interval passages kept per entry of an internal pair (Scratch::seg_memo).
+  size_t MemoStride() const { return static_cast<size_t>(std::max(slots_ - 1, 1)); }
   // How far UAV i's belief can take it from the straight path of its current state over the
   // horizon: its velocity differs from the straight one by at most s theta + |dv| (s its
   // largest speed, theta the track change in radians, dv the speed change). Looser than
@@ -910,7 +912,7 @@ void Run::BuildTables() {
     entries += static_cast<size_t>(s_.plan_count[p.u]) * s_.plan_count[p.v];
   }
   s_.entries.assign(entries, Entry{});
-  const size_t memo_size = entries * static_cast<size_t>(std::max(slots_ - 1, 1));
+  const size_t memo_size = entries * MemoStride();
   if (s_.seg_memo.size() < memo_size) s_.seg_memo.resize(memo_size);
   if (++s_.seg_stamp == 0) {
     // After 2^32 components: old stamps could match again.
@@ -971,15 +973,14 @@ Entry& Run::PairEntry(const InternalPair& p, int pu, int pv) {
 const Outcome& Run::Exact(const InternalPair& p, int pu, int pv) {
   Entry& e = PairEntry(p, pu, pv);
   if (e.state != Entry::kExact) {
-    const SegMemoView memo{
-        .table = &s_.seg_memo[p.offset * static_cast<size_t>(std::max(slots_ - 1, 1))],
-        .plans_a = s_.plan_count[p.u],
-        .plans_b = s_.plan_count[p.v],
-        .first_a = s_.plan_begin[p.u],
-        .first_b = s_.plan_begin[p.v],
-        .stamp = s_.seg_stamp};
-    e.outcome =
-        PlanPassage(s_.plans, Plan(p.u, pu), s_.plans, Plan(p.v, pv), sep_, cap_m_, &memo);
+    const SegMemoView memo{.table = &s_.seg_memo[p.offset * MemoStride()],
+                           .plans_a = s_.plan_count[p.u],
+                           .plans_b = s_.plan_count[p.v],
+                           .first_a = s_.plan_begin[p.u],
+                           .first_b = s_.plan_begin[p.v],
+                           .stamp = s_.seg_stamp};
+    e.outcome = PlanPassage(s_.plans, Plan(p.u, pu), s_.plans, Plan(p.v, pv), sep_, cap_m_,
+                            o_.share_intervals ? &memo : nullptr);
     e.state = Entry::kExact;
   }
   return e.outcome;

@@ -146,6 +146,9 @@ struct ShieldOptions {
   // already suffices, so no verdict changes with it; it exists so that a test can check that
   // claim against a wider look (a reach too small would drop traffic that matters).
   double extra_reach_m = 0.0;
+  // A decision interval that several pairs of plans fly alike is passed once (see the
+  // header). It changes no figure; off exists so that a test can check that claim.
+  bool share_intervals = true;
 };
 
 // Verify spreads clusters over a runner only when this many advised UAVs or more are in the

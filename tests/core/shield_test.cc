@@ -634,6 +634,33 @@ TEST(ShieldTest, AWiderReachChangesNoVerdict) {
   EXPECT_THROW(ShieldPolicy(std::make_shared<NonePolicy>(), bad), std::invalid_argument);
 }
 
+// Passing a decision interval once for every pair of plans that flies it alike changes
+// nothing: the same decisions and predicted minima, bit for bit, for every built-in set, on
+// city snapshots where the shield searches many components.
+TEST(ShieldTest, SharedIntervalsChangeNoVerdict) {
+  SeparationParams sep = Standard();
+  sep.lookahead_s = 20.0;
+  ShieldOptions unshared;
+  unshared.share_intervals = false;
+  for (const char* set_name :
+       {"paper", "turns15_45", "paper_speed", "paper_climb", "turns15_45_speed"}) {
+    const auto inner =
+        std::make_shared<MvpPolicy>(MvpOptions{.actions = *ActionSet::Builtin(set_name)});
+    const ShieldPolicy shield(inner);
+    const ShieldPolicy each(inner, unshared);
+    int changed = 0;
+    for (uint64_t seed : {1u, 2u}) {
+      const Traffic t = DenseCity(seed);
+      const ConflictGraph g = BuildConflictGraph(t, sep);
+      const Decision want = each.Decide(g, t);
+      changed += ShieldChanges(want);
+      ExpectSameBits(want, shield.Decide(g, t),
+                     std::string(set_name) + " seed " + std::to_string(seed));
+    }
+    EXPECT_GT(changed, 20) << set_name;
+  }
+}
+
 // A snapshot with a non-cooperative UAV is predicted over non_cooperative_horizon_s, one
 // without over horizon_s: the same verdicts, bit for bit, as a shield whose horizon_s is the
 // one that applies, and not those of the other horizon.
