@@ -23,6 +23,7 @@ add_library(uavcr_core STATIC
   scenario.cc
   fork_join.cc
   shield.cc
+  shield_plans.cc
   simulator.cc
   traffic.cc)
 add_library(uavcr::core ALIAS uavcr_core)
