@@ -91,13 +91,20 @@ float DqnLearner::LossAndGradients(const Batch& batch, NamedTensors* gradients) 
     if (!options_.bootstrap_unadvised) boot = boot * next_mask;
     y = rewards + options_.gamma * boot * q_next;
   }
-  torch::Tensor q = impl_->online->forward(obs, adj).gather(2, actions).squeeze(2);
+  torch::Tensor q_all = impl_->online->forward(obs, adj);
+  torch::Tensor q = q_all.gather(2, actions).squeeze(2);
   torch::Tensor per;
   if (options_.huber) {
     per = torch::nn::functional::huber_loss(
         q, y, torch::nn::functional::HuberLossFuncOptions().reduction(torch::kNone));
   } else {
     per = (q - y) * (q - y);
+  }
+  if (options_.margin_weight > 0.0) {
+    auto taught = Blob(batch.taught, {b, n});
+    torch::Tensor gap = torch::full_like(q_all, options_.margin_gap).scatter_(2, actions, 0.0);
+    torch::Tensor top = std::get<0>((q_all + gap).max(2));
+    per = per + options_.margin_weight * taught * (top - q);
   }
   torch::Tensor loss = (per * mask).sum() / mask.sum().clamp_min(1.0);
   impl_->optimizer->zero_grad();

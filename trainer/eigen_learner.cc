@@ -303,6 +303,23 @@ float EigenLearner::LossAndGradients(const Batch& batch, NamedTensors* gradients
       loss += static_cast<double>(e) * e;
       im.dout(r, a) = batch.mask[r] * 2.0f * e / count;
     }
+    if (options_.margin_weight > 0.0 && batch.taught[r] != 0.0f) {
+      // The first maximum, as torch's amax would pass its gradient for distinct values.
+      const auto gap = static_cast<float>(options_.margin_gap);
+      int top = 0;
+      float top_q = im.cache.out(r, 0) + (a == 0 ? 0.0f : gap);
+      for (int c = 1; c < na; ++c) {
+        const float v = im.cache.out(r, c) + (a == c ? 0.0f : gap);
+        if (v > top_q) {
+          top = c;
+          top_q = v;
+        }
+      }
+      const auto w = static_cast<float>(options_.margin_weight);
+      loss += static_cast<double>(w) * (top_q - im.cache.out(r, a));
+      im.dout(r, top) += w / count;
+      im.dout(r, a) -= w / count;
+    }
   }
   for (Lin* l : im.All()) {
     l->gw.setZero(l->w.rows(), l->w.cols());

@@ -36,7 +36,13 @@ struct LearnerOptions {
   bool bootstrap_unadvised = false;
   bool huber = false;
   double grad_clip = 10.0;  // global L2 norm; <= 0 disables
-  uint64_t seed = 1;        // initial weights
+  // Large-margin loss on the taught rows of a batch (Batch::taught): margin_weight times
+  // max_a [Q(s, a) + margin_gap (a != a_T)] - Q(s, a_T), a_T the teacher's action, so that
+  // the teacher's action ends up at least margin_gap above every other (Hester et al.,
+  // "Deep Q-learning from Demonstrations"). 0: the TD loss alone.
+  double margin_weight = 0.0;
+  double margin_gap = 0.8;
+  uint64_t seed = 1;  // initial weights
 };
 
 class Learner {

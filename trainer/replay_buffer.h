@@ -20,6 +20,9 @@ struct Transition {
   std::vector<uint8_t> mask;       // N: advised at t (enters the loss)
   std::vector<uint8_t> next_mask;  // N: advised at t + 1
   bool done = false;
+  // N, or empty (none): the action is a teacher's, chosen over what the network proposed
+  // (TrainOptions::teacher); the large-margin loss pulls the network toward it.
+  std::vector<uint8_t> taught;
 };
 
 // A sampled minibatch padded to the largest N of the batch. Padding agents have only their
@@ -36,6 +39,7 @@ struct Batch {
   std::vector<float> mask;       // B x N
   std::vector<float> next_mask;  // B x N
   std::vector<float> not_done;   // B
+  std::vector<float> taught;     // B x N
 };
 
 class ReplayBuffer {

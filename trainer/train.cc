@@ -21,6 +21,7 @@
 #include "core/params.h"
 #include "core/random.h"
 #include "core/scenario.h"
+#include "core/shield.h"
 #include "model/model_store.h"
 #include "model/model_writer.h"
 #include "model/weights_file.h"
@@ -216,6 +217,9 @@ class Trainer {
   EpisodeRow StartRow(int stage_index, int offset, double eps, const Scenario& scenario,
                       int non_cooperative);
   bool ChooseActions(const Observation& obs, double eps, std::vector<int>* actions, Transition* t);
+  // The teacher's verdict on the advised UAVs' `actions`: its own where it overrides them,
+  // marked in t->taught.
+  void Teach(const Observation& obs, std::vector<int>* actions, Transition* t);
   void StoreAndLearn(Transition t, const std::vector<double>& rewards, bool learn_inline,
                      EpisodeUpdates* updates);
   void Learn(EpisodeUpdates* updates);
@@ -267,6 +271,9 @@ class Trainer {
   Batch batch_;
   FeatureMatrix q_;  // Q values of the last forward (its storage reused)
   NonePolicy none_;
+  std::shared_ptr<const ShieldPolicy> teacher_;  // null without o_.teacher
+  bool teaching_ = false;                        // the teacher watches this episode
+  long long taught_ = 0;                         // advisories the teacher replaced
   Clock::time_point start_;
   double wall_offset_s_ = 0.0;
   Clock::time_point last_print_{};
@@ -298,6 +305,7 @@ absl::Status Trainer::Run() {
   learner_ = std::move(*learner);
   learner_->set_rank_group(ranks_);
   replay_ = std::make_unique<ReplayBuffer>(o_.replay_capacity, obs_dim_);
+  if (o_.teacher == "shield") teacher_ = MakeShielded(std::make_shared<NonePolicy>(o_.env.actions));
   // Rank 0 draws the single process's stream; every other rank a stream of its own.
   rng_.seed(o_.seed ^ 0x5eed5eedULL ^ (static_cast<uint64_t>(rank()) * 0x9e3779b97f4a7c15ULL));
   const std::string rank_dir = lead() ? "" : absl::StrCat("rank", rank());
@@ -407,6 +415,10 @@ absl::Status Trainer::Run() {
       p_.global_episode, FormatDuration(wall), ranks_ != nullptr ? ranks_->size() : 1,
       p_.global_episode / wall, p_.decisions / wall,
       p_.decisions * (kDecisionIntervalS / kSimStepS) / wall, p_.updates);
+  if (teacher_ != nullptr) {
+    std::fprintf(stderr, "the %s teacher replaced %lld advisories in this session\n",
+                 o_.teacher.c_str(), taught_);
+  }
   std::fputs(speed.c_str(), stderr);
   std::ofstream(out_dir_ / "speed.txt") << speed;
   if (auto st = WritePlots(rows_, ActionColumns(o_.env.actions), out_dir_); !st.ok()) {
@@ -498,6 +510,8 @@ void Trainer::FlyEpisode(int s, int offset, bool learn_inline, EpisodeUpdates* u
   EpisodeRow& row = *row_out;
   row = StartRow(s, offset, eps, scenario, non_cooperative);
   env_.Reset(scenario.traffic);
+  // Drawn only with a teacher, so that runs without one keep their stream.
+  teaching_ = teacher_ != nullptr && UniformReal(rng_, 0.0, 1.0) < o_.teacher_share;
   // Entries of UAVs that are not advised are ignored by the environment.
   std::vector<int> actions(scenario.traffic.size(), static_cast<int>(Action::kNone));
   while (!env_.Done()) {
@@ -563,6 +577,7 @@ bool Trainer::ChooseActions(const Observation& obs, double eps, std::vector<int>
       (*actions)[i] = ArgmaxAction(q_.row(i).data(), o_.env.actions.size());
     }
   }
+  if (teaching_) Teach(obs, actions, t);
   t->num_agents = n;
   t->obs.assign(obs.features.data(), obs.features.data() + obs.features.size());
   t->adjacency.resize(static_cast<size_t>(n) * n);
@@ -572,6 +587,25 @@ bool Trainer::ChooseActions(const Observation& obs, double eps, std::vector<int>
   t->actions.assign(actions->begin(), actions->end());
   t->mask = obs.advised;
   return true;
+}
+
+void Trainer::Teach(const Observation& obs, std::vector<int>* actions, Transition* t) {
+  const Traffic& traffic = env_.traffic();
+  const int n = static_cast<int>(actions->size());
+  Decision proposal = HoldAll(traffic, o_.env.actions.size());
+  for (int i = 0; i < n; ++i) {
+    if (!obs.advised[i]) continue;
+    proposal.uavs[i].advised = true;
+    SetAction(o_.env.actions, traffic.uavs[i], (*actions)[i], &proposal.uavs[i]);
+  }
+  const Decision verdict = teacher_->Verify(obs.graph, traffic, std::move(proposal));
+  t->taught.assign(n, 0);
+  for (int i = 0; i < n; ++i) {
+    if (!obs.advised[i] || !verdict.uavs[i].shield_changed) continue;
+    (*actions)[i] = ActionIndex(verdict.uavs[i].action);
+    t->taught[i] = 1;
+    ++taught_;
+  }
 }
 
 // Completes `t` with what followed, stores it, and every train_every stored transitions

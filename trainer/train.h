@@ -56,6 +56,11 @@ struct TrainOptions {
   // Checks within each stage on the validation domain: the stage publishes its best (and
   // the next stage starts from it); off by default (the stage's last weights).
   SelectionOptions select;
+  // "shield": the verifying shield (core/shield.h) checks each decision's epsilon-greedy
+  // actions in a share of the episodes (teacher_share) and flies its choice where it
+  // overrides them; those rows are marked taught (LearnerOptions::margin_weight). "": none.
+  std::string teacher;
+  double teacher_share = 1.0;
   bool progress = true;
   std::string command_line;
   std::vector<std::string> hyperparameters;  // key=value, recorded in the model

@@ -49,6 +49,7 @@ Batch RandomBatch(uint64_t seed, int obs_dim) {
       t.rewards.push_back(static_cast<float>(UniformReal(rng, -2, 0)));
       t.mask.push_back(UniformReal(rng, 0, 1) < 0.8);
       t.next_mask.push_back(UniformReal(rng, 0, 1) < 0.5);
+      t.taught.push_back(UniformReal(rng, 0, 1) < 0.5);
     }
     t.done = s == 2;
     replay.Add(std::move(t));
@@ -77,6 +78,7 @@ TEST_P(EigenVsTorch, LossAndGradientsAgreeWithAutograd) {
   o.double_dqn = GetParam() & 1;
   o.bootstrap_unadvised = GetParam() & 2;
   o.huber = GetParam() & 4;
+  o.margin_weight = (GetParam() & 8) ? 0.7 : 0.0;
   auto eigen = EigenLearner::Create(o);
   auto torch = DqnLearner::Create(o);
   ASSERT_TRUE(eigen.ok()) << eigen.status();
@@ -93,6 +95,7 @@ TEST_P(EigenVsTorch, LossAndGradientsAgreeWithAutograd) {
 TEST_P(EigenVsTorch, UpdatesFollowTheSameTrajectory) {
   LearnerOptions o = SmallOptions();
   o.double_dqn = GetParam() & 1;
+  o.margin_weight = (GetParam() & 8) ? 0.7 : 0.0;
   auto eigen = EigenLearner::Create(o);
   auto torch = DqnLearner::Create(o);
   ASSERT_TRUE(eigen.ok() && torch.ok());
@@ -105,7 +108,7 @@ TEST_P(EigenVsTorch, UpdatesFollowTheSameTrajectory) {
   ExpectNear((*eigen)->Export(), (*torch)->Export(), 1e-4f);
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, EigenVsTorch, ::testing::Range(0, 8));
+INSTANTIATE_TEST_SUITE_P(Variants, EigenVsTorch, ::testing::Range(0, 16));
 
 TEST(EigenLearner, LossDecreasesOnAFixedBatch) {
   LearnerOptions o = SmallOptions();
@@ -117,6 +120,45 @@ TEST(EigenLearner, LossDecreasesOnAFixedBatch) {
   float last = first;
   for (int i = 0; i < 200; ++i) last = (*learner)->Update(batch);
   EXPECT_LT(last, 0.2f * first);
+}
+
+// Rows of `batch` that are advised and taught, and how many of them have the taught action
+// as the network's argmax.
+std::pair<int, int> TaughtArgmax(EigenLearner& learner, const Batch& batch) {
+  const FeatureMatrix q = learner.Forward(batch);
+  int rows = 0, argmax = 0;
+  for (int r = 0; r < q.rows(); ++r) {
+    if (batch.mask[r] == 0.0f || batch.taught[r] == 0.0f) continue;
+    ++rows;
+    int best = 0;
+    for (int a = 1; a < q.cols(); ++a) {
+      if (q(r, a) > q(r, best)) best = a;
+    }
+    argmax += best == batch.actions[r];
+  }
+  return {rows, argmax};
+}
+
+// The TD loss alone moves only the taken action's Q toward its (negative) target, so other
+// actions keep their higher initial values; the margin loss puts the taught one on top.
+TEST(EigenLearner, MarginPutsTheTaughtActionOnTop) {
+  for (const double weight : {0.0, 1.0}) {
+    LearnerOptions o = SmallOptions();
+    o.gamma = 0.0;
+    o.margin_weight = weight;
+    auto learner = EigenLearner::Create(o);
+    ASSERT_TRUE(learner.ok());
+    Batch batch = RandomBatch(4, o.config.obs_dim);
+    for (float& r : batch.rewards) r -= 3.0f;
+    for (int i = 0; i < 400; ++i) (*learner)->Update(batch);
+    const auto [rows, argmax] = TaughtArgmax(**learner, batch);
+    ASSERT_GT(rows, 5);
+    if (weight == 0.0) {
+      EXPECT_LT(argmax, rows) << "the TD loss alone already ranks every taught action first";
+    } else {
+      EXPECT_EQ(argmax, rows);
+    }
+  }
 }
 
 TEST(EigenLearner, ForwardMatchesTheServingNetwork) {

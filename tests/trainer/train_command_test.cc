@@ -70,7 +70,11 @@ TEST(TrainCommand, ProvenanceNamesTheHyperParametersModelsHaveAlwaysRecorded) {
                                                                        "action-set",
                                                                        "select-every",
                                                                        "select-episodes",
-                                                                       "patience"}));
+                                                                       "patience",
+                                                                       "teacher",
+                                                                       "teacher-share",
+                                                                       "margin-weight",
+                                                                       "margin-gap"}));
   EXPECT_EQ(o->train.hyperparameters[0], "gamma=0.96");
   EXPECT_EQ(o->train.hyperparameters[12], "double-dqn=false");
   EXPECT_EQ(o->train.hyperparameters[30], "features=relative");
@@ -124,6 +128,17 @@ TEST(TrainCommand, BadValuesAreNamed) {
   EXPECT_EQ(Parse({"--lookahead=0"}).status().message(), "--lookahead must be positive");
   EXPECT_EQ(Parse({"--patience=2"}).status().message(),
             "--patience needs --select-every N (the checks it counts)");
+  EXPECT_EQ(Parse({"--teacher=oracle"}).status().message(),
+            "--teacher: --teacher=oracle is not one of none, shield");
+  EXPECT_EQ(Parse({"--teacher=shield", "--teacher-share=1.5"}).status().message(),
+            "--teacher-share must be within [0, 1]");
+  EXPECT_EQ(Parse({"--margin-weight=1"}).status().message(),
+            "--margin-weight pulls toward a teacher's actions: give --teacher shield");
+  const auto taught = Parse({"--teacher=shield", "--margin-weight=0.5"});
+  ASSERT_TRUE(taught.ok()) << taught.status();
+  EXPECT_EQ(taught->train.teacher, "shield");
+  EXPECT_EQ(taught->train.learner.margin_weight, 0.5);
+  EXPECT_EQ(Parse({"--teacher=none"})->train.teacher, "");
   const auto o = Parse({"--select-every=500", "--select-episodes=300", "--patience=4"});
   ASSERT_TRUE(o.ok()) << o.status();
   EXPECT_EQ(o->train.select.every, 500);

@@ -120,6 +120,39 @@ TEST(TrainRun, SameSeedGivesTheSameEpisodes) {
   for (const auto& d : {a, b, c}) std::filesystem::remove_all(d);
 }
 
+// With the shield as teacher the exploring episodes (epsilon 1: random actions) are flown
+// as the shield corrects them, on the same scenarios as without it.
+TEST(TrainRun, TheShieldTeacherFliesTheExploringEpisodesSafely) {
+  const auto alone = TempDir("untaught");
+  const auto taught = TempDir("taught");
+  TrainOptions a = Tiny(alone, "4:40");
+  a.eps_decay_episodes = 1000;
+  TrainOptions b = a;
+  b.out_dir = taught;
+  b.model_root = taught / "models";
+  b.teacher = "shield";
+  b.learner.margin_weight = 1.0;
+  ASSERT_TRUE(RunTraining(a).ok());
+  ASSERT_TRUE(RunTraining(b).ok());
+  const auto ra = ReadEpisodeCsv(alone / "episodes.csv");
+  const auto rb = ReadEpisodeCsv(taught / "episodes.csv");
+  ASSERT_TRUE(ra.ok() && rb.ok());
+  ASSERT_EQ(ra->size(), 40u);
+  ASSERT_EQ(rb->size(), 40u);
+  int los_alone = 0, los_taught = 0, unmitigated = 0;
+  for (size_t e = 0; e < ra->size(); ++e) {
+    EXPECT_EQ((*ra)[e].unmitigated_los, (*rb)[e].unmitigated_los) << "episode " << e;
+    los_alone += (*ra)[e].los_events;
+    los_taught += (*rb)[e].los_events;
+    unmitigated += (*ra)[e].unmitigated_los;
+  }
+  EXPECT_GT(los_alone, 0);
+  EXPECT_LT(los_taught, 0.3 * los_alone)
+      << "random actions: " << los_alone << " LoS, unmitigated " << unmitigated;
+  EXPECT_TRUE(std::isfinite(rb->back().loss));
+  for (const auto& d : {alone, taught}) std::filesystem::remove_all(d);
+}
+
 TEST(TrainRun, ResumeContinuesWhereTheCheckpointStopped) {
   const auto dir = TempDir("resume");
   TrainOptions first = Tiny(dir, "3:30,4:20");
