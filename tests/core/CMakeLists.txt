@@ -25,6 +25,7 @@ foreach(stem
     route_test
     route_path_test
     scenario_test
+    shield_plans_test
     shield_test
     simulator_test)
   uavcr_add_test(core_${stem} SOURCES ${stem}.cc LIBS uavcr::core)
