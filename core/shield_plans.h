@@ -12,6 +12,7 @@
 #include <limits>
 #include <vector>
 
+#include "core/cpa.h"
 #include "core/flight_path.h"
 #include "core/params.h"
 #include "core/traffic.h"

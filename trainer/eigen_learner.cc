@@ -304,7 +304,7 @@ float EigenLearner::LossAndGradients(const Batch& batch, NamedTensors* gradients
       im.dout(r, a) = batch.mask[r] * 2.0f * e / count;
     }
     if (options_.margin_weight > 0.0 && batch.taught[r] != 0.0f) {
-      // The first maximum, as torch's amax would pass its gradient for distinct values.
+      // The first maximum, where torch's max(dim) passes its gradient.
       const auto gap = static_cast<float>(options_.margin_gap);
       int top = 0;
       float top_q = im.cache.out(r, 0) + (a == 0 ? 0.0f : gap);

@@ -305,7 +305,14 @@ absl::Status Trainer::Run() {
   learner_ = std::move(*learner);
   learner_->set_rank_group(ranks_);
   replay_ = std::make_unique<ReplayBuffer>(o_.replay_capacity, obs_dim_);
-  if (o_.teacher == "shield") teacher_ = MakeShielded(std::make_shared<NonePolicy>(o_.env.actions));
+  if (o_.teacher == "shield") {
+    teacher_ = MakeShielded(std::make_shared<NonePolicy>(o_.env.actions));
+  } else if (!o_.teacher.empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("no teacher \"", o_.teacher, "\": shield or none"));
+  } else if (o_.learner.margin_weight > 0.0) {
+    return absl::InvalidArgumentError("a margin weight needs a teacher to pull toward");
+  }
   // Rank 0 draws the single process's stream; every other rank a stream of its own.
   rng_.seed(o_.seed ^ 0x5eed5eedULL ^ (static_cast<uint64_t>(rank()) * 0x9e3779b97f4a7c15ULL));
   const std::string rank_dir = lead() ? "" : absl::StrCat("rank", rank());
@@ -415,11 +422,12 @@ absl::Status Trainer::Run() {
       p_.global_episode, FormatDuration(wall), ranks_ != nullptr ? ranks_->size() : 1,
       p_.global_episode / wall, p_.decisions / wall,
       p_.decisions * (kDecisionIntervalS / kSimStepS) / wall, p_.updates);
-  if (teacher_ != nullptr) {
-    std::fprintf(stderr, "the %s teacher replaced %lld advisories in this session\n",
-                 o_.teacher.c_str(), taught_);
-  }
   std::fputs(speed.c_str(), stderr);
+  if (teacher_ != nullptr) {
+    // Rank 0's own episodes: the ranks do not gather this count.
+    std::fprintf(stderr, "the %s teacher replaced %lld advisories in this session's episodes%s\n",
+                 o_.teacher.c_str(), taught_, ranks_ != nullptr ? " of rank 0" : "");
+  }
   std::ofstream(out_dir_ / "speed.txt") << speed;
   if (auto st = WritePlots(rows_, ActionColumns(o_.env.actions), out_dir_); !st.ok()) {
     std::fprintf(stderr, "plots: %s\n", std::string(st.message()).c_str());

@@ -109,12 +109,6 @@ absl::Status Finish(const cli::ParseContext& context, O& o) {
   if (o.train.env.separation.lookahead_s <= 0) {
     return absl::InvalidArgumentError("--lookahead must be positive");
   }
-  if (o.train.teacher_share < 0 || o.train.teacher_share > 1) {
-    return absl::InvalidArgumentError("--teacher-share must be within [0, 1]");
-  }
-  if (o.train.learner.margin_weight < 0 || o.train.learner.margin_gap < 0) {
-    return absl::InvalidArgumentError("--margin-weight and --margin-gap must be >= 0");
-  }
   if (o.train.learner.margin_weight > 0 && o.train.teacher.empty()) {
     return absl::InvalidArgumentError(
         "--margin-weight pulls toward a teacher's actions: give --teacher shield");
@@ -325,12 +319,12 @@ cli::FlagTable<O> MakeTable() {
       .Provenance()
       .Custom(
           "teacher", "NAME",
-          "none | shield: the verifying shield checks the exploring actions and flies its own "
-          "where it predicts a loss of separation (episodes and replay see its choice)",
+          "none | shield: the verifying shield checks every epsilon-greedy action and flies its "
+          "own where it predicts a loss of separation (episodes and replay see its choice)",
           [](absl::string_view v, O& o) -> absl::Status {
             if (v != "none" && v != "shield") {
               return absl::InvalidArgumentError(
-                  absl::StrCat("--teacher=", v, " is not one of none, shield"));
+                  absl::StrCat("\"", v, "\" is not one of none, shield"));
             }
             o.train.teacher = v == "none" ? "" : std::string(v);
             return absl::OkStatus();
@@ -338,15 +332,15 @@ cli::FlagTable<O> MakeTable() {
           [](const O& o) { return o.train.teacher.empty() ? "none" : o.train.teacher; })
       .Provenance()
       .Double("teacher-share", "P", "share of the episodes the teacher watches over (0 to 1)",
-              Train(&TrainOptions::teacher_share))
+              Train(&TrainOptions::teacher_share), {.lo = 0.0, .hi = 1.0})
       .Provenance()
       .Double("margin-weight", "W",
               "weight of the large-margin loss that pulls the network toward the teacher's "
               "actions (0: off)",
-              Learner(&LearnerOptions::margin_weight))
+              Learner(&LearnerOptions::margin_weight), {.lo = 0.0})
       .Provenance()
       .Double("margin-gap", "Q", "how far above every other action the taught one is pulled",
-              Learner(&LearnerOptions::margin_gap))
+              Learner(&LearnerOptions::margin_gap), {.lo = 0.0})
       .Provenance()
       .Retired("eval-seed",
                "the stage-end figures come from the validation domain now: --validation-seed S")

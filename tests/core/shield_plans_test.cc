@@ -23,11 +23,12 @@ UavState RandomState(std::mt19937_64& rng) {
   u.alt_m = UniformReal(rng, 90.0, 130.0);
   u.track_deg = UniformReal(rng, 0.0, 360.0);
   u.speed_mps = UniformReal(rng, 5.0, 15.0);
+  u.vertical_speed_mps = UniformIndex(rng, 3) == 0 ? UniformReal(rng, -2.0, 2.0) : 0.0;
   return u;
 }
 
-// Turns of 15 or 45 degrees and speed steps of 3 m/s at random decisions, as the shield's
-// plans have them.
+// Turns of 15 or 45 degrees, speed steps of 3 m/s and now and then a climb or descent at
+// random decisions, as the shield's plans have them.
 void RandomCommands(const UavState& u, std::mt19937_64& rng, FlightCommand* cmd) {
   double track = u.track_deg;
   double speed = u.speed_mps;
@@ -38,6 +39,8 @@ void RandomCommands(const UavState& u, std::mt19937_64& rng, FlightCommand* cmd)
     if (kind == 3) speed = std::min(15.0, speed + 3.0);
     if (kind == 4) speed = std::max(5.0, speed - 3.0);
     cmd[j] = FlightCommand{.track_deg = track, .speed_mps = speed};
+    if (kind == 5 && UniformIndex(rng, 2) == 0)
+      cmd[j].vertical_speed_mps = UniformReal(rng, -2.5, 2.5);
   }
 }
 
@@ -91,9 +94,13 @@ TEST(ShieldPlans, BoundsBracketTheExactPassage) {
 TEST(ShieldPlans, AboveTheCapPassagesAreBoundedNotFlown) {
   const SeparationParams sep;
   const Pairs p = RandomPairs(400, 8);
-  const double cap_m = sep.radius_m + 30.0;
   for (int k = 0; k < 400; ++k) {
     const Outcome exact = PlanPassage(p.store, 2 * k, p.store, 2 * k + 1, sep, kInf);
+    // A cap just above the minimum: the pieces skipped are those the floor puts beyond it,
+    // so a floor that overstates the distance skips the piece with the minimum.
+    const double cap_m = std::isfinite(exact.min_m)
+                             ? std::max(exact.min_m + 0.5, sep.radius_m + 1.0)
+                             : sep.radius_m + 30.0;
     const Outcome capped = PlanPassage(p.store, 2 * k, p.store, 2 * k + 1, sep, cap_m);
     SCOPED_TRACE(k);
     EXPECT_EQ(capped.violations, exact.violations);
@@ -135,6 +142,11 @@ TEST(ShieldPlans, APlanFlownFromSharedPiecesIsThePlanFlownAfresh) {
       EXPECT_EQ(store.altitudes(shared)[k], store.altitudes(fresh)[k]);
     }
     EXPECT_EQ(store.settle(shared), store.settle(fresh));
+    for (int j = store.settle(fresh); j < kSlots; ++j) {
+      for (const double t : {0.0, 0.7, 3.0, kHorizonS - j * kDtS}) {
+        EXPECT_EQ(store.tail(shared, j).At(t), store.tail(fresh, j).At(t)) << j << " " << t;
+      }
+    }
     for (int j = 0; j < common; ++j) EXPECT_EQ(store.seg_owner(shared, j), base);
     const Outcome x = PlanPassage(store, shared, store, intruder, sep, kInf);
     const Outcome y = PlanPassage(store, fresh, store, intruder, sep, kInf);

@@ -30,6 +30,7 @@ LearnerOptions SmallOptions() {
 // A batch of 6 samples of 1 to 4 agents padded to 4, random graphs, some done.
 Batch RandomBatch(uint64_t seed, int obs_dim) {
   std::mt19937_64 rng(seed);
+  std::mt19937_64 taught_rng(seed + 1000);  // apart, so that the other draws stay as they were
   ReplayBuffer replay(16, obs_dim);
   for (int s = 0; s < 6; ++s) {
     const int n = 1 + s % 4;
@@ -49,7 +50,7 @@ Batch RandomBatch(uint64_t seed, int obs_dim) {
       t.rewards.push_back(static_cast<float>(UniformReal(rng, -2, 0)));
       t.mask.push_back(UniformReal(rng, 0, 1) < 0.8);
       t.next_mask.push_back(UniformReal(rng, 0, 1) < 0.5);
-      t.taught.push_back(UniformReal(rng, 0, 1) < 0.5);
+      t.taught.push_back(UniformReal(taught_rng, 0, 1) < 0.5);
     }
     t.done = s == 2;
     replay.Add(std::move(t));
@@ -150,7 +151,8 @@ TEST(EigenLearner, MarginPutsTheTaughtActionOnTop) {
     ASSERT_TRUE(learner.ok());
     Batch batch = RandomBatch(4, o.config.obs_dim);
     for (float& r : batch.rewards) r -= 3.0f;
-    for (int i = 0; i < 400; ++i) (*learner)->Update(batch);
+    for (float& t : batch.taught) t = 1.0f;
+    for (int i = 0; i < 1500; ++i) (*learner)->Update(batch);
     const auto [rows, argmax] = TaughtArgmax(**learner, batch);
     ASSERT_GT(rows, 5);
     if (weight == 0.0) {

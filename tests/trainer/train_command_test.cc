@@ -129,9 +129,11 @@ TEST(TrainCommand, BadValuesAreNamed) {
   EXPECT_EQ(Parse({"--patience=2"}).status().message(),
             "--patience needs --select-every N (the checks it counts)");
   EXPECT_EQ(Parse({"--teacher=oracle"}).status().message(),
-            "--teacher: --teacher=oracle is not one of none, shield");
+            "--teacher: \"oracle\" is not one of none, shield");
   EXPECT_EQ(Parse({"--teacher=shield", "--teacher-share=1.5"}).status().message(),
-            "--teacher-share must be within [0, 1]");
+            "--teacher-share: \"1.5\" is outside [0, 1]");
+  EXPECT_EQ(Parse({"--teacher=shield", "--margin-gap=-1"}).status().message(),
+            "--margin-gap: \"-1\" is below 0");
   EXPECT_EQ(Parse({"--margin-weight=1"}).status().message(),
             "--margin-weight pulls toward a teacher's actions: give --teacher shield");
   const auto taught = Parse({"--teacher=shield", "--margin-weight=0.5"});

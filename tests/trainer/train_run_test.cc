@@ -132,11 +132,28 @@ TEST(TrainRun, TheShieldTeacherFliesTheExploringEpisodesSafely) {
   b.model_root = taught / "models";
   b.teacher = "shield";
   b.learner.margin_weight = 1.0;
+  // The same teacher without the margin loss: the same first episodes, other losses.
+  const auto unpulled = TempDir("taught_no_margin");
+  TrainOptions c = b;
+  c.out_dir = unpulled;
+  c.model_root = unpulled / "models";
+  c.learner.margin_weight = 0.0;
   ASSERT_TRUE(RunTraining(a).ok());
   ASSERT_TRUE(RunTraining(b).ok());
+  ASSERT_TRUE(RunTraining(c).ok());
   const auto ra = ReadEpisodeCsv(alone / "episodes.csv");
   const auto rb = ReadEpisodeCsv(taught / "episodes.csv");
-  ASSERT_TRUE(ra.ok() && rb.ok());
+  const auto rc = ReadEpisodeCsv(unpulled / "episodes.csv");
+  ASSERT_TRUE(ra.ok() && rb.ok() && rc.ok());
+  ASSERT_EQ(rc->size(), 40u);
+  int losses = 0, differing = 0;
+  for (size_t e = 0; e < rb->size(); ++e) {
+    if (std::isnan((*rb)[e].loss) || std::isnan((*rc)[e].loss)) continue;
+    ++losses;
+    differing += (*rb)[e].loss != (*rc)[e].loss;
+  }
+  EXPECT_GT(losses, 10);
+  EXPECT_GT(differing, losses / 2) << "the margin loss changes no loss: no row was taught";
   ASSERT_EQ(ra->size(), 40u);
   ASSERT_EQ(rb->size(), 40u);
   int los_alone = 0, los_taught = 0, unmitigated = 0;
@@ -150,7 +167,7 @@ TEST(TrainRun, TheShieldTeacherFliesTheExploringEpisodesSafely) {
   EXPECT_LT(los_taught, 0.3 * los_alone)
       << "random actions: " << los_alone << " LoS, unmitigated " << unmitigated;
   EXPECT_TRUE(std::isfinite(rb->back().loss));
-  for (const auto& d : {alone, taught}) std::filesystem::remove_all(d);
+  for (const auto& d : {alone, taught, unpulled}) std::filesystem::remove_all(d);
 }
 
 TEST(TrainRun, ResumeContinuesWhereTheCheckpointStopped) {
