@@ -109,9 +109,15 @@ absl::Status Finish(const cli::ParseContext& context, O& o) {
   if (o.train.env.separation.lookahead_s <= 0) {
     return absl::InvalidArgumentError("--lookahead must be positive");
   }
-  if (o.train.learner.margin_weight > 0 && o.train.teacher.empty()) {
-    return absl::InvalidArgumentError(
-        "--margin-weight pulls toward a teacher's actions: give --teacher shield");
+  if (o.train.teacher.empty()) {
+    std::vector<std::string> orphans =
+        context.GivenAmong({"teacher-share", "margin-weight", "margin-gap"});
+    // A margin weight of 0 is the default's "off", which needs no teacher.
+    if (o.train.learner.margin_weight == 0) std::erase(orphans, "margin-weight");
+    if (!orphans.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--", orphans[0], " tunes the teacher's episodes: give --teacher shield"));
+    }
   }
   if (absl::Status s = FinishRanks(context, o); !s.ok()) return s;
   if (o.train.select.patience > 0 && o.train.select.every == 0) {

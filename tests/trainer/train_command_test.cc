@@ -135,7 +135,14 @@ TEST(TrainCommand, BadValuesAreNamed) {
   EXPECT_EQ(Parse({"--teacher=shield", "--margin-gap=-1"}).status().message(),
             "--margin-gap: \"-1\" is below 0");
   EXPECT_EQ(Parse({"--margin-weight=1"}).status().message(),
-            "--margin-weight pulls toward a teacher's actions: give --teacher shield");
+            "--margin-weight tunes the teacher's episodes: give --teacher shield");
+  EXPECT_EQ(Parse({"--teacher-share=0.5"}).status().message(),
+            "--teacher-share tunes the teacher's episodes: give --teacher shield");
+  EXPECT_EQ(Parse({"--margin-gap=0.5", "--teacher=none"}).status().message(),
+            "--margin-gap tunes the teacher's episodes: give --teacher shield");
+  EXPECT_TRUE(Parse({"--margin-weight=0"}).ok());  // off, as by default
+  EXPECT_EQ(Parse({"--margin-weight=0", "--margin-gap=1"}).status().message(),
+            "--margin-gap tunes the teacher's episodes: give --teacher shield");
   const auto taught = Parse({"--teacher=shield", "--margin-weight=0.5"});
   ASSERT_TRUE(taught.ok()) << taught.status();
   EXPECT_EQ(taught->train.teacher, "shield");
