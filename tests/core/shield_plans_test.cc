@@ -8,6 +8,7 @@
 
 #include "core/random.h"
 #include "gtest/gtest.h"
+#include "tests/support/uav_builder.h"
 
 namespace uavcr::shield_internal {
 namespace {
@@ -17,12 +18,13 @@ constexpr double kDtS = 2.0;
 constexpr double kHorizonS = 15.0;
 
 UavState RandomState(std::mt19937_64& rng) {
-  UavState u;
-  u.east_m = UniformReal(rng, -400.0, 400.0);
-  u.north_m = UniformReal(rng, -400.0, 400.0);
-  u.alt_m = UniformReal(rng, 90.0, 130.0);
-  u.track_deg = UniformReal(rng, 0.0, 360.0);
-  u.speed_mps = UniformReal(rng, 5.0, 15.0);
+  // Drawn in this order, whatever the order in which arguments are evaluated.
+  const double east = UniformReal(rng, -400.0, 400.0);
+  const double north = UniformReal(rng, -400.0, 400.0);
+  const double alt = UniformReal(rng, 90.0, 130.0);
+  const double track = UniformReal(rng, 0.0, 360.0);
+  const double speed = UniformReal(rng, 5.0, 15.0);
+  UavState u = test_support::LevelUav("", east, north, track, speed, alt);
   u.vertical_speed_mps = UniformIndex(rng, 3) == 0 ? UniformReal(rng, -2.0, 2.0) : 0.0;
   return u;
 }

@@ -594,71 +594,57 @@ TEST(ShieldTest, ClustersOnSeveralThreadsGiveTheSequentialVerdict) {
   }
 }
 
-// The broad phase's reach (each advised UAV's drift bound) must take in every UAV that can
-// matter: looking 600 m further around every advised UAV changes no verdict, for every
-// built-in set, on city snapshots where the shield changes many proposals. Predicted minima
-// are compared below the cap only (beyond it a value at least the cap is all they promise).
-TEST(ShieldTest, AWiderReachChangesNoVerdict) {
+// For every built-in set, on city snapshots where the shield changes many proposals: the
+// default shield and one with `other` options give the same verdicts, bit for bit, after
+// `compare` (the identity, or a cap on the predicted minima).
+void ExpectSameVerdictsAsDefault(const ShieldOptions& other,
+                                 const std::function<Decision(Decision)>& compare) {
   SeparationParams sep = Standard();
   sep.lookahead_s = 20.0;
-  ShieldOptions wide;
-  wide.extra_reach_m = 600.0;
-  const double cap = sep.radius_m + ShieldOptions{}.comfort_margin_m;
-  const auto capped = [cap](Decision d) {
-    for (UavDecision& u : d.uavs) {
-      if (u.predicted_min_separation_m) {
-        u.predicted_min_separation_m = std::min(*u.predicted_min_separation_m, cap);
-      }
-    }
-    return d;
-  };
-  for (const char* set_name :
-       {"paper", "turns15_45", "paper_speed", "paper_climb", "turns15_45_speed"}) {
+  for (const std::string& set_name : ActionSet::BuiltinNames()) {
     const auto inner =
         std::make_shared<MvpPolicy>(MvpOptions{.actions = *ActionSet::Builtin(set_name)});
     const ShieldPolicy shield(inner);
-    const ShieldPolicy wider(inner, wide);
+    const ShieldPolicy changed_options(inner, other);
     int changed = 0;
     for (uint64_t seed : {1u, 2u}) {
       const Traffic t = DenseCity(seed);
       const ConflictGraph g = BuildConflictGraph(t, sep);
       const Decision want = shield.Decide(g, t);
       changed += ShieldChanges(want);
-      ExpectSameBits(capped(want), capped(wider.Decide(g, t)),
-                     std::string(set_name) + " seed " + std::to_string(seed));
+      ExpectSameBits(compare(want), compare(changed_options.Decide(g, t)),
+                     set_name + " seed " + std::to_string(seed));
     }
     EXPECT_GT(changed, 20) << set_name;
   }
+}
+
+// The broad phase's reach (each advised UAV's drift bound) must take in every UAV that can
+// matter: looking 600 m further around every advised UAV changes no verdict. Predicted minima
+// are compared below the cap only (beyond it a value at least the cap is all they promise).
+TEST(ShieldTest, AWiderReachChangesNoVerdict) {
+  ShieldOptions wide;
+  wide.extra_reach_m = 600.0;
+  const double cap = Standard().radius_m + ShieldOptions{}.comfort_margin_m;
+  ExpectSameVerdictsAsDefault(wide, [cap](Decision d) {
+    for (UavDecision& u : d.uavs) {
+      if (u.predicted_min_separation_m) {
+        u.predicted_min_separation_m = std::min(*u.predicted_min_separation_m, cap);
+      }
+    }
+    return d;
+  });
   ShieldOptions bad;
   bad.extra_reach_m = -1.0;
   EXPECT_THROW(ShieldPolicy(std::make_shared<NonePolicy>(), bad), std::invalid_argument);
 }
 
 // Passing a decision interval once for every pair of plans that flies it alike changes
-// nothing: the same decisions and predicted minima, bit for bit, for every built-in set, on
-// city snapshots where the shield searches many components.
+// nothing: the same decisions and predicted minima, bit for bit.
 TEST(ShieldTest, SharedIntervalsChangeNoVerdict) {
-  SeparationParams sep = Standard();
-  sep.lookahead_s = 20.0;
   ShieldOptions unshared;
   unshared.share_intervals = false;
-  for (const char* set_name :
-       {"paper", "turns15_45", "paper_speed", "paper_climb", "turns15_45_speed"}) {
-    const auto inner =
-        std::make_shared<MvpPolicy>(MvpOptions{.actions = *ActionSet::Builtin(set_name)});
-    const ShieldPolicy shield(inner);
-    const ShieldPolicy each(inner, unshared);
-    int changed = 0;
-    for (uint64_t seed : {1u, 2u}) {
-      const Traffic t = DenseCity(seed);
-      const ConflictGraph g = BuildConflictGraph(t, sep);
-      const Decision want = each.Decide(g, t);
-      changed += ShieldChanges(want);
-      ExpectSameBits(want, shield.Decide(g, t),
-                     std::string(set_name) + " seed " + std::to_string(seed));
-    }
-    EXPECT_GT(changed, 20) << set_name;
-  }
+  ExpectSameVerdictsAsDefault(unshared, [](Decision d) { return d; });
 }
 
 // A snapshot with a non-cooperative UAV is predicted over non_cooperative_horizon_s, one
