@@ -492,25 +492,30 @@ DgnPolicy::DgnPolicy(std::shared_ptr<const DgnEigen> net, FeatureSet features,
 }
 
 Decision DgnPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) const {
-  const int num_actions = actions_.size();
-  Decision decision = HoldAll(traffic, num_actions);
-  const std::vector<bool> advised = AdvisedMask(graph, traffic);
-  FeatureMatrix q;
+  Decision decision = HoldAll(traffic, actions_.size());
   for (const std::vector<int>& component : graph.Components()) {
-    const FeatureMatrix obs = ComputeFeatures(features_, graph, traffic, component, separation_);
-    const FeatureMatrix adjacency = AdjacencyWithSelfLoops(graph, component);
-    net_->ForwardInto(obs, adjacency, &q);
-    for (size_t r = 0; r < component.size(); ++r) {
-      const int node = component[r];
-      if (!advised[node]) continue;
-      const float* row = q.data() + r * num_actions;
-      UavDecision& uav = decision.uavs[node];
-      uav.advised = true;
-      SetAction(actions_, traffic.uavs[node], ArgmaxAction(row, num_actions), &uav);
-      std::copy(row, row + num_actions, uav.scores.begin());
-    }
+    DecideComponent(graph, traffic, component, &decision);
   }
   return decision;
+}
+
+void DgnPolicy::DecideComponent(const ConflictGraph& graph, const Traffic& traffic,
+                                const std::vector<int>& component, Decision* d) const {
+  const int num_actions = actions_.size();
+  const FeatureMatrix obs = ComputeFeatures(features_, graph, traffic, component, separation_);
+  const FeatureMatrix adjacency = AdjacencyWithSelfLoops(graph, component);
+  FeatureMatrix q;
+  net_->ForwardInto(obs, adjacency, &q);
+  for (size_t r = 0; r < component.size(); ++r) {
+    const int node = component[r];
+    // AdvisedMask's rule, for this component's UAVs.
+    if (!traffic.uavs[node].cooperative || graph.Degree(node) == 0) continue;
+    const float* row = q.data() + r * num_actions;
+    UavDecision& uav = d->uavs[node];
+    uav.advised = true;
+    SetAction(actions_, traffic.uavs[node], ArgmaxAction(row, num_actions), &uav);
+    std::copy(row, row + num_actions, uav.scores.begin());
+  }
 }
 
 }  // namespace uavcr

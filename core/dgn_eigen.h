@@ -116,6 +116,10 @@ class DgnPolicy final : public Policy {
   bool continuous() const override { return false; }
   const ActionSet& actions() const override { return actions_; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
+  // A component's features, adjacency and Q values involve its UAVs alone.
+  bool DecidesByComponent() const override { return true; }
+  void DecideComponent(const ConflictGraph& graph, const Traffic& traffic,
+                       const std::vector<int>& component, Decision* d) const override;
   const SeparationParams& separation() const { return separation_; }
   FeatureSet features() const { return features_; }
   const std::shared_ptr<const DgnEigen>& net() const { return net_; }

@@ -111,12 +111,20 @@ Eigen::Vector2d MvpPolicy::ResolutionVelocity(const ConflictGraph& graph, const 
 }
 
 Decision MvpPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) const {
+  Decision decision = HoldAll(traffic, options_.actions.size());
+  for (const std::vector<int>& component : graph.Components()) {
+    DecideComponent(graph, traffic, component, &decision);
+  }
+  return decision;
+}
+
+void MvpPolicy::DecideComponent(const ConflictGraph& graph, const Traffic& traffic,
+                                const std::vector<int>& component, Decision* decision) const {
   const ActionSet& actions = options_.actions;
-  Decision decision = HoldAll(traffic, actions.size());
-  const std::vector<bool> advised = AdvisedMask(graph, traffic);
-  for (int i = 0; i < traffic.size(); ++i) {
-    if (!advised[i]) continue;
-    UavDecision& d = decision.uavs[i];
+  for (int i : component) {
+    // AdvisedMask's rule, for this component's UAVs.
+    if (!traffic.uavs[i].cooperative || graph.Degree(i) == 0) continue;
+    UavDecision& d = decision->uavs[i];
     const UavState& own = traffic.uavs[i];
     const double track = own.track_deg;
     const Eigen::Vector2d mvp_velocity = ResolutionVelocity(graph, traffic, i);
@@ -145,7 +153,6 @@ Decision MvpPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) c
       d.target_speed_mps.reset();
     }
   }
-  return decision;
 }
 
 }  // namespace uavcr

@@ -68,6 +68,10 @@ class MvpPolicy final : public Policy {
   bool continuous() const override { return options_.continuous; }
   const ActionSet& actions() const override { return options_.actions; }
   Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const override;
+  // Each advised UAV's resolution sums its own conflicts, which lie in its component.
+  bool DecidesByComponent() const override { return true; }
+  void DecideComponent(const ConflictGraph& graph, const Traffic& traffic,
+                       const std::vector<int>& component, Decision* d) const override;
 
   // The MVP resolution track of UAV `i` (local grid), summed over its conflicts.
   double ResolutionTrackDeg(const ConflictGraph& graph, const Traffic& traffic, int i) const;

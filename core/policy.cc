@@ -1,6 +1,7 @@
 #include "core/policy.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "core/angles.h"
 #include "core/params.h"
@@ -52,6 +53,11 @@ void SetAction(const ActionSet& actions, const UavState& uav, int a, UavDecision
   d->target_speed_mps.reset();
   if (actions[a].speed_change_mps != 0.0) d->target_speed_mps = c.speed_mps;
   d->target_vertical_speed_mps = c.vertical_speed_mps;
+}
+
+void Policy::DecideComponent(const ConflictGraph&, const Traffic&, const std::vector<int>&,
+                             Decision*) const {
+  throw std::logic_error("policy " + Name() + " does not decide one component at a time");
 }
 
 std::vector<bool> AdvisedMask(const ConflictGraph& graph, const Traffic& traffic) {

@@ -119,6 +119,16 @@ class Policy {
   // `graph` must be built from `traffic`; graph.separation() is the standard the conflicts
   // were detected with. Thread-safe: const and free of shared mutable state.
   virtual Decision Decide(const ConflictGraph& graph, const Traffic& traffic) const = 0;
+  // True when Decide's verdict for the UAVs of one component of the conflict graph hangs on
+  // that component alone, so that it can be given one component at a time (DecideComponent).
+  // The shield then checks the first components while the policy still decides the others
+  // (ShieldPolicy::DecideOverlapped).
+  virtual bool DecidesByComponent() const { return false; }
+  // Precondition: DecidesByComponent(), and `d` began as HoldAll(traffic, actions().size()).
+  // Writes the entries of `component`'s UAVs as Decide writes them: Decide equals HoldAll
+  // followed by this for every component, bit for bit. The default throws std::logic_error.
+  virtual void DecideComponent(const ConflictGraph& graph, const Traffic& traffic,
+                               const std::vector<int>& component, Decision* d) const;
 };
 
 // A decision with every UAV unadvised and holding its track, with num_actions zero scores.

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -191,7 +193,18 @@ class Run {
     discrete_ = 1 + (actions.size() - 1) * o.max_turns;
   }
 
-  void Prepare(const std::vector<std::vector<int>>& components);
+  // `mask`, when given, stands in for the proposal (DecideOverlapped): the UAVs it marks are
+  // advised, all UAVs hold their tracks until TakeProposal, and each advised UAV's reach is
+  // its action set's alone.
+  void Prepare(const std::vector<std::vector<int>>& components,
+               const std::vector<bool>* mask = nullptr);
+  // After a Prepare with a mask: whether `proposal`, UAV i's decision, leaves the prepared
+  // state as a Prepare on the proposal itself would have left it (the same advised UAVs, the
+  // same reach).
+  bool Admits(int i, const UavDecision& proposal) const;
+  // Takes the proposal for `component`'s UAVs into the decision and their beliefs. Every
+  // component of a cluster, before Component on the first of them.
+  void TakeProposal(const std::vector<int>& component, const Decision& proposal);
   void Component(const std::vector<int>& component);
   // Components whose unresolvable verdict this run gave (added to the decision by the caller
   // that owns it, so that runs on several threads do not share a counter).
@@ -231,6 +244,14 @@ class Run {
     const double dv = std::abs(c.speed_mps - u.speed_mps);
     return (std::max(c.speed_mps, u.speed_mps) * theta_rad + dv) * o_.horizon_s;
   }
+  // The reach of advised UAV i's plans beyond its straight path (see Prepare), with the
+  // proposal's track change (as 2 sin(theta / 2)) and speed change.
+  double Reach(int i, double proposal_chord, double proposal_dv) const;
+  // The proposal's track change as 2 sin(theta / 2), and its speed change.
+  std::pair<double, double> ProposalStep(int i) const;
+  // The same for a target track and speed; a step the set's first decision covers counts
+  // as none.
+  std::pair<double, double> Step(int i, double track_deg, double speed_mps) const;
   const FlightPathEval& BeliefPath(int i);
   int BeliefPlan(int i);
   bool CheckProposal();
@@ -261,9 +282,13 @@ class Run {
   Key best_key_;
   int unresolvable_ = 0;
   int advised_ = 0;
+  // Per decision interval j (the last, j = max_turns, lasting to the horizon): its length
+  // within the horizon and the discrete plans' 2 sin(theta / 2) (set by Prepare).
+  double length_s_[kMaxTurnsLimit + 1] = {};
+  double chord_[kMaxTurnsLimit + 1] = {};
 };
 
-void Run::Prepare(const std::vector<std::vector<int>>& components) {
+void Run::Prepare(const std::vector<std::vector<int>>& components, const std::vector<bool>* mask) {
   const int n = traffic_.size();
   s_.involved.assign(n, false);
   s_.belief_cmd.resize(n);
@@ -273,54 +298,30 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
   s_.local_of.assign(n, -1);
   s_.min_sep_m.assign(n, kInf);
   s_.beliefs.Reset(slots_, o_.decision_interval_s, o_.horizon_s);
-  // The track of any plan of an advised UAV stays within theta(t) of its current track: the
-  // proposal's change, or during decision interval j the set's largest turn j + 1 times (at
-  // most max_turns times), never more than 180 deg. Its velocity then
-  // differs from the straight one by at most 2 v sin(theta(t) / 2), plus |speed - v| for a
-  // speed change: the proposal's, or j + 1 of the set's largest speed steps, never beyond
-  // the UAV's headroom to the advised speed limits (AdvisedSpeedMps). So its path drifts from
-  // the straight one by at most the integral of that over the horizon.
-  // Per interval j (the last, j = max_turns, lasting to the horizon): its length within the
-  // horizon and the discrete plans' 2 sin(theta / 2).
   const int turns = o_.max_turns;
-  double length_s[kMaxTurnsLimit + 1];
-  double chord[kMaxTurnsLimit + 1];
   for (int j = 0; j <= turns; ++j) {
     const double from = j * o_.decision_interval_s;
     const double to =
         j < turns ? std::min(from + o_.decision_interval_s, o_.horizon_s) : o_.horizon_s;
-    length_s[j] = std::max(0.0, to - from);
+    length_s_[j] = std::max(0.0, to - from);
     const double theta_deg =
         std::min(180.0, actions_.max_track_change_deg() * std::min(j + 1, turns));
-    chord[j] = 2.0 * std::sin(0.5 * theta_deg * kDegToRad);
+    chord_[j] = 2.0 * std::sin(0.5 * theta_deg * kDegToRad);
   }
   s_.drift_m.assign(n, 0.0);
   for (int i = 0; i < n; ++i) {
     const UavState& u = traffic_.uavs[i];
-    const bool advised = Advised(i);
-    s_.belief_cmd[i] = DecisionCommand(i);
+    const bool advised = mask != nullptr ? (*mask)[i] && u.cooperative : Advised(i);
+    s_.belief_cmd[i] = mask != nullptr ? FlightCommand{u.track_deg, u.speed_mps, std::nullopt}
+                                       : DecisionCommand(i);
     if (!advised) continue;
     s_.involved[i] = true;
     ++advised_;
-    const double proposal_deg =
-        std::min(180.0, std::abs(AngleDiffDeg(decision_.uavs[i].target_track_deg, u.track_deg)));
-    const double proposal_chord = 2.0 * std::sin(0.5 * proposal_deg * kDegToRad);
-    const double proposal_dv = std::abs(s_.belief_cmd[i].speed_mps - u.speed_mps);
-    const double headroom =
-        std::max({0.0, kMaxSpeedMps - u.speed_mps, u.speed_mps - kMinAdvisedSpeedMps});
-    double turning_s = 0.0;   // the integral of 2 sin(theta(t) / 2)
-    double speeding_m = 0.0;  // the integral of |speed - v|
-    for (int j = 0; j <= turns; ++j) {
-      turning_s += std::max(chord[j], proposal_chord) * length_s[j];
-      const double step_dv =
-          std::min(headroom, actions_.max_speed_change_mps() * std::min(j + 1, turns));
-      speeding_m += std::max(proposal_dv, step_dv) * length_s[j];
-    }
-    const double d = u.speed_mps * turning_s + speeding_m;
-    // A non-finite drift gets no extra reach: it comes from non-finite kinematics, which never
-    // conflict (core/detection.h), or from a speed so large that the bound overflows, which
-    // the service's validation and the simulator's speed range keep out.
-    if (std::isfinite(d)) s_.drift_m[i] = d + 0.5 * kReachSlackM + o_.extra_reach_m;
+    // Every action of the set stays within its first decision's reach, so that reach
+    // stands for a proposal not yet made (Admits checks it once the proposal is there).
+    const auto [chord, dv] =
+        mask != nullptr ? std::pair<double, double>{0.0, 0.0} : ProposalStep(i);
+    s_.drift_m[i] = Reach(i, chord, dv);
   }
   // A UAV's plans drift at most drift_m from its straight path and every other UAV holds its
   // belief, which is a plan of its own (or its straight path, unadvised), so a pair whose
@@ -381,6 +382,70 @@ void Run::Prepare(const std::vector<std::vector<int>>& components) {
     if (a != b) return a < b;
     return components[x].front() < components[y].front();
   });
+}
+
+// The track of any plan of an advised UAV stays within theta(t) of its current track: the
+// proposal's change, or during decision interval j the set's largest turn j + 1 times (at
+// most max_turns times), never more than 180 deg. Its velocity then differs from the straight
+// one by at most 2 v sin(theta(t) / 2), plus |speed - v| for a speed change: the proposal's,
+// or j + 1 of the set's largest speed steps, never beyond the UAV's headroom to the advised
+// speed limits (AdvisedSpeedMps). So its path drifts from the straight one by at most the
+// integral of that over the horizon.
+double Run::Reach(int i, double proposal_chord, double proposal_dv) const {
+  const UavState& u = traffic_.uavs[i];
+  const int turns = o_.max_turns;
+  const double headroom =
+      std::max({0.0, kMaxSpeedMps - u.speed_mps, u.speed_mps - kMinAdvisedSpeedMps});
+  double turning_s = 0.0;   // the integral of 2 sin(theta(t) / 2)
+  double speeding_m = 0.0;  // the integral of |speed - v|
+  for (int j = 0; j <= turns; ++j) {
+    turning_s += std::max(chord_[j], proposal_chord) * length_s_[j];
+    const double step_dv =
+        std::min(headroom, actions_.max_speed_change_mps() * std::min(j + 1, turns));
+    speeding_m += std::max(proposal_dv, step_dv) * length_s_[j];
+  }
+  const double d = u.speed_mps * turning_s + speeding_m;
+  // A non-finite drift gets no extra reach: it comes from non-finite kinematics, which never
+  // conflict (core/detection.h), or from a speed so large that the bound overflows, which
+  // the service's validation and the simulator's speed range keep out.
+  return std::isfinite(d) ? d + 0.5 * kReachSlackM + o_.extra_reach_m : 0.0;
+}
+
+std::pair<double, double> Run::ProposalStep(int i) const {
+  const UavDecision& d = decision_.uavs[i];
+  return Step(i, d.target_track_deg, d.target_speed_mps.value_or(traffic_.uavs[i].speed_mps));
+}
+
+std::pair<double, double> Run::Step(int i, double track_deg, double speed_mps) const {
+  const UavState& u = traffic_.uavs[i];
+  double deg = std::min(180.0, std::abs(AngleDiffDeg(track_deg, u.track_deg)));
+  double dv = std::abs(speed_mps - u.speed_mps);
+  // Within rounding of the set's first step, a proposal is that step: its target track is a
+  // wrapped sum some ulps off the plans' own, a difference kReachSlackM absorbs. So no
+  // discrete proposal widens a reach, which lets DecideOverlapped form the clusters first.
+  constexpr double kTol = 1e-6;
+  if (deg <= actions_.max_track_change_deg() + kTol) deg = 0.0;
+  const double headroom =
+      std::max({0.0, kMaxSpeedMps - u.speed_mps, u.speed_mps - kMinAdvisedSpeedMps});
+  if (dv <= std::min(headroom, actions_.max_speed_change_mps()) + kTol) dv = 0.0;
+  return {2.0 * std::sin(0.5 * deg * kDegToRad), dv};
+}
+
+bool Run::Admits(int i, const UavDecision& proposal) const {
+  const UavState& u = traffic_.uavs[i];
+  const bool advised = proposal.advised && u.cooperative;
+  if (advised != s_.involved[i]) return false;
+  if (!advised) return true;
+  const auto [chord, dv] =
+      Step(i, proposal.target_track_deg, proposal.target_speed_mps.value_or(u.speed_mps));
+  return Reach(i, chord, dv) == s_.drift_m[i];
+}
+
+void Run::TakeProposal(const std::vector<int>& component, const Decision& proposal) {
+  for (int i : component) {
+    decision_.uavs[i] = proposal.uavs[i];
+    s_.belief_cmd[i] = DecisionCommand(i);
+  }
 }
 
 std::vector<std::vector<int>> Run::Clusters(const std::vector<std::vector<int>>& components) const {
@@ -1019,6 +1084,106 @@ Decision ShieldPolicy::Verify(const ConflictGraph& graph, const Traffic& traffic
     unresolvable[k] = cluster_run.unresolvable();
   });
   for (int u : unresolvable) decision.unresolvable_components += u;
+  return decision;
+}
+
+Decision ShieldPolicy::DecideOverlapped(const ConflictGraph& graph, const Traffic& traffic,
+                                        const ParallelRunner* runner, OverlapTiming* timing,
+                                        int min_advised) const {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point t0 = Clock::now();
+  const auto since = [t0] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  OverlapTiming unused;
+  OverlapTiming& out = timing != nullptr ? *timing : unused;
+  out = OverlapTiming{};
+  const auto in_turn = [&] {
+    Decision proposal = inner_->Decide(graph, traffic);
+    out.policy_s = since();
+    Decision d = Verify(graph, traffic, std::move(proposal), runner, min_advised);
+    out.total_s = since();
+    return d;
+  };
+  if (runner == nullptr || !*runner || !inner_->DecidesByComponent() || inner_->continuous()) {
+    return in_turn();
+  }
+  const std::vector<bool> mask = AdvisedMask(graph, traffic);
+  int advised = 0;
+  for (int i = 0; i < traffic.size(); ++i) advised += mask[i] && traffic.uavs[i].cooperative;
+  const std::vector<std::vector<int>> components = graph.Components();
+  if (components.empty() || advised < min_advised) return in_turn();
+
+  const ActionSet& actions = inner_->actions();
+  Decision proposal = HoldAll(traffic, actions.size());
+  Decision decision = proposal;
+  ShieldOptions options = options_;
+  if (traffic.non_cooperative() > 0) options.horizon_s = options_.non_cooperative_horizon_s;
+  const SeparationParams& sep = graph.separation();
+  Scratch& prepared = ThreadPrepared();
+  Run run(options, actions, sep, traffic, decision, prepared);
+  run.Prepare(components, &mask);
+  const std::vector<std::vector<int>> clusters = run.Clusters(components);
+  const int count = static_cast<int>(clusters.size());
+  std::vector<int> unresolvable(clusters.size(), 0);
+  // Clusters whose proposal is complete; past `count` once the policy has failed.
+  std::atomic<int> decided{0};
+  std::atomic<bool> refused{false};
+  std::exception_ptr failure;
+  double policy_s = 0.0;
+  const uint64_t call = next_parallel_call.fetch_add(1, std::memory_order_relaxed);
+  const int slots = run.slots();
+  // Body 0 is the policy, cluster after cluster, largest first; body k checks cluster k - 1
+  // once it is decided. The runner starts bodies in index order, so body 0 runs before (or
+  // while) any body waits for it.
+  (*runner)(count + 1, [&](int k) {
+    if (k == 0) {
+      try {
+        for (int c = 0; c < count; ++c) {
+          bool admitted = true;
+          for (int comp : clusters[c]) {
+            inner_->DecideComponent(graph, traffic, components[comp], &proposal);
+            for (int i : components[comp]) admitted = admitted && run.Admits(i, proposal.uavs[i]);
+          }
+          if (!admitted) refused.store(true, std::memory_order_relaxed);
+          decided.store(c + 1, std::memory_order_release);
+          decided.notify_all();
+        }
+      } catch (...) {
+        failure = std::current_exception();
+        refused.store(true, std::memory_order_relaxed);
+        decided.store(count + 1, std::memory_order_release);
+        decided.notify_all();
+      }
+      policy_s = since();
+      return;
+    }
+    const int c = k - 1;
+    for (int seen = decided.load(std::memory_order_acquire); seen <= c;
+         seen = decided.load(std::memory_order_acquire)) {
+      decided.wait(seen, std::memory_order_acquire);
+    }
+    // A refusal of an earlier cluster is seen here; of a later one, perhaps not, and this
+    // cluster's verdict is then checked for nothing (and discarded).
+    if (refused.load(std::memory_order_relaxed)) return;
+    Scratch& mine = ThreadScratch();
+    if (ThreadPreparedCall() != call) {
+      CopyPrepared(prepared, slots, options, &mine);
+      ThreadPreparedCall() = call;
+    }
+    Run cluster_run(options, actions, sep, traffic, decision, mine);
+    for (int comp : clusters[c]) cluster_run.TakeProposal(components[comp], proposal);
+    for (int comp : clusters[c]) cluster_run.Component(components[comp]);
+    unresolvable[c] = cluster_run.unresolvable();
+  });
+  if (failure) std::rethrow_exception(failure);
+  out.policy_s = policy_s;
+  if (refused.load(std::memory_order_relaxed)) {
+    Decision d = Verify(graph, traffic, std::move(proposal), runner, min_advised);
+    out.total_s = since();
+    return d;
+  }
+  for (int u : unresolvable) decision.unresolvable_components += u;
+  out.overlapped = true;
+  out.total_s = since();
   return decision;
 }
 

@@ -182,6 +182,26 @@ class ShieldPolicy final : public Policy {
   Decision Verify(const ConflictGraph& graph, const Traffic& traffic, Decision proposal,
                   const ParallelRunner* runner, int min_advised = kShieldParallelMinAdvised) const;
 
+  // How DecideOverlapped spent its time (steady clock, seconds).
+  struct OverlapTiming {
+    bool overlapped = false;  // false: it ran Verify(g, t, inner().Decide(g, t), runner) instead
+    double policy_s = 0.0;    // from the start until the inner policy's last component
+    double total_s = 0.0;     // from the start until the verdict
+  };
+  // Exactly Verify(g, t, inner().Decide(g, t), runner, min_advised), faster on a large
+  // snapshot: the inner policy decides the clusters (see Threads above) one after another on
+  // one of the runner's threads while the others check the clusters already decided. It
+  // needs the cluster of every component before the proposal, so it takes two things for
+  // granted, and checks them on each proposal as it comes: the inner policy advises exactly
+  // AdvisedMask's UAVs, and no proposal reaches further than the plans of its action set
+  // (true of every discrete action). A proposal that breaks either is verified afresh, all of
+  // it, after the policy has decided the rest. Without a runner, with an inner policy that
+  // does not decide by component (Policy::DecidesByComponent) or has continuous tracks, or
+  // below `min_advised`, it is that Verify, run in turn. `timing` may be null.
+  Decision DecideOverlapped(const ConflictGraph& graph, const Traffic& traffic,
+                            const ParallelRunner* runner, OverlapTiming* timing = nullptr,
+                            int min_advised = kShieldParallelMinAdvised) const;
+
   const Policy& inner() const { return *inner_; }
   const ShieldOptions& options() const { return options_; }
 

@@ -12,7 +12,8 @@
 #          ctest over them
 #   tsan   ThreadSanitizer build of the server tests and of the shield's thread tests, then
 #          ctest over the model-registry and hot-swap tests and the tests of the shield's
-#          threads (names containing Swap, Registry, ForkJoin, Clusters or ShieldThreads),
+#          threads (names containing Swap, Registry, ForkJoin, Clusters, Overlap or
+#          ShieldThreads),
 #          with deploy/tsan.supp
 #   fuzz   libFuzzer targets of tests/fuzz, each run for UAVCR_FUZZ_SECONDS over its corpus in
 #          tests/fuzz/corpus/<target>/ (new inputs go to a scratch corpus in the build dir)
@@ -30,7 +31,7 @@
 #   UAVCR_FUZZ_SECONDS   seconds per fuzz target (default 30)
 #   UAVCR_FUZZ_SEED      libFuzzer -seed, fixed so that CI runs repeat (default 1)
 #   UAVCR_TSAN_PATTERN   ctest -R pattern of the tsan phase (default
-#                        Swap|Registry|ForkJoin|Clusters|ShieldThreads|WorkPool)
+#                        Swap|Registry|ForkJoin|Clusters|Overlap|ShieldThreads|WorkPool)
 #
 # The sanitizer builds configure with UAVCR_WITH_TORCH=OFF: no phase needs a torch target,
 # and Debian's LibTorch is not instrumented.
@@ -39,7 +40,7 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 prefix="${UAVCR_HARDENING_DIR:-$repo/build}"
 jobs="${UAVCR_JOBS:-$(nproc)}"
 fuzz_seconds="${UAVCR_FUZZ_SECONDS:-30}"
-tsan_pattern="${UAVCR_TSAN_PATTERN:-Swap|Registry|ForkJoin|Clusters|ShieldThreads|WorkPool}"
+tsan_pattern="${UAVCR_TSAN_PATTERN:-Swap|Registry|ForkJoin|Clusters|Overlap|ShieldThreads|WorkPool}"
 default_cxx=c++
 command -v clang++ >/dev/null && default_cxx=clang++
 sanitizer_cxx="${UAVCR_SANITIZER_CXX:-$default_cxx}"
@@ -172,7 +173,8 @@ phase_tsan() {
   local targets
   mapfile -t targets < <(targets_matching "$dir" '^server(_[a-z0-9_]+)?_test$' | grep -v '_e2e_')
   ((${#targets[@]})) || { echo "tsan: no server test binary"; return 1; }
-  # And the shield's threads: the fork-join pool and the clusters spread over it.
+  # And the shield's threads: the fork-join pool, the clusters spread over it and the checks
+  # that overlap the policy.
   targets+=(core_fork_join_test core_shield_test)
   echo "tsan: building ${targets[*]}"
   ninja -C "$dir" -j "$jobs" "${targets[@]}"

@@ -1,5 +1,6 @@
 #include "server/shield_stage.h"
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 #include <utility>
@@ -13,6 +14,12 @@ using Clock = std::chrono::steady_clock;
 
 double Since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void CountOverrides(StagedDecision* out) {
+  for (const UavDecision& d : out->decision.uavs) {
+    if (d.advised && d.shield_changed) ++out->shield_overrides;
+  }
 }
 
 }  // namespace
@@ -33,6 +40,17 @@ absl::StatusOr<StagedDecision> DecideInStages(const Policy& policy, const Shield
                                               const Traffic& traffic,
                                               const ParallelRunner* runner) {
   StagedDecision out;
+  if (shield != nullptr && runner != nullptr && &shield->inner() == &policy) {
+    // The shield checks the clusters the policy has decided while it decides the others: the
+    // shield stage is what the verdict took beyond the policy's last cluster.
+    ShieldPolicy::OverlapTiming timing;
+    out.decision = shield->DecideOverlapped(graph, traffic, runner, &timing);
+    out.policy_s = timing.policy_s;
+    out.shield_s = std::max(0.0, timing.total_s - timing.policy_s);
+    out.overlapped = timing.overlapped;
+    CountOverrides(&out);
+    return out;
+  }
   const Clock::time_point t0 = Clock::now();
   out.decision = policy.Decide(graph, traffic);
   out.policy_s = Since(t0);
@@ -45,9 +63,7 @@ absl::StatusOr<StagedDecision> DecideInStages(const Policy& policy, const Shield
   const Clock::time_point t1 = Clock::now();
   out.decision = shield->Verify(graph, traffic, std::move(out.decision), runner);
   out.shield_s = Since(t1);
-  for (const UavDecision& d : out.decision.uavs) {
-    if (d.advised && d.shield_changed) ++out.shield_overrides;
-  }
+  CountOverrides(&out);
   return out;
 }
 

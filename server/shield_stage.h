@@ -23,14 +23,18 @@ bool ShieldOn(uavcr::v1::ShieldMode requested, bool server_default);
 
 struct StagedDecision {
   Decision decision;
-  double policy_s = 0.0;   // the policy's Decide
-  double shield_s = 0.0;   // the shield's Verify; 0 without a shield
+  double policy_s = 0.0;   // the policy's Decide (overlapped: the shield's preparation too)
+  double shield_s = 0.0;   // the shield's Verify, or what it took beyond the policy's
+                           // when overlapped; 0 without a shield
   int shield_overrides = 0;  // advised UAVs whose advisory the shield changed
+  bool overlapped = false;   // the shield checked clusters while the policy decided others
 };
 
 // `policy` decides; then `shield`, when non-null, verifies the proposal (its inner policy
 // should be `policy`: Verify uses only the graph, its separation and the traffic), its
-// clusters spread over `runner` when non-null (ShieldPolicy::Verify). INTERNAL, naming
+// clusters spread over `runner` when non-null (ShieldPolicy::Verify). With a runner and
+// `policy` the shield's own inner policy, the two overlap (ShieldPolicy::DecideOverlapped,
+// the same verdict). INTERNAL, naming
 // `name`, when the policy returns other than one decision per UAV.
 absl::StatusOr<StagedDecision> DecideInStages(const Policy& policy, const ShieldPolicy* shield,
                                               std::string_view name, const ConflictGraph& graph,

@@ -10,7 +10,9 @@
 //     set: the whole call, every component, on one thread. Counters, measured in the same
 //     run: policy_ms (mvp alone), shield_ms (mvp then the shield) and their ratio; and
 //     threaded_ms, the shield's clusters spread over a ForkJoinPool of one thread per core
-//     (as the service runs it), with threaded_over_policy.
+//     (as the service runs it), with threaded_over_policy; and overlapped_ms, the same pool
+//     checking clusters while mvp decides the others (ShieldPolicy::DecideOverlapped, as the
+//     service runs it), with overlapped_over_threaded.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -98,8 +100,9 @@ void BM_ShieldCity(benchmark::State& state) {
   ForkJoinPool pool(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   const ParallelRunner runner = pool.Runner();
   using Clock = std::chrono::steady_clock;
-  double policy_s = 0.0, shield_s = 0.0, threaded_s = 0.0;
+  double policy_s = 0.0, shield_s = 0.0, threaded_s = 0.0, overlapped_s = 0.0;
   int changed = 0;
+  bool was_overlapped = false;
   for (auto _ : state) {
     const Clock::time_point t0 = Clock::now();
     const Decision proposal = inner->Decide(graph, traffic);
@@ -108,6 +111,12 @@ void BM_ShieldCity(benchmark::State& state) {
     const Clock::time_point t2 = Clock::now();
     const Decision threaded = shield.Verify(graph, traffic, inner->Decide(graph, traffic), &runner);
     const Clock::time_point t3 = Clock::now();
+    ShieldPolicy::OverlapTiming timing;
+    const Decision overlapped = shield.DecideOverlapped(graph, traffic, &runner, &timing);
+    was_overlapped = timing.overlapped;
+    const Clock::time_point t4 = Clock::now();
+    overlapped_s += std::chrono::duration<double>(t4 - t3).count();
+    benchmark::DoNotOptimize(overlapped.uavs.data());
     policy_s += std::chrono::duration<double>(t1 - t0).count();
     shield_s += std::chrono::duration<double>(t2 - t1).count();
     threaded_s += std::chrono::duration<double>(t3 - t2).count();
@@ -125,7 +134,10 @@ void BM_ShieldCity(benchmark::State& state) {
   state.counters["shield_over_policy"] = policy_s > 0.0 ? shield_s / policy_s : 0.0;
   state.counters["threaded_ms"] = 1e3 * threaded_s / iterations;
   state.counters["threaded_over_policy"] = policy_s > 0.0 ? threaded_s / policy_s : 0.0;
+  state.counters["overlapped_ms"] = 1e3 * overlapped_s / iterations;
+  state.counters["overlapped_over_threaded"] = threaded_s > 0.0 ? overlapped_s / threaded_s : 0.0;
   state.counters["threads"] = pool.threads();
+  state.counters["overlapped"] = was_overlapped ? 1 : 0;
 }
 BENCHMARK(BM_ShieldCity)->Arg(1000)->Unit(benchmark::kMillisecond);
 

@@ -10,6 +10,7 @@
 #include "core/dgn_eigen.h"
 #include "core/features.h"
 #include "core/mvp.h"
+#include "tests/support/small_dgn.h"
 
 namespace uavcr {
 namespace {
@@ -41,15 +42,9 @@ TEST(PolicyRegistryTest, UnknownNameIsAnErrorThatListsTheKnownOnes) {
 }
 
 TEST(PolicyRegistryTest, TheHolderOfAModelRegistersTheDgn) {
-  DgnConfig config;
-  config.obs_dim = FeatureDim(FeatureSet::kRelative);
-  config.hidden_dim = 16;
-  config.encoder_hidden_dim = 0;
-  config.heads = 2;
-  config.head_dim = 4;
   std::string problem;
   std::shared_ptr<const DgnEigen> net =
-      DgnEigen::Create(config, RandomDgnTensors(config, 3), &problem);
+      test_support::SmallDgnNet(FeatureSet::kRelative, kNumActions, 3, &problem);
   ASSERT_NE(net, nullptr) << problem;
   PolicyRegistry registry = PolicyRegistry::Baselines();
   registry.Register(kDgnPolicyName, [net](const SeparationParams& separation) {

@@ -20,12 +20,15 @@
 #include "core/angles.h"
 #include "core/city.h"
 #include "core/conflict_graph.h"
+#include "core/dgn_eigen.h"
 #include "core/episode.h"
+#include "core/features.h"
 #include "core/flight_path.h"
 #include "core/mvp.h"
 #include "core/policy_registry.h"
 #include "core/scenario.h"
 #include "core/simulator.h"
+#include "tests/support/small_dgn.h"
 
 namespace uavcr {
 namespace {
@@ -592,6 +595,138 @@ TEST(ShieldTest, ClustersOnSeveralThreadsGiveTheSequentialVerdict) {
       }
     }
   }
+}
+
+// A policy that decides by component, each component as `inner` does, then lets `edit`
+// change the component's decisions (to break DecideOverlapped's assumptions) or throw.
+class EditedByComponent final : public Policy {
+ public:
+  using Edit = std::function<void(const Traffic&, const std::vector<int>&, Decision*)>;
+  EditedByComponent(std::shared_ptr<const Policy> inner, Edit edit)
+      : inner_(std::move(inner)), edit_(std::move(edit)) {}
+  std::string Name() const override { return "edited"; }
+  bool continuous() const override { return false; }
+  const ActionSet& actions() const override { return inner_->actions(); }
+  bool DecidesByComponent() const override { return true; }
+  Decision Decide(const ConflictGraph& g, const Traffic& t) const override {
+    Decision d = HoldAll(t, actions().size());
+    for (const std::vector<int>& c : g.Components()) DecideComponent(g, t, c, &d);
+    return d;
+  }
+  void DecideComponent(const ConflictGraph& g, const Traffic& t, const std::vector<int>& c,
+                       Decision* d) const override {
+    inner_->DecideComponent(g, t, c, d);
+    edit_(t, c, d);
+  }
+
+ private:
+  std::shared_ptr<const Policy> inner_;
+  Edit edit_;
+};
+
+std::shared_ptr<const Policy> SmallDgn(const ActionSet& set, const SeparationParams& sep) {
+  std::string error;
+  std::shared_ptr<const DgnEigen> net =
+      test_support::SmallDgnNet(FeatureSet::kRelative, set.size(), 7, &error);
+  EXPECT_NE(net, nullptr) << error;
+  return std::make_shared<DgnPolicy>(net, FeatureSet::kRelative, sep, set);
+}
+
+// DecideOverlapped with a CountingRunner of `threads` threads; `counts` gets its calls' sizes.
+Decision OverlappedOn(int threads, const ShieldPolicy& shield, const ConflictGraph& g,
+                      const Traffic& t, ShieldPolicy::OverlapTiming* timing,
+                      std::vector<int>* counts = nullptr) {
+  CountingRunner counting;
+  counting.threads = threads;
+  const ParallelRunner runner = counting.AsRunner();
+  Decision d = shield.DecideOverlapped(g, t, &runner, timing, 0);
+  if (counts != nullptr) *counts = counting.counts;
+  return d;
+}
+
+// The shield checking clusters while the policy decides the others gives Decide's verdict
+// bit for bit, for the DGN and mvp over every built-in set, on one to three threads.
+TEST(ShieldTest, OverlappingThePolicyGivesTheSequentialVerdict) {
+  SeparationParams sep = Standard();
+  sep.lookahead_s = 20.0;
+  for (const std::string& set_name : ActionSet::BuiltinNames()) {
+    const ActionSet& set = *ActionSet::Builtin(set_name);
+    for (const bool dgn : {true, false}) {
+      const std::shared_ptr<const Policy> inner =
+          dgn ? SmallDgn(set, sep) : std::make_shared<MvpPolicy>(MvpOptions{.actions = set});
+      ASSERT_TRUE(inner->DecidesByComponent());
+      const ShieldPolicy shield(inner);
+      const Traffic t = DenseCity(3);
+      const ConflictGraph g = BuildConflictGraph(t, sep);
+      const Decision want = shield.Decide(g, t);
+      const std::string what = set_name + (dgn ? " dgn" : " mvp");
+      ASSERT_GT(ShieldChanges(want), 10) << what;
+      for (int threads : {1, 2, 3}) {
+        ShieldPolicy::OverlapTiming timing;
+        std::vector<int> counts;
+        ExpectSameBits(want, OverlappedOn(threads, shield, g, t, &timing, &counts),
+                       what + " threads " + std::to_string(threads));
+        EXPECT_TRUE(timing.overlapped) << what;
+        EXPECT_LE(timing.policy_s, timing.total_s) << what;
+        // One body for the policy and one per cluster: fewer than the components.
+        ASSERT_EQ(counts.size(), 1u) << what;
+        EXPECT_GT(counts[0], 2) << what;
+        EXPECT_LE(static_cast<size_t>(counts[0]), g.Components().size()) << what;
+      }
+    }
+  }
+}
+
+// A proposal that breaks what the overlap took for granted (an advised UAV of AdvisedMask
+// left unadvised, a turn beyond the set's, a speed step beyond it) is verified afresh: the
+// verdict is still Decide's. A policy that throws has its exception passed on, with no
+// thread left waiting; one that does not decide by component is decided in turn.
+TEST(ShieldTest, OverlapFallsBackWhenTheProposalBreaksItsAssumptions) {
+  SeparationParams sep = Standard();
+  sep.lookahead_s = 20.0;
+  const Traffic t = DenseCity(4);
+  const ConflictGraph g = BuildConflictGraph(t, sep);
+  const auto mvp =
+      std::make_shared<MvpPolicy>(MvpOptions{.actions = *ActionSet::Builtin("turns15_45")});
+  // The edits touch one component in five (by its first UAV), late in the order as well.
+  const auto some = [](const std::vector<int>& c) { return c.front() % 5 == 4; };
+  const std::vector<std::pair<std::string, EditedByComponent::Edit>> edits = {
+      {"unadvised", [&](const Traffic&, const std::vector<int>& c, Decision* d) {
+         if (some(c)) d->uavs[c.front()].advised = false;
+       }},
+      {"wide turn", [&](const Traffic& tr, const std::vector<int>& c, Decision* d) {
+         if (!some(c) || !d->uavs[c.front()].advised) return;
+         d->uavs[c.front()].target_track_deg = WrapDeg360(tr.uavs[c.front()].track_deg + 90.0);
+       }},
+      {"speed step", [&](const Traffic& tr, const std::vector<int>& c, Decision* d) {
+         if (!some(c) || !d->uavs[c.front()].advised) return;
+         d->uavs[c.front()].target_speed_mps = tr.uavs[c.front()].speed_mps + 4.0;
+       }},
+  };
+  for (const auto& [name, edit] : edits) {
+    const ShieldPolicy shield(std::make_shared<EditedByComponent>(mvp, edit));
+    const Decision want = shield.Decide(g, t);
+    for (int threads : {1, 2}) {
+      ShieldPolicy::OverlapTiming timing;
+      ExpectSameBits(want, OverlappedOn(threads, shield, g, t, &timing),
+                     name + " threads " + std::to_string(threads));
+      EXPECT_FALSE(timing.overlapped) << name;
+    }
+  }
+  int decided = 0;
+  const ShieldPolicy throwing(std::make_shared<EditedByComponent>(
+      mvp, [&decided](const Traffic&, const std::vector<int>&, Decision*) {
+        if (++decided == 40) throw std::runtime_error("policy failed");
+      }));
+  CountingRunner two;
+  const ParallelRunner runner = two.AsRunner();
+  EXPECT_THROW(throwing.DecideOverlapped(g, t, &runner, nullptr, 0), std::runtime_error);
+  EXPECT_GE(decided, 40);
+
+  const ShieldPolicy whole(std::make_shared<NonePolicy>());
+  ShieldPolicy::OverlapTiming timing;
+  ExpectSameBits(whole.Decide(g, t), OverlappedOn(2, whole, g, t, &timing), "none");
+  EXPECT_FALSE(timing.overlapped);
 }
 
 // For every built-in set, on city snapshots where the shield changes many proposals: the
