@@ -1122,6 +1122,7 @@ Decision ShieldPolicy::DecideOverlapped(const ConflictGraph& graph, const Traffi
   Run run(options, actions, sep, traffic, decision, prepared);
   run.Prepare(components, &mask);
   const std::vector<std::vector<int>> clusters = run.Clusters(components);
+  out.prepare_s = since();
   const int count = static_cast<int>(clusters.size());
   std::vector<int> unresolvable(clusters.size(), 0);
   // Clusters whose proposal is complete; past `count` once the policy has failed.
@@ -1182,6 +1183,7 @@ Decision ShieldPolicy::DecideOverlapped(const ConflictGraph& graph, const Traffi
     return d;
   }
   for (int u : unresolvable) decision.unresolvable_components += u;
+  out.clusters = count;
   out.overlapped = true;
   out.total_s = since();
   return decision;

@@ -185,6 +185,9 @@ class ShieldPolicy final : public Policy {
   // How DecideOverlapped spent its time (steady clock, seconds).
   struct OverlapTiming {
     bool overlapped = false;  // false: it ran Verify(g, t, inner().Decide(g, t), runner) instead
+    double prepare_s = 0.0;   // overlapped: from the start until the clusters were formed
+                              // (before the policy starts)
+    int clusters = 0;         // overlapped: the clusters the components were grouped into
     double policy_s = 0.0;    // from the start until the inner policy's last component
     double total_s = 0.0;     // from the start until the verdict
   };

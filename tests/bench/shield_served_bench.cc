@@ -5,8 +5,10 @@
 //     same run: policy_ms (the DGN alone: the unshielded request's decision), in_turn_ms (the
 //     DGN, then the shield's clusters spread over the pool: ShieldPolicy::Verify) and
 //     overlapped_ms (the pool checking clusters while the DGN decides the others:
-//     ShieldPolicy::DecideOverlapped, what the service runs). Ratios: in_turn_over_policy,
-//     overlapped_over_policy and overlapped_over_in_turn (medians of the per-iteration times).
+//     ShieldPolicy::DecideOverlapped, what the service runs), of which prepare_ms comes before
+//     the policy starts (the shield's broad phase and clusters, on one thread). Ratios:
+//     in_turn_over_policy, overlapped_over_policy and overlapped_over_in_turn (medians of the
+//     per-iteration times).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -81,7 +83,7 @@ void BM_ShieldServed(benchmark::State& state) {
   const auto ms = [](Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
   };
-  std::vector<double> policy, in_turn, overlapped;
+  std::vector<double> policy, in_turn, overlapped, prepare;
   size_t k = 0;
   for (auto _ : state) {
     const Traffic& t = snapshots[k % snapshots.size()];
@@ -92,7 +94,8 @@ void BM_ShieldServed(benchmark::State& state) {
     const Clock::time_point t1 = Clock::now();
     const Decision turn = shield.Verify(g, t, dgn->Decide(g, t), &runner);
     const Clock::time_point t2 = Clock::now();
-    const Decision over = shield.DecideOverlapped(g, t, &runner);
+    ShieldPolicy::OverlapTiming timing;
+    const Decision over = shield.DecideOverlapped(g, t, &runner, &timing);
     const Clock::time_point t3 = Clock::now();
     benchmark::DoNotOptimize(plain.uavs.data());
     benchmark::DoNotOptimize(turn.uavs.data());
@@ -100,12 +103,14 @@ void BM_ShieldServed(benchmark::State& state) {
     policy.push_back(ms(t0, t1));
     in_turn.push_back(ms(t1, t2));
     overlapped.push_back(ms(t2, t3));
+    prepare.push_back(1e3 * timing.prepare_s);
   }
   const double p = Median(policy), s = Median(in_turn), o = Median(overlapped);
   state.SetLabel("dgn version " + version);
   state.counters["policy_ms"] = p;
   state.counters["in_turn_ms"] = s;
   state.counters["overlapped_ms"] = o;
+  state.counters["prepare_ms"] = Median(prepare);
   state.counters["in_turn_over_policy"] = p > 0.0 ? s / p : 0.0;
   state.counters["overlapped_over_policy"] = p > 0.0 ? o / p : 0.0;
   state.counters["overlapped_over_in_turn"] = s > 0.0 ? o / s : 0.0;

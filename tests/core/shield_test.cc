@@ -668,10 +668,13 @@ TEST(ShieldTest, OverlappingThePolicyGivesTheSequentialVerdict) {
                        what + " threads " + std::to_string(threads));
         EXPECT_TRUE(timing.overlapped) << what;
         EXPECT_LE(timing.policy_s, timing.total_s) << what;
-        // One body for the policy and one per cluster: fewer than the components.
+        // One body for the policy and one per cluster; fewer clusters than components: some
+        // were joined.
         ASSERT_EQ(counts.size(), 1u) << what;
-        EXPECT_GT(counts[0], 2) << what;
-        EXPECT_LE(static_cast<size_t>(counts[0]), g.Components().size()) << what;
+        EXPECT_EQ(counts[0], timing.clusters + 1) << what;
+        EXPECT_GT(timing.clusters, 1) << what;
+        EXPECT_LT(static_cast<size_t>(timing.clusters), g.Components().size()) << what;
+        EXPECT_LE(timing.prepare_s, timing.total_s) << what;
       }
     }
   }
