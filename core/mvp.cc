@@ -110,47 +110,56 @@ Eigen::Vector2d MvpPolicy::ResolutionVelocity(const ConflictGraph& graph, const 
   return v_own + dv;
 }
 
+// Each advised UAV's resolution sums its own conflicts alone: Decide and DecideComponent
+// share this, so they agree by construction.
+void MvpPolicy::DecideUav(const ConflictGraph& graph, const Traffic& traffic, int i,
+                          UavDecision* out) const {
+  const ActionSet& actions = options_.actions;
+  UavDecision& d = *out;
+  const UavState& own = traffic.uavs[i];
+  const double track = own.track_deg;
+  const Eigen::Vector2d mvp_velocity = ResolutionVelocity(graph, traffic, i);
+  const double mvp_track =
+      mvp_velocity.squaredNorm() < 1e-12 ? track : TrackFromVelocity(mvp_velocity);
+  for (int a = 0; a < actions.size(); ++a) {
+    double score = 0.0;
+    if (actions.changes_speed()) {
+      // The action whose velocity lands nearest the resolver's (speed included).
+      const Eigen::Vector2d v =
+          VelocityFromTrack(track + actions[a].track_change_deg,
+                            AdvisedSpeedMps(own.speed_mps, actions[a].speed_change_mps));
+      score = -(v - mvp_velocity).norm();
+    } else {
+      score = -std::abs(AngleDiffDeg(mvp_track, track + actions[a].track_change_deg));
+    }
+    d.scores[a] = static_cast<float>(score);
+  }
+  const Action best = MvpActionOfScores(d.scores);
+  d.advised = true;
+  SetAction(actions, own, ActionIndex(best), &d);
+  if (options_.continuous) {
+    const double change = std::clamp(AngleDiffDeg(mvp_track, track), -kMaxContinuousChangeDeg,
+                                     kMaxContinuousChangeDeg);
+    d.target_track_deg = WrapDeg360(track + change);
+    d.target_speed_mps.reset();
+  }
+}
+
 Decision MvpPolicy::Decide(const ConflictGraph& graph, const Traffic& traffic) const {
   Decision decision = HoldAll(traffic, options_.actions.size());
-  for (const std::vector<int>& component : graph.Components()) {
-    DecideComponent(graph, traffic, component, &decision);
+  const std::vector<bool> advised = AdvisedMask(graph, traffic);
+  for (int i = 0; i < traffic.size(); ++i) {
+    if (advised[i]) DecideUav(graph, traffic, i, &decision.uavs[i]);
   }
   return decision;
 }
 
 void MvpPolicy::DecideComponent(const ConflictGraph& graph, const Traffic& traffic,
                                 const std::vector<int>& component, Decision* decision) const {
-  const ActionSet& actions = options_.actions;
   for (int i : component) {
     // AdvisedMask's rule, for this component's UAVs.
-    if (!traffic.uavs[i].cooperative || graph.Degree(i) == 0) continue;
-    UavDecision& d = decision->uavs[i];
-    const UavState& own = traffic.uavs[i];
-    const double track = own.track_deg;
-    const Eigen::Vector2d mvp_velocity = ResolutionVelocity(graph, traffic, i);
-    const double mvp_track =
-        mvp_velocity.squaredNorm() < 1e-12 ? track : TrackFromVelocity(mvp_velocity);
-    for (int a = 0; a < actions.size(); ++a) {
-      double score = 0.0;
-      if (actions.changes_speed()) {
-        // The action whose velocity lands nearest the resolver's (speed included).
-        const Eigen::Vector2d v =
-            VelocityFromTrack(track + actions[a].track_change_deg,
-                              AdvisedSpeedMps(own.speed_mps, actions[a].speed_change_mps));
-        score = -(v - mvp_velocity).norm();
-      } else {
-        score = -std::abs(AngleDiffDeg(mvp_track, track + actions[a].track_change_deg));
-      }
-      d.scores[a] = static_cast<float>(score);
-    }
-    const Action best = MvpActionOfScores(d.scores);
-    d.advised = true;
-    SetAction(actions, own, ActionIndex(best), &d);
-    if (options_.continuous) {
-      const double change = std::clamp(AngleDiffDeg(mvp_track, track), -kMaxContinuousChangeDeg,
-                                       kMaxContinuousChangeDeg);
-      d.target_track_deg = WrapDeg360(track + change);
-      d.target_speed_mps.reset();
+    if (traffic.uavs[i].cooperative && graph.Degree(i) > 0) {
+      DecideUav(graph, traffic, i, &decision->uavs[i]);
     }
   }
 }

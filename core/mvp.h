@@ -80,6 +80,9 @@ class MvpPolicy final : public Policy {
                                      int i) const;
 
  private:
+  // Advised UAV i's scores, action and targets.
+  void DecideUav(const ConflictGraph& graph, const Traffic& traffic, int i, UavDecision* out) const;
+
   MvpOptions options_;
 };
 

@@ -247,11 +247,9 @@ class Run {
   // The reach of advised UAV i's plans beyond its straight path (see Prepare), with the
   // proposal's track change (as 2 sin(theta / 2)) and speed change.
   double Reach(int i, double proposal_chord, double proposal_dv) const;
-  // The proposal's track change as 2 sin(theta / 2), and its speed change.
-  std::pair<double, double> ProposalStep(int i) const;
-  // The same for a target track and speed; a step the set's first decision covers counts
-  // as none.
-  std::pair<double, double> Step(int i, double track_deg, double speed_mps) const;
+  // Decision d's track change for UAV i as 2 sin(theta / 2), and its speed change; a step
+  // the set's first decision covers counts as none.
+  std::pair<double, double> Step(int i, const UavDecision& d) const;
   const FlightPathEval& BeliefPath(int i);
   int BeliefPlan(int i);
   bool CheckProposal();
@@ -320,7 +318,7 @@ void Run::Prepare(const std::vector<std::vector<int>>& components, const std::ve
     // Every action of the set stays within its first decision's reach, so that reach
     // stands for a proposal not yet made (Admits checks it once the proposal is there).
     const auto [chord, dv] =
-        mask != nullptr ? std::pair<double, double>{0.0, 0.0} : ProposalStep(i);
+        mask != nullptr ? std::pair<double, double>{0.0, 0.0} : Step(i, decision_.uavs[i]);
     s_.drift_m[i] = Reach(i, chord, dv);
   }
   // A UAV's plans drift at most drift_m from its straight path and every other UAV holds its
@@ -411,15 +409,10 @@ double Run::Reach(int i, double proposal_chord, double proposal_dv) const {
   return std::isfinite(d) ? d + 0.5 * kReachSlackM + o_.extra_reach_m : 0.0;
 }
 
-std::pair<double, double> Run::ProposalStep(int i) const {
-  const UavDecision& d = decision_.uavs[i];
-  return Step(i, d.target_track_deg, d.target_speed_mps.value_or(traffic_.uavs[i].speed_mps));
-}
-
-std::pair<double, double> Run::Step(int i, double track_deg, double speed_mps) const {
+std::pair<double, double> Run::Step(int i, const UavDecision& d) const {
   const UavState& u = traffic_.uavs[i];
-  double deg = std::min(180.0, std::abs(AngleDiffDeg(track_deg, u.track_deg)));
-  double dv = std::abs(speed_mps - u.speed_mps);
+  double deg = std::min(180.0, std::abs(AngleDiffDeg(d.target_track_deg, u.track_deg)));
+  double dv = std::abs(d.target_speed_mps.value_or(u.speed_mps) - u.speed_mps);
   // Within rounding of the set's first step, a proposal is that step: its target track is a
   // wrapped sum some ulps off the plans' own, a difference kReachSlackM absorbs. So no
   // discrete proposal widens a reach, which lets DecideOverlapped form the clusters first.
@@ -436,8 +429,7 @@ bool Run::Admits(int i, const UavDecision& proposal) const {
   const bool advised = proposal.advised && u.cooperative;
   if (advised != s_.involved[i]) return false;
   if (!advised) return true;
-  const auto [chord, dv] =
-      Step(i, proposal.target_track_deg, proposal.target_speed_mps.value_or(u.speed_mps));
+  const auto [chord, dv] = Step(i, proposal);
   return Reach(i, chord, dv) == s_.drift_m[i];
 }
 
@@ -1106,11 +1098,15 @@ Decision ShieldPolicy::DecideOverlapped(const ConflictGraph& graph, const Traffi
   if (runner == nullptr || !*runner || !inner_->DecidesByComponent() || inner_->continuous()) {
     return in_turn();
   }
-  const std::vector<bool> mask = AdvisedMask(graph, traffic);
+  // Counted before anything is allocated: most snapshots (every Algorithm 1 encounter) fall
+  // below the threshold and go the way they went before.
   int advised = 0;
-  for (int i = 0; i < traffic.size(); ++i) advised += mask[i] && traffic.uavs[i].cooperative;
+  for (int i = 0; i < std::min(graph.num_nodes(), traffic.size()); ++i) {
+    advised += traffic.uavs[i].cooperative && graph.Degree(i) > 0;  // AdvisedMask's rule
+  }
+  if (advised == 0 || advised < min_advised) return in_turn();
+  const std::vector<bool> mask = AdvisedMask(graph, traffic);
   const std::vector<std::vector<int>> components = graph.Components();
-  if (components.empty() || advised < min_advised) return in_turn();
 
   const ActionSet& actions = inner_->actions();
   Decision proposal = HoldAll(traffic, actions.size());

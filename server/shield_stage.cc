@@ -47,7 +47,6 @@ absl::StatusOr<StagedDecision> DecideInStages(const Policy& policy, const Shield
     out.decision = shield->DecideOverlapped(graph, traffic, runner, &timing);
     out.policy_s = timing.policy_s;
     out.shield_s = std::max(0.0, timing.total_s - timing.policy_s);
-    out.overlapped = timing.overlapped;
     CountOverrides(&out);
     return out;
   }

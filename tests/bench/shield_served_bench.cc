@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -34,14 +35,15 @@ namespace {
 namespace fs = std::filesystem;
 
 // The highest version under deploy/models/dgn that loads, or null.
-std::shared_ptr<const Policy> ServedModel(std::string* version) {
+std::shared_ptr<const DgnPolicy> ServedModel(std::string* version) {
   const fs::path root = fs::path(UAVCR_SOURCE_DIR) / "deploy" / "models" / "dgn";
   int best = -1;
-  std::shared_ptr<const Policy> policy;
+  std::shared_ptr<const DgnPolicy> policy;
   std::error_code ec;
   for (const fs::directory_entry& e : fs::directory_iterator(root, ec)) {
     const std::string name = e.path().filename().string();
-    if (name.empty() || !std::all_of(name.begin(), name.end(), ::isdigit)) continue;
+    const auto digit = [](unsigned char ch) { return std::isdigit(ch) != 0; };
+    if (name.empty() || !std::all_of(name.begin(), name.end(), digit)) continue;
     const int v = std::atoi(name.c_str());
     if (v <= best) continue;
     absl::StatusOr<model::LoadedModel> m = model::LoadModel(e.path());
@@ -60,12 +62,11 @@ double Median(std::vector<double> v) {
 
 void BM_ShieldServed(benchmark::State& state) {
   std::string version;
-  const std::shared_ptr<const Policy> dgn = ServedModel(&version);
+  const std::shared_ptr<const DgnPolicy> dgn = ServedModel(&version);
   if (dgn == nullptr) {
     state.SkipWithError("no loadable model under deploy/models/dgn");
     return;
   }
-  const auto& model = static_cast<const DgnPolicy&>(*dgn);
   const ShieldPolicy shield(dgn);
   const int n = static_cast<int>(state.range(0));
   std::vector<Traffic> snapshots;
@@ -75,7 +76,7 @@ void BM_ShieldServed(benchmark::State& state) {
     city.side_m *= std::sqrt(n / static_cast<double>(city.uavs));
     city.uavs = n;
     snapshots.push_back(GenerateCityTraffic(city, seed));
-    graphs.push_back(BuildConflictGraph(snapshots.back(), model.separation()));
+    graphs.push_back(BuildConflictGraph(snapshots.back(), dgn->separation()));
   }
   ForkJoinPool pool(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   const ParallelRunner runner = pool.Runner();

@@ -10,7 +10,6 @@
 
 #include "core/dgn_eigen.h"
 #include "core/features.h"
-#include "core/policy.h"
 
 namespace uavcr::test_support {
 
