@@ -32,6 +32,7 @@ add_library(uavcr_trainer_train STATIC
   eval_command.cc
   gloo_rank_group.cc
   learner.cc
+  n_step.cc
   plots.cc
   presets.cc
   rank_launcher.cc

@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <utility>
@@ -89,7 +91,7 @@ float DqnLearner::LossAndGradients(const Batch& batch, NamedTensors* gradients) 
     }
     torch::Tensor boot = not_done.expand({b, n});
     if (!options_.bootstrap_unadvised) boot = boot * next_mask;
-    y = rewards + options_.gamma * boot * q_next;
+    y = rewards + std::pow(options_.gamma, std::max(1, options_.n_step)) * boot * q_next;
   }
   torch::Tensor q_all = impl_->online->forward(obs, adj);
   torch::Tensor q = q_all.gather(2, actions).squeeze(2);

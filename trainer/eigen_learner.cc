@@ -275,6 +275,8 @@ float EigenLearner::LossAndGradients(const Batch& batch, NamedTensors* gradients
     im.Forward(batch.next_obs.data(), batch.adjacency.data(), b, n, false, &im.next_cache);
   }
   Vec y(rows);
+  const float bootstrap_discount =
+      static_cast<float>(std::pow(options_.gamma, std::max(1, options_.n_step)));
   for (int r = 0; r < rows; ++r) {
     int best = 0;
     const Mat& pick = options_.double_dqn ? im.next_cache.out : qt;
@@ -283,7 +285,7 @@ float EigenLearner::LossAndGradients(const Batch& batch, NamedTensors* gradients
     }
     float boot = batch.not_done[r / n];
     if (!options_.bootstrap_unadvised) boot *= batch.next_mask[r];
-    y[r] = batch.rewards[r] + static_cast<float>(options_.gamma) * boot * qt(r, best);
+    y[r] = batch.rewards[r] + bootstrap_discount * boot * qt(r, best);
   }
   im.Forward(batch.obs.data(), batch.adjacency.data(), b, n, false, &im.cache);
   float count = 0.0f;

@@ -1,7 +1,9 @@
 // The DQN learner interface of the trainer (SPEC §8, paper §3.3): online and target DGN,
 // Adam, the minibatch loss 1/|mask| sum (y_i - Q(O_i, C, a_i))^2 over the advised agents,
-// with y_i = r_i + gamma * (1 - done) * max_a Q'(O'_i, C)_a (the adjacency C of step t for
-// both terms), and the soft target update theta' = beta * theta + (1 - beta) * theta'.
+// with y_i = r_i + gamma^n * (1 - done) * max_a Q'(O'_i, C)_a (the adjacency C of step t for
+// both terms; n = 1 but with n-step returns, trainer/n_step.h, where r_i is the n-step
+// return and O' the observation n steps on), and the soft target update
+// theta' = beta * theta + (1 - beta) * theta'.
 //
 // Two implementations compute the same thing: DqnLearner (LibTorch autograd, the reference)
 // and EigenLearner (hand-written backward pass in Eigen; its gradients are tested against
@@ -28,6 +30,9 @@ struct LearnerOptions {
   DgnConfig config;
   double lr = 1e-4;
   double gamma = 0.96;
+  // Steps of reward in each stored transition (trainer/n_step.h): the bootstrap is
+  // discounted by gamma^n_step.
+  int n_step = 1;
   double beta = 0.01;  // soft target rate
   // Double DQN: the online net picks a' and the target net values it.
   bool double_dqn = false;

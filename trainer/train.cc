@@ -28,6 +28,7 @@
 #include "trainer/episode_log.h"
 #include "trainer/episode_mix.h"
 #include "trainer/evaluation.h"
+#include "trainer/n_step.h"
 #include "trainer/plots.h"
 #include "trainer/replay_buffer.h"
 #include "trainer/stage_selection.h"
@@ -220,8 +221,7 @@ class Trainer {
   // The teacher's verdict on the advised UAVs' `actions`: its own where it overrides them,
   // marked in t->taught.
   void Teach(const Observation& obs, std::vector<int>* actions, Transition* t);
-  void StoreAndLearn(Transition t, const std::vector<double>& rewards, bool learn_inline,
-                     EpisodeUpdates* updates);
+  void StoreAndLearn(Transition t, bool learn_inline, EpisodeUpdates* updates);
   void Learn(EpisodeUpdates* updates);
   // The flown episode's figures into its row.
   void FinishRow(EpisodeRow* row, const EpisodeUpdates& updates) const;
@@ -264,6 +264,7 @@ class Trainer {
   std::unique_ptr<Learner> learner_;
   std::shared_ptr<const DgnEigen> acting_;
   std::unique_ptr<ReplayBuffer> replay_;
+  std::vector<float> next_features_;  // FlyEpisode's, reused
   std::mt19937_64 rng_;
   Progress p_;
   std::vector<EpisodeRow> rows_;
@@ -522,6 +523,8 @@ void Trainer::FlyEpisode(int s, int offset, bool learn_inline, EpisodeUpdates* u
   teaching_ = teacher_ != nullptr && UniformReal(rng_, 0.0, 1.0) < o_.teacher_share;
   // Entries of UAVs that are not advised are ignored by the environment.
   std::vector<int> actions(scenario.traffic.size(), static_cast<int>(Action::kNone));
+  NStepWindow window(o_.learner.n_step, o_.learner.gamma, o_.learner.bootstrap_unadvised);
+  std::vector<Transition> complete;
   while (!env_.Done()) {
     Transition t;
     const bool any = ChooseActions(env_.observation(), eps, &actions, &t);
@@ -531,7 +534,13 @@ void Trainer::FlyEpisode(int s, int offset, bool learn_inline, EpisodeUpdates* u
     double team = 0.0;
     for (double r : rewards) team += r;
     row.reward += team / o_.env.reward_scale;
-    if (any) StoreAndLearn(std::move(t), rewards, learn_inline, updates);
+    if (any) window.Push(std::move(t));
+    if (window.pending() == 0) continue;
+    const Observation& next = env_.observation();
+    next_features_.assign(next.features.data(), next.features.data() + next.features.size());
+    complete.clear();
+    window.Step(rewards, next_features_, next.advised, env_.Done(), &complete);
+    for (Transition& c : complete) StoreAndLearn(std::move(c), learn_inline, updates);
   }
 }
 
@@ -616,16 +625,10 @@ void Trainer::Teach(const Observation& obs, std::vector<int>* actions, Transitio
   }
 }
 
-// Completes `t` with what followed, stores it, and every train_every stored transitions
-// (once the buffer holds learn_start and a batch) runs updates_per_step updates, or with
-// !learn_inline counts them as due.
-void Trainer::StoreAndLearn(Transition t, const std::vector<double>& rewards, bool learn_inline,
-                            EpisodeUpdates* updates) {
-  const Observation& next = env_.observation();
-  t.next_obs.assign(next.features.data(), next.features.data() + next.features.size());
-  t.rewards.assign(rewards.begin(), rewards.end());
-  t.next_mask = next.advised;
-  t.done = env_.Done();
+// Stores the complete `t`, and every train_every stored transitions (once the buffer holds
+// learn_start and a batch) runs updates_per_step updates, or with !learn_inline counts them
+// as due.
+void Trainer::StoreAndLearn(Transition t, bool learn_inline, EpisodeUpdates* updates) {
   replay_->Add(std::move(t));
   if (replay_->size() < std::max(o_.learn_start, o_.batch) ||
       ++updates->since_update < o_.train_every) {

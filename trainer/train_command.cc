@@ -348,6 +348,11 @@ cli::FlagTable<O> MakeTable() {
       .Double("margin-gap", "Q", "how far above every other action the taught one is pulled",
               Learner(&LearnerOptions::margin_gap), {.lo = 0.0})
       .Provenance()
+      .Int("n-step", "N",
+           "rewards of N decisions in each stored transition, bootstrapped with gamma^N "
+           "(1: the one-step target)",
+           Learner(&LearnerOptions::n_step), {.lo = 1, .hi = 20})
+      .Provenance()
       .Retired("eval-seed",
                "the stage-end figures come from the validation domain now: --validation-seed S")
       .Finally(Finish);

@@ -74,7 +74,8 @@ TEST(TrainCommand, ProvenanceNamesTheHyperParametersModelsHaveAlwaysRecorded) {
                                                                        "teacher",
                                                                        "teacher-share",
                                                                        "margin-weight",
-                                                                       "margin-gap"}));
+                                                                       "margin-gap",
+                                                                       "n-step"}));
   EXPECT_EQ(o->train.hyperparameters[0], "gamma=0.96");
   EXPECT_EQ(o->train.hyperparameters[12], "double-dqn=false");
   EXPECT_EQ(o->train.hyperparameters[30], "features=relative");
@@ -91,6 +92,19 @@ TEST(TrainCommand, ProvenanceKeepsValuesAsGiven) {
   EXPECT_DOUBLE_EQ(o->train.learner.lr, 5e-4);
   EXPECT_TRUE(o->train.learner.double_dqn);
   EXPECT_EQ(o->train.learner.config.hidden_dim, 64);
+}
+
+TEST(TrainCommand, NStepReachesTheLearnerAndIsBounded) {
+  const auto o = Parse({"--n-step", "3"});
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->train.learner.n_step, 3);
+  EXPECT_EQ(o->train.hyperparameters.back(), "n-step=3");
+  EXPECT_EQ(Parse({})->train.learner.n_step, 1);
+  for (const char* bad : {"0", "21", "x"}) {
+    const auto r = Parse({"--n-step", bad});
+    EXPECT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.status().message().find("n-step"), std::string::npos) << r.status();
+  }
 }
 
 TEST(TrainCommand, DefaultsAreThePapersRun) {

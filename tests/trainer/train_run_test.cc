@@ -100,6 +100,33 @@ TEST(TrainRun, ShortTrainingBeatsNoResolutionOnHeldOutScenarios) {
   std::filesystem::remove_all(dir);
 }
 
+// Three-step returns (--n-step 3) learn too, and the option reaches the learner: the run
+// flies as the one-step run until the first update and differs after it.
+TEST(TrainRun, NStepReturnsLearnAndChangeTheLearning) {
+  const auto one = TempDir("nstep_1");
+  const auto three = TempDir("nstep_3");
+  ASSERT_TRUE(RunTraining(Tiny(one, "3:200")).ok());
+  TrainOptions o = Tiny(three, "3:200");
+  o.learner.n_step = 3;
+  ASSERT_TRUE(RunTraining(o).ok());
+  const auto r1 = Rows(one / "episodes.csv");
+  const auto r3 = Rows(three / "episodes.csv");
+  ASSERT_EQ(r1.size(), 200u);
+  ASSERT_EQ(r3.size(), 200u);
+  EXPECT_EQ(r1.front(), r3.front());
+  EXPECT_NE(r1.back(), r3.back());
+  auto model = model::LoadModel(three / "models" / "dgn" / "1");
+  ASSERT_TRUE(model.ok()) << model.status();
+  const auto scenarios = EvalScenarios(3, 200, 12, 0);
+  SimOptions sim;
+  sim.separation.lookahead_s = 20.0;
+  const report::PolicyResult dgn = EvaluatePolicy(*model->policy, scenarios, sim);
+  const report::PolicyResult none = EvaluatePolicy(NonePolicy(), scenarios, sim);
+  EXPECT_LT(dgn.summary.los_per_episode, 0.5 * none.summary.los_per_episode);
+  EXPECT_GT(dgn.summary.solved_rate, none.summary.solved_rate + 0.3);
+  for (const auto& d : {one, three}) std::filesystem::remove_all(d);
+}
+
 TEST(TrainRun, SameSeedGivesTheSameEpisodes) {
   const auto a = TempDir("repro_a");
   const auto b = TempDir("repro_b");
