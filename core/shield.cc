@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <exception>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -1107,71 +1108,120 @@ Decision ShieldPolicy::DecideOverlapped(const ConflictGraph& graph, const Traffi
   if (advised == 0 || advised < min_advised) return in_turn();
   const std::vector<bool> mask = AdvisedMask(graph, traffic);
   const std::vector<std::vector<int>> components = graph.Components();
+  const int components_n = static_cast<int>(components.size());
 
   const ActionSet& actions = inner_->actions();
   Decision proposal = HoldAll(traffic, actions.size());
-  Decision decision = proposal;
+  Decision decision;  // the former's, from HoldAll too
   ShieldOptions options = options_;
   if (traffic.non_cooperative() > 0) options.horizon_s = options_.non_cooperative_horizon_s;
   const SeparationParams& sep = graph.separation();
+  // The clusters are formed (body 1) while the policy decides (body 0), in the calling
+  // thread's scratch whichever thread forms them: a runner's threads may end with their
+  // bodies, and their thread-locals with them.
   Scratch& prepared = ThreadPrepared();
-  Run run(options, actions, sep, traffic, decision, prepared);
-  run.Prepare(components, &mask);
-  const std::vector<std::vector<int>> clusters = run.Clusters(components);
-  out.prepare_s = since();
-  const int count = static_cast<int>(clusters.size());
-  std::vector<int> unresolvable(clusters.size(), 0);
-  // Clusters whose proposal is complete; past `count` once the policy has failed.
-  std::atomic<int> decided{0};
+  std::optional<Run> run;
+  std::vector<std::vector<int>> clusters;
+  std::atomic<int> formed{0};  // 1 once `run` and `clusters` may be read
+  // Clusters 0 .. ready - 1 are decided; components_n + 1 once the policy has failed. One
+  // counter, raised once per cluster, so that a check waiting for its cluster wakes once,
+  // not once per component (each wake-up a futex round trip).
+  std::atomic<int> ready{0};
+  // Whichever of the policy and the former finishes second while the policy has decided
+  // every component before the clusters were formed marks them all ready.
+  constexpr int kPolicyDone = 1, kFormed = 2;
+  std::atomic<int> finished{0};
   std::atomic<bool> refused{false};
-  std::exception_ptr failure;
+  std::exception_ptr policy_failure, prepare_failure;
   double policy_s = 0.0;
   const uint64_t call = next_parallel_call.fetch_add(1, std::memory_order_relaxed);
-  const int slots = run.slots();
-  // Body 0 is the policy, cluster after cluster, largest first; body k checks cluster k - 1
-  // once it is decided. The runner starts bodies in index order, so body 0 runs before (or
-  // while) any body waits for it.
-  (*runner)(count + 1, [&](int k) {
+  const auto all_ready = [&] {
+    ready.store(components_n + 1, std::memory_order_release);
+    ready.notify_all();
+  };
+  // Body 0 is the policy: components in the graph's order until the clusters are formed,
+  // then the rest cluster after cluster, largest first. Body 1 forms the clusters. Body k >= 2
+  // checks cluster k - 2, if there is one, once it is decided. The runner starts bodies in
+  // index order, so bodies 0 and 1 run before (or while) any body waits for them; on one
+  // thread, body 0 decides every component and body 1 marks them ready.
+  std::vector<int> unresolvable(components.size(), 0);
+  (*runner)(components_n + 2, [&](int k) {
     if (k == 0) {
       try {
-        for (int c = 0; c < count; ++c) {
-          bool admitted = true;
-          for (int comp : clusters[c]) {
-            inner_->DecideComponent(graph, traffic, components[comp], &proposal);
-            for (int i : components[comp]) admitted = admitted && run.Admits(i, proposal.uavs[i]);
+        std::vector<char> done(components.size(), 0);
+        int comp = 0;
+        for (; comp < components_n && formed.load(std::memory_order_acquire) == 0; ++comp) {
+          inner_->DecideComponent(graph, traffic, components[comp], &proposal);
+          done[comp] = 1;
+        }
+        if (comp < components_n) {
+          for (size_t c = 0; c < clusters.size(); ++c) {
+            for (int member : clusters[c]) {
+              if (done[member] == 0) {
+                inner_->DecideComponent(graph, traffic, components[member], &proposal);
+              }
+            }
+            ready.store(static_cast<int>(c) + 1, std::memory_order_release);
+            ready.notify_all();
           }
-          if (!admitted) refused.store(true, std::memory_order_relaxed);
-          decided.store(c + 1, std::memory_order_release);
-          decided.notify_all();
+        } else if (finished.fetch_or(kPolicyDone, std::memory_order_acq_rel) & kFormed) {
+          all_ready();
         }
       } catch (...) {
-        failure = std::current_exception();
+        policy_failure = std::current_exception();
         refused.store(true, std::memory_order_relaxed);
-        decided.store(count + 1, std::memory_order_release);
-        decided.notify_all();
+        all_ready();
       }
       policy_s = since();
       return;
     }
-    const int c = k - 1;
-    for (int seen = decided.load(std::memory_order_acquire); seen <= c;
-         seen = decided.load(std::memory_order_acquire)) {
-      decided.wait(seen, std::memory_order_acquire);
+    if (k == 1) {
+      try {
+        decision = HoldAll(traffic, actions.size());
+        run.emplace(options, actions, sep, traffic, decision, prepared);
+        run->Prepare(components, &mask);
+        clusters = run->Clusters(components);
+      } catch (...) {
+        prepare_failure = std::current_exception();
+        refused.store(true, std::memory_order_relaxed);
+        clusters.clear();
+      }
+      out.prepare_s = since();
+      formed.store(1, std::memory_order_release);
+      formed.notify_all();
+      if (finished.fetch_or(kFormed, std::memory_order_acq_rel) & kPolicyDone) all_ready();
+      return;
     }
-    // A refusal of an earlier cluster is seen here; of a later one, perhaps not, and this
-    // cluster's verdict is then checked for nothing (and discarded).
+    formed.wait(0, std::memory_order_acquire);
+    const int c = k - 2;
+    if (c >= static_cast<int>(clusters.size())) return;
+    for (int seen = ready.load(std::memory_order_acquire); seen <= c;
+         seen = ready.load(std::memory_order_acquire)) {
+      ready.wait(seen, std::memory_order_acquire);
+    }
+    // A refusal of another cluster may be seen late; this cluster's verdict is then checked
+    // for nothing (and discarded).
     if (refused.load(std::memory_order_relaxed)) return;
+    for (int member : clusters[c]) {
+      for (int i : components[member]) {
+        if (!run->Admits(i, proposal.uavs[i])) {
+          refused.store(true, std::memory_order_relaxed);
+          return;
+        }
+      }
+    }
     Scratch& mine = ThreadScratch();
     if (ThreadPreparedCall() != call) {
-      CopyPrepared(prepared, slots, options, &mine);
+      CopyPrepared(prepared, run->slots(), options, &mine);
       ThreadPreparedCall() = call;
     }
     Run cluster_run(options, actions, sep, traffic, decision, mine);
-    for (int comp : clusters[c]) cluster_run.TakeProposal(components[comp], proposal);
-    for (int comp : clusters[c]) cluster_run.Component(components[comp]);
+    for (int member : clusters[c]) cluster_run.TakeProposal(components[member], proposal);
+    for (int member : clusters[c]) cluster_run.Component(components[member]);
     unresolvable[c] = cluster_run.unresolvable();
   });
-  if (failure) std::rethrow_exception(failure);
+  if (policy_failure) std::rethrow_exception(policy_failure);
+  if (prepare_failure) std::rethrow_exception(prepare_failure);
   out.policy_s = policy_s;
   if (refused.load(std::memory_order_relaxed)) {
     Decision d = Verify(graph, traffic, std::move(proposal), runner, min_advised);
@@ -1179,7 +1229,7 @@ Decision ShieldPolicy::DecideOverlapped(const ConflictGraph& graph, const Traffi
     return d;
   }
   for (int u : unresolvable) decision.unresolvable_components += u;
-  out.clusters = count;
+  out.clusters = static_cast<int>(clusters.size());
   out.overlapped = true;
   out.total_s = since();
   return decision;

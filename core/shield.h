@@ -186,14 +186,15 @@ class ShieldPolicy final : public Policy {
   struct OverlapTiming {
     bool overlapped = false;  // false: it ran Verify(g, t, inner().Decide(g, t), runner) instead
     double prepare_s = 0.0;   // overlapped: from the start until the clusters were formed
-                              // (before the policy starts)
+                              // (beside the policy)
     int clusters = 0;         // overlapped: the clusters the components were grouped into
     double policy_s = 0.0;    // from the start until the inner policy's last component
     double total_s = 0.0;     // from the start until the verdict
   };
   // Exactly Verify(g, t, inner().Decide(g, t), runner, min_advised), faster on a large
-  // snapshot: the inner policy decides the clusters (see Threads above) one after another on
-  // one of the runner's threads while the others check the clusters already decided. It
+  // snapshot: the inner policy decides on one of the runner's threads (components in the
+  // graph's order while another thread forms the clusters, see Threads above, then the rest
+  // cluster after cluster) while the others check the clusters already decided. It
   // needs the cluster of every component before the proposal, so it takes two things for
   // granted, and checks them on each proposal as it comes: the inner policy advises exactly
   // AdvisedMask's UAVs, and no proposal reaches further than the plans of its action set

@@ -137,6 +137,13 @@ Metrics::Metrics(std::shared_ptr<prometheus::Registry> registry)
                                       "examined was predicted to lose separation.")
                                   .Register(*registry_)
                                   .Add({});
+  shield_overlapped_ = &prometheus::BuildCounter()
+                            .Name(std::string(kMetricShieldOverlapped))
+                            .Help(
+                                "Shielded decisions whose clusters were checked while the "
+                                "policy decided the others.")
+                            .Register(*registry_)
+                            .Add({});
   inflight_ = &prometheus::BuildGauge()
                    .Name(std::string(kMetricInflight))
                    .Help("Requests being processed now.")
@@ -174,10 +181,12 @@ void Metrics::RecordSnapshot(int uavs, int conflicts) {
   snapshot_conflicts_->Observe(conflicts);
 }
 
-void Metrics::RecordShield(double seconds, int overrides, int unresolvable_components) {
+void Metrics::RecordShield(double seconds, int overrides, int unresolvable_components,
+                           bool overlapped) {
   stage_duration_[static_cast<int>(Stage::kShield)]->Observe(seconds);
   if (overrides > 0) shield_overrides_->Increment(overrides);
   if (unresolvable_components > 0) unresolvable_components_->Increment(unresolvable_components);
+  if (overlapped) shield_overlapped_->Increment();
 }
 
 void Metrics::SetActiveModel(std::string_view name, int64_t version) {

@@ -21,6 +21,11 @@
 //                                                          changed from the policy's proposal
 //   uavcr_unresolvable_components_total          counter   conflict components the shield
 //                                                          found unresolvable at decision time
+//   uavcr_shield_overlapped_total                counter   shielded decisions whose clusters
+//                                                          were checked while the model
+//                                                          decided the others (snapshots of
+//                                                          128+ advised UAVs, shield threads
+//                                                          > 1)
 //   uavcr_resumes_total                          counter   ADVISORY_ACTION_RESUME advisories
 //                                                          sent (resumption, issue 12)
 //   uavcr_inflight_requests                      gauge     requests being processed (a stream
@@ -71,6 +76,7 @@ inline constexpr std::string_view kMetricFallbackDecisions = "uavcr_fallback_dec
 inline constexpr std::string_view kMetricShieldOverrides = "uavcr_shield_overrides_total";
 inline constexpr std::string_view kMetricUnresolvableComponents =
     "uavcr_unresolvable_components_total";
+inline constexpr std::string_view kMetricShieldOverlapped = "uavcr_shield_overlapped_total";
 inline constexpr std::string_view kMetricResumes = "uavcr_resumes_total";
 inline constexpr std::string_view kMetricInflight = "uavcr_inflight_requests";
 inline constexpr std::string_view kMetricServing = "uavcr_serving";
@@ -96,9 +102,9 @@ class Metrics {
   void RecordRequest(Method method, grpc::StatusCode code, double seconds);
   void RecordStage(Stage stage, double seconds);
   void RecordSnapshot(int uavs, int conflicts);
-  // One shielded decision: the shield stage's time, the advisories it changed and the
-  // components it found unresolvable.
-  void RecordShield(double seconds, int overrides, int unresolvable_components);
+  // One shielded decision: the shield stage's time, the advisories it changed, the
+  // components it found unresolvable and whether it checked clusters beside the policy.
+  void RecordShield(double seconds, int overrides, int unresolvable_components, bool overlapped);
 
   // Replaces the info series: exactly one {name, version} = 1, or none after Clear.
   void SetActiveModel(std::string_view name, int64_t version);
@@ -149,6 +155,7 @@ class Metrics {
   prometheus::Counter* resumes_ = nullptr;
   prometheus::Counter* shield_overrides_ = nullptr;
   prometheus::Counter* unresolvable_components_ = nullptr;
+  prometheus::Counter* shield_overlapped_ = nullptr;
   prometheus::Gauge* inflight_ = nullptr;
   prometheus::Gauge* serving_ = nullptr;
   prometheus::Gauge* model_root_usable_ = nullptr;

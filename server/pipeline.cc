@@ -238,7 +238,7 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
     metrics_->RecordStage(Stage::kPolicy, staged->policy_s);
     if (shield != nullptr) {
       metrics_->RecordShield(staged->shield_s, staged->shield_overrides,
-                             decision.unresolvable_components);
+                             decision.unresolvable_components, staged->overlapped);
     }
     metrics_->RecordSnapshot(traffic.size(), static_cast<int>(graph.edges().size()));
     if (choice->fallback) metrics_->IncFallbackDecisions();

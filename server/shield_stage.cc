@@ -41,12 +41,13 @@ absl::StatusOr<StagedDecision> DecideInStages(const Policy& policy, const Shield
                                               const ParallelRunner* runner) {
   StagedDecision out;
   if (shield != nullptr && runner != nullptr && &shield->inner() == &policy) {
-    // The shield checks the clusters the policy has decided while it decides the others: the
-    // shield stage is what the verdict took beyond the policy's last cluster.
+    // The shield forms its clusters and checks those the policy has decided while it decides
+    // the others: the shield stage is what the verdict took beyond the policy's last component.
     ShieldPolicy::OverlapTiming timing;
     out.decision = shield->DecideOverlapped(graph, traffic, runner, &timing);
     out.policy_s = timing.policy_s;
     out.shield_s = std::max(0.0, timing.total_s - timing.policy_s);
+    out.overlapped = timing.overlapped;
     CountOverrides(&out);
     return out;
   }

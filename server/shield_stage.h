@@ -23,10 +23,11 @@ bool ShieldOn(uavcr::v1::ShieldMode requested, bool server_default);
 
 struct StagedDecision {
   Decision decision;
-  double policy_s = 0.0;   // the policy's Decide (overlapped: the shield's preparation too)
+  double policy_s = 0.0;   // the policy's Decide (overlapped: until its last component)
   double shield_s = 0.0;   // the shield's Verify, or what it took beyond the policy's
                            // when overlapped; 0 without a shield
   int shield_overrides = 0;  // advised UAVs whose advisory the shield changed
+  bool overlapped = false;   // the shield checked clusters while the policy decided others
 };
 
 // `policy` decides; then `shield`, when non-null, verifies the proposal (its inner policy

@@ -668,10 +668,11 @@ TEST(ShieldTest, OverlappingThePolicyGivesTheSequentialVerdict) {
                        what + " threads " + std::to_string(threads));
         EXPECT_TRUE(timing.overlapped) << what;
         EXPECT_LE(timing.policy_s, timing.total_s) << what;
-        // One body for the policy and one per cluster; fewer clusters than components: some
-        // were joined.
+        // One body for the policy, one that forms the clusters and one per component (the
+        // clusters are not known when the bodies are counted); fewer clusters than
+        // components: some were joined.
         ASSERT_EQ(counts.size(), 1u) << what;
-        EXPECT_EQ(counts[0], timing.clusters + 1) << what;
+        EXPECT_EQ(counts[0], static_cast<int>(g.Components().size()) + 2) << what;
         EXPECT_GT(timing.clusters, 1) << what;
         EXPECT_LT(static_cast<size_t>(timing.clusters), g.Components().size()) << what;
         EXPECT_LE(timing.prepare_s, timing.total_s) << what;

@@ -754,6 +754,12 @@ TEST(ShieldThreads, ALargeSnapshotGetsTheSameAnswerOnOneThreadOrSeveral) {
         (*s)->Advisory()->GetAdvisories(test_support::ContextWithDeadline().get(), request, &r);
     ASSERT_TRUE(st.ok()) << st.error_message();
     answers.push_back(r);
+    // On three threads the shield checked clusters while mvp decided the others; on one it
+    // checked them after.
+    const auto text = test_support::ScrapeMetrics((*s)->server().metrics_port());
+    ASSERT_TRUE(text.ok()) << text.status();
+    EXPECT_EQ(test_support::ParsePrometheusText(*text).at("uavcr_shield_overlapped_total"),
+              threads > 1 ? 1.0 : 0.0);
   }
   const GetAdvisoriesResponse& one = answers[0];
   const GetAdvisoriesResponse& three = answers[1];

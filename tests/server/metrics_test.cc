@@ -66,7 +66,8 @@ TEST_F(MetricsTest, EveryNamedSeriesExistsFromTheStart) {
                            "uavcr_model_swaps_total", "uavcr_model_refused_loads_total",
                            "uavcr_fallback_decisions_total", "uavcr_inflight_requests",
                            "uavcr_shield_overrides_total",
-                           "uavcr_unresolvable_components_total", "uavcr_resumes_total"}) {
+                           "uavcr_unresolvable_components_total", "uavcr_resumes_total",
+                           "uavcr_shield_overlapped_total"}) {
     EXPECT_EQ(m.at(name), 0.0) << name;
   }
   EXPECT_EQ(m.at("uavcr_serving"), 1.0);
@@ -183,7 +184,7 @@ TEST_F(MetricsTest, EveryFamilyIsAUavcrMetricAndOnlyMetricsIsServed) {
     ++families;
     EXPECT_TRUE(absl::StartsWith(line, "# TYPE uavcr_")) << line;
   }
-  EXPECT_EQ(families, 14);  // the 15 of server/metrics.h but uavcr_model_info: no model
+  EXPECT_EQ(families, 15);  // the 16 of server/metrics.h but uavcr_model_info: no model
   auto other = test_support::HttpGet("127.0.0.1", server_->server().metrics_port(), "/");
   ASSERT_TRUE(other.ok()) << other.status();
   EXPECT_EQ(other->status, 404);
