@@ -24,7 +24,8 @@ namespace uavcr {
 // Runs body(0), ..., body(count - 1), possibly at once on several threads, and returns when
 // every call has returned. Bodies touch disjoint state; the runner may run them all on the
 // calling thread. Bodies start in index order, so a body may wait for an earlier one to get
-// somewhere (ShieldPolicy::DecideOverlapped's checks wait for its policy, body 0).
+// somewhere (ShieldPolicy::DecideOverlapped's checks wait for its policy and its clusters,
+// bodies 0 and 1).
 using ParallelRunner = std::function<void(int count, const std::function<void(int)>& body)>;
 
 class ForkJoinPool {

@@ -1123,7 +1123,8 @@ Decision ShieldPolicy::DecideOverlapped(const ConflictGraph& graph, const Traffi
   std::optional<Run> run;
   std::vector<std::vector<int>> clusters;
   std::atomic<int> formed{0};  // 1 once `run` and `clusters` may be read
-  // Clusters 0 .. ready - 1 are decided; components_n + 1 once the policy has failed. One
+  // Clusters 0 .. ready - 1 are decided; components_n + 1 once all are, or the policy has
+  // failed, whatever the clusters (all_ready). One
   // counter, raised once per cluster, so that a check waiting for its cluster wakes once,
   // not once per component (each wake-up a futex round trip).
   std::atomic<int> ready{0};

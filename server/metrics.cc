@@ -140,8 +140,8 @@ Metrics::Metrics(std::shared_ptr<prometheus::Registry> registry)
   shield_overlapped_ = &prometheus::BuildCounter()
                             .Name(std::string(kMetricShieldOverlapped))
                             .Help(
-                                "Shielded decisions whose clusters were checked while the "
-                                "policy decided the others.")
+                                "Shielded decisions taken by the overlapped path: clusters "
+                                "formed and checked beside the policy.")
                             .Register(*registry_)
                             .Add({});
   inflight_ = &prometheus::BuildGauge()

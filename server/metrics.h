@@ -21,9 +21,10 @@
 //                                                          changed from the policy's proposal
 //   uavcr_unresolvable_components_total          counter   conflict components the shield
 //                                                          found unresolvable at decision time
-//   uavcr_shield_overlapped_total                counter   shielded decisions whose clusters
-//                                                          were checked while the model
-//                                                          decided the others (snapshots of
+//   uavcr_shield_overlapped_total                counter   shielded decisions taken by the
+//                                                          overlapped path: clusters formed
+//                                                          and checked beside a policy that
+//                                                          decides by component (snapshots of
 //                                                          128+ advised UAVs, shield threads
 //                                                          > 1)
 //   uavcr_resumes_total                          counter   ADVISORY_ACTION_RESUME advisories

@@ -12,7 +12,9 @@ NStepWindow::NStepWindow(int n, double gamma, bool every_agent)
 
 void NStepWindow::Push(Transition t) {
   Pending p;
-  p.returns.assign(t.num_agents, 0.0);
+  // -0.0, so that the first reward is kept as it is, its sign of zero included (n = 1 stores
+  // the one-step transition bit for bit).
+  p.returns.assign(t.num_agents, -0.0);
   p.alive.assign(t.num_agents, 1);
   p.t = std::move(t);
   pending_.push_back(std::move(p));

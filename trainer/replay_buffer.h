@@ -13,12 +13,13 @@ namespace uavcr::trainer {
 struct Transition {
   int num_agents = 0;
   std::vector<float> obs;          // N x obs_dim, row-major
-  std::vector<float> next_obs;     // N x obs_dim
+  std::vector<float> next_obs;     // N x obs_dim: O_t+k, k steps on (1 but with n-step
+                                   // returns, trainer/n_step.h)
   std::vector<uint8_t> adjacency;  // N x N, C_t with self loops (used for O and O')
   std::vector<uint8_t> actions;    // N
-  std::vector<float> rewards;      // N
+  std::vector<float> rewards;      // N: r_t, or the n-step return
   std::vector<uint8_t> mask;       // N: advised at t (enters the loss)
-  std::vector<uint8_t> next_mask;  // N: advised at t + 1
+  std::vector<uint8_t> next_mask;  // N: advised at every step t + 1 .. t + k
   bool done = false;
   // N, or empty (none): the action is a teacher's, chosen over what the network proposed
   // (TrainOptions::teacher); the large-margin loss pulls the network toward it.

@@ -944,6 +944,10 @@ void Trainer::SetProvenance(int s, uavcr::v1::ModelInfo* info) const {
 
 absl::Status RunTraining(const TrainOptions& options, RankGroup* ranks) {
   if (options.curriculum.empty()) return absl::InvalidArgumentError("empty curriculum");
+  if (options.learner.n_step < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("n-step returns need n >= 1, not ", options.learner.n_step));
+  }
   // The network has one output per action: a mismatch would read scores past its end.
   if (options.learner.config.num_actions != options.env.actions.size()) {
     return absl::InvalidArgumentError(

@@ -11,8 +11,8 @@
 //     run: policy_ms (mvp alone), shield_ms (mvp then the shield) and their ratio; and
 //     threaded_ms, the shield's clusters spread over a ForkJoinPool of one thread per core
 //     (as the service runs it), with threaded_over_policy; and overlapped_ms, the same pool
-//     checking clusters while mvp decides the others (ShieldPolicy::DecideOverlapped, as the
-//     service runs it), with overlapped_over_threaded.
+//     forming the clusters while mvp decides, then checking them
+//     (ShieldPolicy::DecideOverlapped, as the service runs it), with overlapped_over_threaded.
 #include <benchmark/benchmark.h>
 
 #include <chrono>

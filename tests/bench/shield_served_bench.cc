@@ -4,9 +4,10 @@
 //   BM_ShieldServed/N: per iteration, the three ways of deciding a snapshot, measured in the
 //     same run: policy_ms (the DGN alone: the unshielded request's decision), in_turn_ms (the
 //     DGN, then the shield's clusters spread over the pool: ShieldPolicy::Verify) and
-//     overlapped_ms (the pool checking clusters while the DGN decides the others:
-//     ShieldPolicy::DecideOverlapped, what the service runs), of which prepare_ms comes before
-//     the policy starts (the shield's broad phase and clusters, on one thread). Ratios:
+//     overlapped_ms (the pool forming the clusters while the DGN starts, then checking them
+//     while it decides the others: ShieldPolicy::DecideOverlapped, what the service runs),
+//     with prepare_ms the time until the clusters are formed (the shield's broad phase, on a
+//     second thread beside the DGN). Ratios:
 //     in_turn_over_policy, overlapped_over_policy and overlapped_over_in_turn (medians of the
 //     per-iteration times).
 #include <benchmark/benchmark.h>

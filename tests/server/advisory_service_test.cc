@@ -754,8 +754,8 @@ TEST(ShieldThreads, ALargeSnapshotGetsTheSameAnswerOnOneThreadOrSeveral) {
         (*s)->Advisory()->GetAdvisories(test_support::ContextWithDeadline().get(), request, &r);
     ASSERT_TRUE(st.ok()) << st.error_message();
     answers.push_back(r);
-    // On three threads the shield checked clusters while mvp decided the others; on one it
-    // checked them after.
+    // On three threads the shield took its overlapped path (clusters formed and checked beside
+    // mvp); on one, mvp decided and the shield checked after.
     const auto text = test_support::ScrapeMetrics((*s)->server().metrics_port());
     ASSERT_TRUE(text.ok()) << text.status();
     EXPECT_EQ(test_support::ParsePrometheusText(*text).at("uavcr_shield_overlapped_total"),

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <vector>
@@ -112,6 +113,13 @@ TEST(NStep, OneStepIsTheOneStepTransition) {
   EXPECT_EQ(out[0].next_mask, (std::vector<uint8_t>{0, 1}));
   EXPECT_EQ(out[0].actions, (std::vector<uint8_t>{0, 2}));
   EXPECT_EQ(w.pending(), 0);
+  // A reward of -0 (no deviation, no conflict) is kept with its sign.
+  out.clear();
+  w.Push(At(9.0f));
+  w.Step({-0.0, 0.0}, Obs(10.0f), {1, 1}, false, &out);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_TRUE(std::signbit(out[0].rewards[0]));
+  EXPECT_FALSE(std::signbit(out[0].rewards[1]));
   EXPECT_THROW(NStepWindow(0, 0.96, false), std::invalid_argument);
 }
 

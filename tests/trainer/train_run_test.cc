@@ -107,6 +107,8 @@ TEST(TrainRun, NStepReturnsLearnAndChangeTheLearning) {
   const auto three = TempDir("nstep_3");
   ASSERT_TRUE(RunTraining(Tiny(one, "3:200")).ok());
   TrainOptions o = Tiny(three, "3:200");
+  o.learner.n_step = 0;
+  EXPECT_EQ(RunTraining(o).code(), absl::StatusCode::kInvalidArgument);
   o.learner.n_step = 3;
   ASSERT_TRUE(RunTraining(o).ok());
   const auto r1 = Rows(one / "episodes.csv");
