@@ -1124,9 +1124,9 @@ Decision ShieldPolicy::DecideOverlapped(const ConflictGraph& graph, const Traffi
   std::vector<std::vector<int>> clusters;
   std::atomic<int> formed{0};  // 1 once `run` and `clusters` may be read
   // Clusters 0 .. ready - 1 are decided; components_n + 1 once all are, or the policy has
-  // failed, whatever the clusters (all_ready). One
-  // counter, raised once per cluster, so that a check waiting for its cluster wakes once,
-  // not once per component (each wake-up a futex round trip).
+  // failed, whatever the clusters (all_ready). One counter, raised once per cluster, so that
+  // a check waiting for its cluster wakes once, not once per component (each wake-up a
+  // futex round trip).
   std::atomic<int> ready{0};
   // Whichever of the policy and the former finishes second while the policy has decided
   // every component before the clusters were formed marks them all ready.
@@ -1149,16 +1149,16 @@ Decision ShieldPolicy::DecideOverlapped(const ConflictGraph& graph, const Traffi
   (*runner)(components_n + 2, [&](int k) {
     if (k == 0) {
       try {
-        std::vector<char> done(components.size(), 0);
-        int comp = 0;
-        for (; comp < components_n && formed.load(std::memory_order_acquire) == 0; ++comp) {
-          inner_->DecideComponent(graph, traffic, components[comp], &proposal);
-          done[comp] = 1;
+        // Components 0 .. before - 1 are decided before the clusters are formed.
+        int before = 0;
+        for (; before < components_n && formed.load(std::memory_order_acquire) == 0; ++before) {
+          inner_->DecideComponent(graph, traffic, components[before], &proposal);
         }
-        if (comp < components_n) {
+        out.decided_before_clusters = before;
+        if (before < components_n) {
           for (size_t c = 0; c < clusters.size(); ++c) {
             for (int member : clusters[c]) {
-              if (done[member] == 0) {
+              if (member >= before) {
                 inner_->DecideComponent(graph, traffic, components[member], &proposal);
               }
             }

@@ -188,8 +188,10 @@ class ShieldPolicy final : public Policy {
     double prepare_s = 0.0;   // overlapped: from the start until the clusters were formed
                               // (beside the policy)
     int clusters = 0;         // overlapped: the clusters the components were grouped into
-    double policy_s = 0.0;    // from the start until the inner policy's last component
-    double total_s = 0.0;     // from the start until the verdict
+    int decided_before_clusters = 0;  // overlapped: components the policy decided (in the
+                                      // graph's order) before the clusters were formed
+    double policy_s = 0.0;            // from the start until the inner policy's last component
+    double total_s = 0.0;             // from the start until the verdict
   };
   // Exactly Verify(g, t, inner().Decide(g, t), runner, min_advised), faster on a large
   // snapshot: the inner policy decides on one of the runner's threads (components in the

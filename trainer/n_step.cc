@@ -20,7 +20,7 @@ void NStepWindow::Push(Transition t) {
   pending_.push_back(std::move(p));
 }
 
-void NStepWindow::Step(const std::vector<double>& rewards, const std::vector<float>& next_features,
+void NStepWindow::Step(const std::vector<double>& rewards, std::span<const float> next_features,
                        const std::vector<uint8_t>& next_advised, bool done,
                        std::vector<Transition>* complete) {
   for (Pending& p : pending_) {
@@ -40,7 +40,7 @@ void NStepWindow::Step(const std::vector<double>& rewards, const std::vector<flo
     Pending& p = pending_.front();
     Transition& t = p.t;
     t.rewards.assign(p.returns.begin(), p.returns.end());
-    t.next_obs = next_features;
+    t.next_obs.assign(next_features.begin(), next_features.end());
     t.next_mask = p.alive;
     t.done = done;
     complete->push_back(std::move(t));

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <span>
 #include <vector>
 
 #include "trainer/replay_buffer.h"
@@ -34,7 +35,7 @@ class NStepWindow {
   // What the step gave: every agent's reward, the next observation's features (num_agents x
   // obs_dim) and advised flags, and whether the episode is over. Transitions it completes are
   // appended to `complete`, oldest first; after `done` the window is empty.
-  void Step(const std::vector<double>& rewards, const std::vector<float>& next_features,
+  void Step(const std::vector<double>& rewards, std::span<const float> next_features,
             const std::vector<uint8_t>& next_advised, bool done, std::vector<Transition>* complete);
 
   int pending() const { return static_cast<int>(pending_.size()); }

@@ -264,7 +264,6 @@ class Trainer {
   std::unique_ptr<Learner> learner_;
   std::shared_ptr<const DgnEigen> acting_;
   std::unique_ptr<ReplayBuffer> replay_;
-  std::vector<float> next_features_;  // FlyEpisode's, reused
   std::mt19937_64 rng_;
   Progress p_;
   std::vector<EpisodeRow> rows_;
@@ -537,9 +536,9 @@ void Trainer::FlyEpisode(int s, int offset, bool learn_inline, EpisodeUpdates* u
     if (any) window.Push(std::move(t));
     if (window.pending() == 0) continue;
     const Observation& next = env_.observation();
-    next_features_.assign(next.features.data(), next.features.data() + next.features.size());
     complete.clear();
-    window.Step(rewards, next_features_, next.advised, env_.Done(), &complete);
+    window.Step(rewards, {next.features.data(), static_cast<size_t>(next.features.size())},
+                next.advised, env_.Done(), &complete);
     for (Transition& c : complete) StoreAndLearn(std::move(c), learn_inline, updates);
   }
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -24,6 +25,7 @@
 #include "core/episode.h"
 #include "core/features.h"
 #include "core/flight_path.h"
+#include "core/fork_join.h"
 #include "core/mvp.h"
 #include "core/policy_registry.h"
 #include "core/scenario.h"
@@ -630,6 +632,29 @@ std::shared_ptr<const Policy> SmallDgn(const ActionSet& set, const SeparationPar
       test_support::SmallDgnNet(FeatureSet::kRelative, set.size(), 7, &error);
   EXPECT_NE(net, nullptr) << error;
   return std::make_shared<DgnPolicy>(net, FeatureSet::kRelative, sep, set);
+}
+
+// A policy slower than the clusters are formed: it decides the first components in the
+// graph's order, the rest cluster after cluster, and the verdict is still Decide's.
+TEST(ShieldTest, OverlapWithASlowPolicyDecidesTheRestClusterByCluster) {
+  SeparationParams sep = Standard();
+  sep.lookahead_s = 20.0;
+  const auto mvp =
+      std::make_shared<MvpPolicy>(MvpOptions{.actions = *ActionSet::Builtin("turns15_45")});
+  const ShieldPolicy shield(std::make_shared<EditedByComponent>(
+      mvp, [](const Traffic&, const std::vector<int>&, Decision*) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }));
+  const Traffic t = DenseCity(3);
+  const ConflictGraph g = BuildConflictGraph(t, sep);
+  const Decision want = shield.Decide(g, t);
+  ForkJoinPool pool(2);
+  const ParallelRunner runner = pool.Runner();
+  ShieldPolicy::OverlapTiming timing;
+  ExpectSameBits(want, shield.DecideOverlapped(g, t, &runner, &timing), "slow mvp");
+  EXPECT_TRUE(timing.overlapped);
+  EXPECT_GT(timing.decided_before_clusters, 0);
+  EXPECT_LT(static_cast<size_t>(timing.decided_before_clusters), g.Components().size());
 }
 
 // DecideOverlapped with a CountingRunner of `threads` threads; `counts` gets its calls' sizes.
