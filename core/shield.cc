@@ -879,7 +879,7 @@ void Run::Exhaustive() {
 // given the others), until a sweep improves nothing or the budget of evaluations is spent.
 void Run::Bounded() {
   Seed(true);
-  long evaluations = 2 * o_.max_turns + 2;
+  long evaluations = 1 + discrete_;  // the seeds: the proposal and every uniform plan
   s_.choice = s_.best_choice;
   Key k;
   bool improved = true;

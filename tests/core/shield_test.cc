@@ -467,6 +467,45 @@ TEST(ShieldTest, BoundedSearchForLargeComponents) {
   EXPECT_LE(full.unresolvable_components, a.unresolvable_components);
 }
 
+// The budget counts every joint plan evaluated, the seeds included: with seven actions a UAV
+// has 25 discrete plans, so the proposal and the 25 uniform seeds are 26 evaluations, and a
+// budget of 26 leaves no room for a best-response sweep (its decision is the best seed's,
+// as with a budget of 1), while a larger one sweeps and here finds a better joint plan.
+TEST(ShieldTest, BoundedBudgetCountsTheSeeds) {
+  const ActionSet& seven = *ActionSet::Builtin("turns15_45_speed");
+  ASSERT_EQ(seven.size(), 7);
+  const std::shared_ptr<const Policy> none =
+      PolicyRegistry::BaselinesFor(seven).Make("none", Standard());
+  const auto decide = [&](const ConflictGraph& g, const Traffic& t, int budget) {
+    ShieldOptions o;
+    o.search_budget = budget;
+    return ShieldPolicy(none, o).Decide(g, t);
+  };
+  const auto same = [](const Decision& a, const Decision& b) {
+    for (size_t i = 0; i < a.uavs.size(); ++i) {
+      if (a.uavs[i].action != b.uavs[i].action ||
+          Bits(a.uavs[i].target_track_deg) != Bits(b.uavs[i].target_track_deg) ||
+          a.uavs[i].target_speed_mps != b.uavs[i].target_speed_mps) {
+        return false;
+      }
+    }
+    return true;
+  };
+  int swept = 0;
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    ScenarioParams p;
+    p.target = 6;
+    const Scenario s = GenerateScenario(p, seed);
+    const ConflictGraph g = BuildConflictGraph(s.traffic, Standard());
+    const Decision seeds_only = decide(g, s.traffic, 1);
+    EXPECT_TRUE(same(decide(g, s.traffic, 26), seeds_only)) << "seed " << seed;
+    if (!same(decide(g, s.traffic, 26 + 16), seeds_only)) ++swept;
+  }
+  // Sweeps of 16 evaluations change some of these decisions, so the check above would see
+  // a budget that left the seeds uncounted.
+  EXPECT_GT(swept, 0);
+}
+
 TEST(ShieldTest, ConcurrentCallsAgreeWithSequentialOnes) {
   std::vector<Traffic> snapshots;
   for (uint64_t seed = 1; seed <= 8; ++seed) {
