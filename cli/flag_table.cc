@@ -155,7 +155,10 @@ absl::StatusOr<Scan> TableCore::ScanArgs(int argc, const char* const* argv, int 
       }
       if (!has_value) value = "true";
     } else if (!has_value) {
-      if (i + 1 >= argc)
+      // The next argument is the value unless it is a flag: `--resume --agents 3` lacks the
+      // value of --resume, rather than giving it "--agents" and leaving "3" stray. A single
+      // dash is a value (`--x -5`); a value that starts with "--" takes `--name=--value`.
+      if (i + 1 >= argc || absl::StartsWith(argv[i + 1], "--"))
         return absl::InvalidArgumentError(absl::StrCat("--", name, " needs a value"));
       value = argv[++i];
     }

@@ -5,7 +5,9 @@
 // is then `parse -> Options -> Run(const Options&, out, err)` (cli::Main below).
 //
 // The convention:
-//  - `--name=value` or `--name value` (the value may start with a dash). The last one wins.
+//  - `--name=value` or `--name value` (the value may start with a dash: `--x -5`). The last
+//    one wins. A separate value never starts with "--": `--name --other` is "--name needs a
+//    value"; such a value takes the `=` form (`--name=--value`).
 //  - Booleans are switches: `--city` alone. `--city=true` / `--city=false` (also 1/0,
 //    yes/no) are accepted, and, in commands that take no positional arguments, a separate
 //    boolean word after the switch (`--double-dqn true`, the trainer's old form).
@@ -63,6 +65,7 @@ struct ParseContext {
   std::vector<std::string> argv;        // the whole command line, argv[0] included
   std::set<std::string> given;          // flags set on the command line or by their variable
   std::vector<std::string> provenance;  // "name=value" of the Provenance() flags, table order
+  EnvLookup env;                        // the variables Parse read (null: the process's)
 
   // Those of `names` that were given, in the order of `names`.
   std::vector<std::string> GivenAmong(std::initializer_list<const char*> names) const {
@@ -320,6 +323,7 @@ class FlagTable : public internal::TableCore {
     if (parsed.help) return parsed;
     ParseContext context;
     context.argv.assign(argv, argv + argc);
+    context.env = env;
     std::vector<const std::string*> given_text(specs_.size(), nullptr);
     for (const internal::Assignment& a : scan->assignments) {
       if (absl::Status s = setters_[a.index](a.text, parsed.options); !s.ok()) {

@@ -50,11 +50,14 @@ struct Key {
 // is the client's projected to WGS84 and back, some 1e-8 m off, and an exact comparison would
 // let that noise pick between two plans that are equal for any practical purpose (a mirror
 // pair of turns, say), so that the service and an in-process evaluation would fly different
-// episodes. Monotone, so a bound that cannot beat the best still cannot.
+// episodes. Rounded to the nearest grid value, not down: deviations are most often sums of
+// whole steps (15, 45 degrees), exact multiples of the grid, which flooring would leave on a
+// cell boundary for the noise to push either way. Monotone, so a bound that cannot beat the
+// best still cannot.
 constexpr double kSepGridM = 0.01;
 constexpr double kDeviationGridDeg = 0.001;
 
-double OnGrid(double x, double grid) { return std::isfinite(x) ? std::floor(x / grid) : x; }
+double OnGrid(double x, double grid) { return std::isfinite(x) ? std::round(x / grid) : x; }
 
 bool Better(const Key& x, const Key& y) {
   if (x.violations != y.violations) return x.violations < y.violations;
@@ -183,11 +186,31 @@ UavState Bare(const UavState& u) {
 }
 
 // Decide's state for one call.
+// A pair predicted to pass this close outside the LoS (NMAC) radius counts as losing
+// separation. Algorithm 1 sets every intruder on course to enter the puck exactly 15 s in,
+// the shield's horizon, so some pairs of a scenario reach exactly the radius exactly at the
+// horizon's end; the service's traffic, the client's projected to WGS84 and back, is some
+// 1e-8 m off, and rounding alone would say whether such a pass loses separation, so that the
+// service and an in-process evaluation would fly different episodes. 1 mm moves that boundary
+// clear of the noise, on the safe side.
+constexpr double kLossMarginM = 1e-3;
+
+SeparationParams WithLossMargin(SeparationParams sep) {
+  sep.radius_m += kLossMarginM;
+  sep.nmac_radius_m += kLossMarginM;
+  return sep;
+}
+
 class Run {
  public:
   Run(const ShieldOptions& o, const ActionSet& actions, const SeparationParams& sep,
       const Traffic& traffic, Decision& decision, Scratch& s)
-      : o_(o), actions_(actions), sep_(sep), traffic_(traffic), decision_(decision), s_(s) {
+      : o_(o),
+        actions_(actions),
+        sep_(WithLossMargin(sep)),
+        traffic_(traffic),
+        decision_(decision),
+        s_(s) {
     slots_ = o.max_turns;
     cap_m_ = sep.radius_m + o.comfort_margin_m;
     limits_.yaw_rate_deg_per_s = o.yaw_rate_deg_per_s;
@@ -271,7 +294,7 @@ class Run {
   const ActionSet& actions_;
   FlightLimits limits_;
   int discrete_ = 1;  // discrete plans per UAV: hold, then K of each other action
-  const SeparationParams& sep_;
+  const SeparationParams sep_;  // the graph's, radii widened by kLossMarginM
   const Traffic& traffic_;
   Decision& decision_;
   Scratch& s_;

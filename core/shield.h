@@ -18,7 +18,8 @@
 // lose separation nor change the ranking below. Not only the component.
 //
 // A pair "loses separation" when it is predicted to enter the LoS volume after t = 0 or to
-// come inside the NMAC volume. A pair already in LoS counts only if it leaves and re-enters:
+// come inside the NMAC volume, both radii widened by 1 mm (so that a pass that reaches the
+// radius exactly, as Algorithm 1 builds its encounters, is not decided by rounding). A pair already in LoS counts only if it leaves and re-enters:
 // that loss has happened and no plan can undo it (the simulator counts it once, at entry).
 //
 // Verdict. The proposal is kept, bit for bit, when no pair with an advised UAV of the
@@ -34,9 +35,10 @@
 //   1. the fewest pairs (with an advised UAV of the component) that lose separation: none
 //      first;
 //   2. the largest predicted minimum separation, capped at radius + comfort_margin_m (beyond
-//      it every plan is as good, so the next criteria decide);
+//      it every plan is as good, so the next criteria decide), rounded to 1 cm;
 //   3. the fewest UAVs whose first command differs from the proposal's;
-//   4. the least deviation: sum over UAVs of |final track - intended track|;
+//   4. the least deviation: sum over UAVs of |final track - intended track|, rounded to
+//      0.001 deg;
 //   5. ties: the first joint plan the search meets. The search visits the UAVs in
 //      (id, index) order and each UAV's plans in the order: proposal, plans whose first
 //      command is the proposal's, then hold, then k = 1, 2, ... of each other action in set

@@ -109,8 +109,11 @@ void Simulator::Apply(const Decision& decision) {
       commanded_vertical_speed_mps_[i] = *d.target_vertical_speed_mps;
     }
     if (d.resume) {
+      // Counted when it hands back a UAV that holds an advised track: the service's rule
+      // (core/resume.h) cannot tell a UAV still turning onto its next leg at a waypoint from
+      // one that was advised, and sends it a resume too, which changes nothing.
+      if (!navigating_[i]) ++stats_.resumes;
       navigating_[i] = 1;
-      ++stats_.resumes;
       continue;
     }
     if (!keep_navigating) navigating_[i] = 0;

@@ -89,7 +89,9 @@ struct EpisodeStats {
 
   // Routes and resumption (issue 12), as of the last step (the episode's end once Done()).
   // "Advised UAVs": cooperative UAVs given at least one advisory other than a resume.
-  int resumes = 0;  // resume decisions applied to cooperative UAVs
+  // Resume decisions that handed a cooperative UAV holding an advised track back to its
+  // route (not those sent to a UAV already navigating: one caught mid-turn at a waypoint).
+  int resumes = 0;
   int advised_uavs = 0;
   int back_on_route_uavs = 0;  // advised UAVs OnRoute (core/route.h) now
   // Over the advised UAVs back on route: time from the CPA of their last conflict (as

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "io/message_json.h"
+#include "io/route_check.h"
 #include "io/text_file.h"
 #include "io/uav_mapping.h"
 
@@ -77,6 +78,9 @@ absl::StatusOr<Scenario> ScenarioFromProto(const v1::Scenario& scenario) {
     if (u.ground_speed_mps() < 0.0) {
       return absl::InvalidArgumentError(
           absl::StrCat(where, "ground_speed_mps=", u.ground_speed_mps(), " is negative"));
+    }
+    if (absl::Status st = CheckRoute(u.route(), GeoFromProto(o)); !st.ok()) {
+      return absl::Status(st.code(), absl::StrCat(where, st.message()));
     }
   }
 

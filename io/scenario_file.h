@@ -24,8 +24,11 @@ namespace uavcr::io {
 
 v1::Scenario ScenarioToProto(const Scenario& scenario);
 // Checks what a simulator needs: at least one UAV, ids non-empty and unique, finite
-// numbers, latitudes in [-90, 90], speeds >= 0, intended conflicts naming existing UAVs.
-// Errors name the scenario and UAV, e.g. `scenario "eval-3" uav[2] "UAV2": ...`.
+// numbers, latitudes in [-90, 90], speeds >= 0, routes within the service's bounds
+// (io/route_check.h: at most 1,000 waypoints, each a WGS84 point with altitude in
+// [-500, 20000] m within 100 km of the origin), intended conflicts naming existing UAVs.
+// Errors name the scenario and UAV (and the waypoint), e.g.
+// `scenario "eval-3" uav[2] "UAV2": route[1].latitude_deg=91 is outside [-90, 90] degrees`.
 absl::StatusOr<Scenario> ScenarioFromProto(const v1::Scenario& scenario);
 
 // JSON of a ScenarioSet holding `scenarios`.

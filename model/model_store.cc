@@ -168,13 +168,15 @@ absl::StatusOr<LoadedModel> LoadModel(const fs::path& version_dir) {
   model.actions = *std::move(actions);
   std::vector<std::string> expected_actions;
   for (const ActionSpec& a : model.actions.specs()) expected_actions.push_back(a.name);
+  constexpr char kNoSpecs[] =
+      " (no action_specs: a model.json without them reads as the paper's three actions)";
   if (!std::equal(info.actions().begin(), info.actions().end(), expected_actions.begin(),
                   expected_actions.end())) {
     return Invalid(
         json_path,
         absl::StrCat("actions=[", absl::StrJoin(info.actions(), ", "), "], expected [",
                      absl::StrJoin(expected_actions, ", "), "]",
-                     info.action_specs_size() > 0 ? " (the names of action_specs)" : ""));
+                     info.action_specs_size() > 0 ? " (the names of action_specs)" : kNoSpecs));
   }
   const std::optional<FeatureSet> features = ParseFeatureSet(info.feature_set());
   if (!features) {
@@ -197,8 +199,7 @@ absl::StatusOr<LoadedModel> LoadModel(const fs::path& version_dir) {
                                 " but the action "
                                 "set has ",
                                 model.actions.size(), " actions",
-                                info.action_specs_size() > 0 ? " (action_specs)"
-                                                             : " (no action_specs: the paper's)"));
+                                info.action_specs_size() > 0 ? " (action_specs)" : kNoSpecs));
   }
   const std::pair<const char*, double> separation[] = {{"radius_m", info.radius_m()},
                                                        {"half_height_m", info.half_height_m()},

@@ -170,6 +170,9 @@ void BuildScene(const EpisodeResult& result, const EpisodeSvgOptions& options, S
     Eigen::Vector2d at = u.position();
     std::vector<Eigen::Vector2d>& pts = scene->route_points[i];
     pts.push_back(at);
+    // The track flown past the last waypoint: the last leg's (the simulator's rule), the
+    // intended track without a route.
+    double last_track_deg = u.intended_track_deg;
     for (const Waypoint& w : u.route) {
       const Eigen::Vector2d next(w.east_m, w.north_m);
       const double leg = (next - at).norm();
@@ -178,13 +181,13 @@ void BuildScene(const EpisodeResult& result, const EpisodeSvgOptions& options, S
         left_m = 0.0;
         break;
       }
+      if (leg > 0.0) last_track_deg = TrackFromVelocity(next - at);
       left_m -= leg;
       at = next;
       scene->waypoints[i].push_back(at);
       pts.push_back(at);
     }
-    // Past the last waypoint (or without a route) along the last leg's track.
-    if (left_m > 0.0) at += VelocityFromTrack(u.intended_track_deg, left_m);
+    if (left_m > 0.0) at += VelocityFromTrack(last_track_deg, left_m);
     pts.push_back(at);
     scene->route_end[i] = at;
   }

@@ -65,10 +65,12 @@ absl::Status WarmUp(const ServableModel& servable) {
       return absl::InternalError(absl::StrCat(what, ": the synthetic snapshot has no conflict"));
     }
     (void)FindCompoundConflicts(graph);
-    const BaselinePolicies baselines;
+    if (servable.baselines == nullptr) {
+      return absl::InternalError(absl::StrCat(what, ": the model's baselines are missing"));
+    }
     std::vector<const Policy*> policies = {servable.policy.get(), servable.shielded_policy.get()};
-    for (const auto& b : baselines.all()) policies.push_back(b.get());
-    for (const auto& b : baselines.all_shielded()) policies.push_back(b.get());
+    for (const auto& b : servable.baselines->all()) policies.push_back(b.get());
+    for (const auto& b : servable.baselines->all_shielded()) policies.push_back(b.get());
     for (const Policy* p : policies) {
       if (p == nullptr) return absl::InternalError(absl::StrCat(what, ": a policy is missing"));
       if (absl::Status s = CheckDecision(*p, traffic, p->Decide(graph, traffic), what); !s.ok()) {
@@ -102,6 +104,7 @@ absl::StatusOr<std::shared_ptr<const ServableModel>> DgnModelLoader::Load(
   servable->separation = loaded->separation;
   servable->policy = std::move(loaded->policy);
   servable->shielded_policy = MakeShielded(servable->policy);
+  servable->baselines = std::make_shared<const BaselinePolicies>(servable->policy->actions());
   if (absl::Status s = WarmUp(*servable); !s.ok()) return s;
   return std::shared_ptr<const ServableModel>(std::move(servable));
 }

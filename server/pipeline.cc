@@ -125,14 +125,17 @@ absl::StatusOr<PolicyChoice> ChoosePolicy(std::string_view requested,
     c.fallback = true;
     return c;  // core's default standard
   }
-  // A baseline by name, with the active model's separation standard when there is one.
-  c.policy = server_baselines.Get(requested);
+  // A baseline by name, with the active model's separation standard and action set when
+  // there is one.
+  const BaselinePolicies& baselines =
+      model && model->baselines ? *model->baselines : server_baselines;
+  c.policy = baselines.Get(requested);
   if (c.policy == nullptr) {
     return absl::InvalidArgumentError(
         absl::StrCat("unknown policy \"", std::string(requested), "\""));
   }
   c.name = c.policy->Name();
-  c.shielded = server_baselines.GetShielded(c.name);
+  c.shielded = baselines.GetShielded(c.name);
   if (model) c.defaults = model->separation;
   c.model = std::move(model);
   return c;
@@ -217,6 +220,7 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   source->set_policy(choice->name);
   source->set_fallback(choice->fallback);
   source->set_shield(shield != nullptr);
+  for (const std::string& action : policy->actions().Names()) source->add_action_names(action);
   response->set_unresolvable_components(decision.unresolvable_components);
   response->set_resumes(resumes);
   if (choice->model) {

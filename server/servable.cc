@@ -4,8 +4,8 @@
 
 namespace uavcr::server {
 
-BaselinePolicies::BaselinePolicies() {
-  const PolicyRegistry& registry = PolicyRegistry::Baselines();
+BaselinePolicies::BaselinePolicies(const ActionSet& actions) {
+  const PolicyRegistry registry = PolicyRegistry::BaselinesFor(actions);
   // The baselines take their standard from each conflict graph, not from the factory.
   for (const std::string& name : registry.Names()) {
     policies_.push_back(registry.Make(name, SeparationParams{}));

@@ -1,7 +1,9 @@
 // What a request runs on: a loaded model version (built once at load, immutable, shared by
 // every request that holds it: a request keeps the servable it started with even when another
-// one is activated meanwhile), and the baseline policies, which serve every model and request
-// alike (they resolve for the standard of each request's conflict graph).
+// one is activated meanwhile), and the baseline policies (they resolve for the standard of
+// each request's conflict graph). A model carries baselines of its own action set, so that a
+// request for "mvp" or "mvp+shield" while it serves is the policy `uavcr-train eval` puts
+// beside it; without a model the server's own act with the paper's set.
 #ifndef UAVCR_SERVER_SERVABLE_H_
 #define UAVCR_SERVER_SERVABLE_H_
 
@@ -12,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/action_set.h"
 #include "core/cpa.h"
 #include "core/policy.h"
 #include "core/shield.h"
@@ -39,11 +42,11 @@ struct ModelVersionPath {
   std::filesystem::path dir;
 };
 
-// One of each of core's baselines (PolicyRegistry::Baselines()), built once, each also wrapped
-// by the verifying shield. Immutable.
+// One of each of core's baselines acting with `actions` (PolicyRegistry::BaselinesFor), built
+// once, each also wrapped by the verifying shield. Immutable.
 class BaselinePolicies {
  public:
-  BaselinePolicies();
+  explicit BaselinePolicies(const ActionSet& actions = ActionSet::Paper());
   // "none", "mvp", "mvp_continuous"; nullptr for any other name.
   const Policy* Get(std::string_view name) const;
   // The shielded twin of Get(name) (name + "+shield"); null for any other name.
@@ -70,6 +73,8 @@ struct ServableModel {
   // no request builds a shield of its own.
   std::shared_ptr<const Policy> policy;
   std::shared_ptr<const ShieldPolicy> shielded_policy;
+  // The baselines with the model's action set (the loader sets them); null: the server's.
+  std::shared_ptr<const BaselinePolicies> baselines;
 };
 
 }  // namespace uavcr::server

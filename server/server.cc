@@ -277,6 +277,12 @@ void Server::LogStarted(const TlsFiles& tls, const std::string& token) const {
     LogWarn("admin_unauthenticated")
         .Kv("msg", "no --admin-token-file: any client that reaches the admin port can swap models");
   }
+  // Never a fallback unannounced: without a model root no model can ever serve.
+  if (options_.config.model_dir.empty()) {
+    LogWarn("model_root_not_configured")
+        .Kv("fallback", FallbackPolicyName(options_.config.fallback))
+        .Kv("msg", "no --model-dir: no model will be loaded; the fallback policy decides");
+  }
 }
 
 absl::Status Server::WritePortFile() const {

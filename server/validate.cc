@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/dgn_eigen.h"
 #include "core/policy_registry.h"
+#include "io/route_check.h"
 #include "server/proto_time.h"
 
 namespace uavcr::server {
@@ -37,9 +38,6 @@ absl::Status CheckTrack(absl::string_view where, absl::string_view field, double
   return absl::InvalidArgumentError(
       absl::StrCat(where, field, "=", value, " is outside [0, 360) degrees"));
 }
-
-// Only the next waypoint steers; the rest is carried. Bounds the work a request can ask for.
-constexpr int kMaxRouteWaypoints = 1000;
 
 std::string Seconds(absl::Duration d) { return absl::StrCat(absl::ToDoubleSeconds(d), " s"); }
 
@@ -81,23 +79,19 @@ absl::Status ValidateState(const uavcr::v1::UavState& s, int index, const Valida
   if (s.has_intended_track_deg()) {
     if (st = CheckTrack(where, "intended_track_deg", s.intended_track_deg()); !st.ok()) return st;
   }
-  if (s.route_size() > kMaxRouteWaypoints) {
+  if (s.route_size() > io::RouteLimits{}.max_waypoints) {
     return absl::InvalidArgumentError(
         absl::StrCat(where, "route has ", s.route_size(), " waypoints, more than the limit of ",
-                     kMaxRouteWaypoints, ": send the waypoints ahead only"));
+                     io::RouteLimits{}.max_waypoints, ": send the waypoints ahead only"));
   }
+  // The waypoint rules of scenario files and .scn import (io/route_check.h), with this
+  // server's altitude limits.
+  io::RouteLimits route_limits;
+  route_limits.min_altitude_m = limits.min_altitude_m;
+  route_limits.max_altitude_m = limits.max_altitude_m;
   for (int k = 0; k < s.route_size(); ++k) {
-    const uavcr::v1::GeoPoint& w = s.route(k);
-    const std::string wp = absl::StrCat("route[", k, "].");
-    st = CheckRange(where, wp + "latitude_deg", w.latitude_deg(), -90.0, 90.0, " degrees");
-    if (st.ok()) {
-      st = CheckRange(where, wp + "longitude_deg", w.longitude_deg(), -180.0, 180.0, " degrees");
-    }
-    if (st.ok()) {
-      st = CheckRange(where, wp + "altitude_m", w.altitude_m(), limits.min_altitude_m,
-                      limits.max_altitude_m, " m");
-    }
-    if (!st.ok()) return st;
+    st = io::CheckWaypoint(s.route(k), absl::StrCat("route[", k, "]."), route_limits);
+    if (!st.ok()) return absl::InvalidArgumentError(absl::StrCat(where, st.message()));
   }
   if (s.has_measured_at()) {
     if (!IsValidTimestamp(s.measured_at())) {

@@ -10,12 +10,16 @@
 #include <vector>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/string_view.h"
 #include "core/angles.h"
 #include "core/geodesy.h"
+#include "core/route.h"
+#include "io/route_check.h"
+#include "io/uav_mapping.h"
 #include "simclient/atmosphere.h"
 
 namespace uavcr::sim {
@@ -62,16 +66,69 @@ std::optional<double> ParseSpeedTasMps(absl::string_view s, double alt_m) {
   return CasToTas(*kts * kKnotMps, alt_m);
 }
 
+// BlueSky's argument split (stack/argparser.py): an argument ends at whitespace or a comma,
+// and the whitespace around a comma belongs to it. So empty fields keep their position:
+// "41.4,2.16,,25" is lat, lon, (no alt), spd; a trailing comma adds no argument.
 std::vector<std::string> Tokens(absl::string_view text) {
+  auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
   std::vector<std::string> out;
-  for (absl::string_view t : absl::StrSplit(text, absl::ByAnyChar(", \t"), absl::SkipEmpty())) {
-    out.emplace_back(t);
+  size_t i = 0;
+  const size_t n = text.size();
+  while (i < n && space(text[i])) ++i;
+  while (i < n) {
+    size_t j = i;
+    while (j < n && !space(text[j]) && text[j] != ',') ++j;
+    out.emplace_back(text.substr(i, j - i));
+    while (j < n && space(text[j])) ++j;
+    if (j < n && text[j] == ',') ++j;
+    while (j < n && space(text[j])) ++j;
+    i = j;
   }
   return out;
 }
 
+// BlueSky upper-cases every command line, so aircraft ids match whatever their case.
+std::string IdKey(absl::string_view id) { return absl::AsciiStrToUpper(id); }
+
+// What an id may not hold to survive a line (BlueSky's separators, its quotes, our comment
+// mark), or "" when it is fine.
+std::string IdProblem(absl::string_view id) {
+  if (id.empty()) return "is empty";
+  for (const char c : id) {
+    if (absl::ascii_isspace(static_cast<unsigned char>(c))) {
+      return "contains whitespace, which BlueSky reads as an argument separator";
+    }
+    if (c == ',') return "contains a comma, which BlueSky reads as an argument separator";
+    if (c == '#') return "contains '#', which starts a comment in a .scn line";
+    if (c == '"' || c == '\'') return "contains a quote, which BlueSky reads as quoting";
+  }
+  return "";
+}
+
+// A value as import reads it back after export printed it with `format`.
+double Printed(const absl::FormatSpec<double>& format, double v) {
+  return std::strtod(absl::StrFormat(format, v).c_str(), nullptr);
+}
+
+// The intended track (true degrees) import gives a UAV without a `# uavcr intended_track`
+// line: with a route, the track of the leg from its position to route[0] (core/route.h's
+// RouteTrack, in the frame); else the heading.
+double DerivedIntendedTrueDeg(const LocalFrame& frame, const GeoPoint& geo, double true_hdg_deg,
+                              const std::optional<GeoPoint>& first_waypoint) {
+  if (!first_waypoint) return true_hdg_deg;
+  const LocalPoint p = frame.ToLocal(geo);
+  const LocalPoint w = frame.ToLocal(*first_waypoint);
+  UavState u;
+  u.east_m = p.east_m;
+  u.north_m = p.north_m;
+  u.intended_track_deg = WrapDeg360(frame.TrackToLocal(geo, true_hdg_deg));
+  u.route.push_back(Waypoint{w.east_m, w.north_m, w.alt_m});
+  return WrapDeg360(frame.TrackToTrue(geo, RouteTrack(u)));
+}
+
 struct PendingUav {
   std::string id;
+  int line = 0;  // of its CRE
   GeoPoint geo;
   double true_track_deg = 0.0;
   double speed_mps = 0.0;
@@ -79,7 +136,9 @@ struct PendingUav {
   std::optional<double> intended_true_track_deg;
   bool cooperative = true;
   std::vector<GeoPoint> route;   // ADDWPT, in order
+  std::vector<int> route_lines;  // of each ADDWPT
   std::optional<GeoPoint> dest;  // DEST lat,lon: flown after the ADDWPT waypoints
+  int dest_line = 0;
 };
 
 }  // namespace
@@ -109,7 +168,27 @@ absl::StatusOr<double> ParseScnTime(std::string_view text_in) {
   return t;
 }
 
-std::string ScenarioToScn(const Scenario& scenario, const ScnExportOptions& options) {
+absl::StatusOr<std::string> ScenarioToScn(const Scenario& scenario,
+                                          const ScnExportOptions& options) {
+  const std::string where = absl::StrCat("scenario \"", absl::CHexEscape(scenario.name), "\"");
+  if (scenario.name.find_first_of("\r\n") != std::string::npos) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, ": the name holds a line break, which a .scn comment cannot carry"));
+  }
+  std::unordered_map<std::string, int> keys;
+  for (int i = 0; i < scenario.traffic.size(); ++i) {
+    const std::string& id = scenario.traffic.uavs[i].id;
+    const std::string uav = absl::StrCat(where, " uav[", i, "] \"", absl::CHexEscape(id), "\": ");
+    if (const std::string problem = IdProblem(id); !problem.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(uav, "id ", problem, ": BlueSky cannot name this aircraft"));
+    }
+    if (auto [it, fresh] = keys.emplace(IdKey(id), i); !fresh) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(uav, "id differs only in case from uav[", it->second,
+                       "]'s, and BlueSky upper-cases ids, so both would be one aircraft"));
+    }
+  }
   const LocalFrame frame(scenario.traffic.origin);
   const std::string t0 = ScnTime(0.0);
   std::string out;
@@ -154,8 +233,21 @@ std::string ScenarioToScn(const Scenario& scenario, const ScnExportOptions& opti
                       absl::StrFormat(">ADDWPT %s,%.8f,%.8f,%.4f\n", uav.id, wg.lat_deg,
                                       WrapDeg180(wg.lon_deg), wg.alt_m / kFootM));
     }
+    // The comment whenever import would derive another intended track from the printed
+    // line (with a route, the track from the printed position to the printed route[0]).
     const double intended = WrapDeg360(frame.TrackToTrue(geo, uav.intended_track_deg));
-    if (std::abs(AngleDiffDeg(intended, hdg)) > 1e-9) {
+    double derived = hdg;
+    if (!uav.route.empty()) {
+      const GeoPoint w0 =
+          frame.ToGeo(LocalPoint{uav.route[0].east_m, uav.route[0].north_m, uav.route[0].alt_m});
+      auto printed = [](const GeoPoint& g) {
+        return GeoPoint{Printed("%.8f", g.lat_deg), Printed("%.8f", WrapDeg180(g.lon_deg)),
+                        Printed("%.4f", g.alt_m / kFootM) * kFootM};
+      };
+      derived = DerivedIntendedTrueDeg(frame, printed(geo), WrapDeg360(Printed("%.6f", hdg)),
+                                       printed(w0));
+    }
+    if (std::abs(AngleDiffDeg(intended, derived)) > 1e-9) {
       absl::StrAppend(&out, absl::StrFormat("# uavcr intended_track %s,%.17g\n", uav.id, intended));
     }
   }
@@ -270,6 +362,8 @@ absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_
       }
       PendingUav u;
       u.id = tok[1];
+      u.line = line_no;
+      if (u.id.empty()) return absl::InvalidArgumentError(absl::StrCat(where, "CRE: id is empty"));
       auto lat = ToDouble(tok[3]);
       auto lon = ToDouble(tok[4]);
       auto hdg = ToDouble(tok[5]);
@@ -298,13 +392,14 @@ absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_
       }
       u.true_track_deg = WrapDeg360(*hdg);
       u.speed_mps = *spd;
-      if (!index.emplace(u.id, static_cast<int>(uavs.size())).second) {
+      if (auto [it, fresh] = index.emplace(IdKey(u.id), static_cast<int>(uavs.size())); !fresh) {
         return absl::InvalidArgumentError(
-            absl::StrCat(where, "CRE ", u.id, ": id already created"));
+            absl::StrCat(where, "CRE ", u.id, ": id already created (", uavs[it->second].id,
+                         ", line ", uavs[it->second].line, ")"));
       }
       uavs.push_back(std::move(u));
     } else if (cmd == "ALT" && at_start && tok.size() >= 4) {
-      auto it = index.find(tok[1]);
+      auto it = index.find(IdKey(tok[1]));
       if (it == index.end()) {
         return absl::InvalidArgumentError(
             absl::StrCat(where, "ALT ", tok[1], ": no CRE before it"));
@@ -321,7 +416,7 @@ absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_
                ToDouble(tok[2]) && ToDouble(tok[3])) {
       // A position (lat,lon[,alt]); named waypoints and airports need BlueSky's navdata and
       // fall through to `ignored`.
-      auto it = index.find(tok[1]);
+      auto it = index.find(IdKey(tok[1]));
       if (it == index.end()) {
         return absl::InvalidArgumentError(
             absl::StrCat(where, cmd, " ", tok[1], ": no CRE before it"));
@@ -334,8 +429,9 @@ absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_
                                                        tok[2], ",", tok[3],
                                                        " is not lat,lon in degrees"));
       }
+      // An empty alt field ("lat,lon,,spd") keeps the UAV's altitude, as in BlueSky.
       double alt_m = u.geo.alt_m;
-      if (cmd == "ADDWPT" && tok.size() >= 5) {
+      if (cmd == "ADDWPT" && tok.size() >= 5 && !tok[4].empty()) {
         auto alt_ft = ParseAltFt(tok[4]);
         if (!alt_ft) {
           return absl::InvalidArgumentError(absl::StrCat(where, "ADDWPT ", tok[1], ": alt \"",
@@ -343,14 +439,22 @@ absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_
         }
         alt_m = *alt_ft * kFootM;
       }
+      const GeoPoint w{lat, lon, alt_m};
+      if (absl::Status st = io::CheckWaypoint(io::GeoToProto(w), ""); !st.ok()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, cmd, " ", tok[1], ": ", st.message()));
+      }
       if (cmd == "ADDWPT") {
-        u.route.push_back(GeoPoint{lat, lon, alt_m});
+        u.route.push_back(w);
+        u.route_lines.push_back(line_no);
       } else {
-        u.dest = GeoPoint{lat, lon, alt_m};
+        u.dest = w;
+        u.dest_line = line_no;
       }
     } else if (cmd == "RESOOFF" && at_start) {
       for (size_t i = 1; i < tok.size(); ++i) {
-        auto it = index.find(tok[i]);
+        if (tok[i].empty()) continue;
+        auto it = index.find(IdKey(tok[i]));
         if (it == index.end()) {
           return absl::InvalidArgumentError(
               absl::StrCat(where, "RESOOFF ", tok[i], ": no CRE before it"));
@@ -365,7 +469,7 @@ absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_
 
   if (uavs.empty()) return absl::InvalidArgumentError(absl::StrCat(source, ": no CRE command"));
   for (const auto& [id, deg] : intended_tracks) {
-    auto it = index.find(id);
+    auto it = index.find(IdKey(id));
     if (it == index.end()) {
       return absl::InvalidArgumentError(
           absl::StrCat(source, ": intended_track for unknown uav \"", id, "\""));
@@ -381,6 +485,29 @@ absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_
     }
     const double n = static_cast<double>(uavs.size());
     origin = GeoPoint{lat / n, WrapDeg180(uavs[0].geo.lon_deg + dlon / n), 0.0};
+  }
+
+  // The service's bounds of a route (io/route_check.h): beyond them the local projection
+  // loses precision, and past 90 deg from the origin it folds a waypoint onto another place.
+  const io::RouteLimits limits;
+  for (const PendingUav& u : uavs) {
+    const int n = static_cast<int>(u.route.size()) + (u.dest ? 1 : 0);
+    if (n > limits.max_waypoints) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(source, ":", u.line, ": CRE ", u.id, ": route has ", n,
+                       " waypoints, more than the limit of ", limits.max_waypoints));
+    }
+    for (int k = 0; k < n; ++k) {
+      const bool dest = k == static_cast<int>(u.route.size());
+      const GeoPoint& w = dest ? *u.dest : u.route[k];
+      const absl::Status st = io::CheckNearOrigin(
+          w, *origin, absl::StrCat("route[", k, "] (", w.lat_deg, ", ", w.lon_deg, ")"), limits);
+      if (!st.ok()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(source, ":", dest ? u.dest_line : u.route_lines[k], ": ",
+                         dest ? "DEST " : "ADDWPT ", u.id, ": ", st.message()));
+      }
+    }
   }
 
   Scenario& s = result.scenario;
@@ -408,11 +535,15 @@ absl::StatusOr<ScnImport> ScenarioFromScn(std::string_view text_in, std::string_
       const LocalPoint w = frame.ToLocal(*u.dest);
       st.route.push_back(Waypoint{w.east_m, w.north_m, w.alt_m});
     }
+    // With a route and no `# uavcr intended_track`, the intended track is the current leg's
+    // (core/route.h), from the UAV's position to its first waypoint; export writes the
+    // comment whenever this would differ from the UAV's own.
+    if (!u.intended_true_track_deg && !st.route.empty()) st.intended_track_deg = RouteTrack(st);
     s.traffic.uavs.push_back(std::move(st));
   }
   for (const PendingConflict& c : conflicts) {
-    auto t = index.find(c.target);
-    auto r = index.find(c.intruder);
+    auto t = index.find(IdKey(c.target));
+    auto r = index.find(IdKey(c.intruder));
     if (t == index.end() || r == index.end()) {
       return absl::InvalidArgumentError(
           absl::StrCat(source, ":", c.line, ": intended conflict names an unknown uav"));

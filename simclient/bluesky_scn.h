@@ -20,14 +20,24 @@
 // (M.xx / 0.xx) are read with ISA's speed of sound. ALT's vs is in ft/min; its target is
 // where the UAV would be after `episode_length_s`.
 // What BlueSky has no command for rides in `# uavcr ...` comment lines that BlueSky skips:
-// name and seed, the frame origin, an intended track differing from the heading, and the
-// intended conflicts. Import reads them back when present; without an origin line the
-// origin is the mean of the UAVs' positions at altitude 0.
+// name and seed, the frame origin, an intended track differing from the one import derives
+// (the heading; with a route, the track to the first waypoint), and the intended conflicts.
+// Import reads them back when present; without an origin line the origin is the mean of the
+// UAVs' positions at altitude 0. Export refuses (naming scenario and UAV) an id that is
+// empty, holds whitespace, a comma, '#' or a quote, or differs from another only in case:
+// BlueSky could not name that aircraft.
 //
 // Import accepts only commands at time 0 (a Scenario is a set of initial states); CRE,
 // ALT (its vs), RESOOFF, ADDWPT id,lat,lon[,alt] (the route, in order) and DEST id,lat,lon
 // (a last waypoint after the ADDWPT ones) are applied; ADDWPT and DEST naming a waypoint or
 // an airport (BlueSky's navigation data) and other commands are reported in `ignored`.
+// Arguments split as BlueSky splits them (at whitespace or a comma; an empty field keeps its
+// place: `ADDWPT id,lat,lon,,spd` has no altitude, so the UAV's); ids match whatever their
+// case (BlueSky upper-cases lines) and keep the spelling of their CRE. Without an
+// `intended_track` comment a UAV with a route gets the track from its position to its first
+// waypoint (core/route.h's RouteTrack), else its heading. Waypoints are held to the
+// service's bounds of a route (io/route_check.h: altitude in [-500, 20000] m, within 100 km
+// of the origin, at most 1,000), refused with the line and aircraft otherwise.
 #ifndef UAVCR_SIMCLIENT_BLUESKY_SCN_H_
 #define UAVCR_SIMCLIENT_BLUESKY_SCN_H_
 
@@ -50,7 +60,8 @@ struct ScnExportOptions {
   double episode_length_s = kEpisodeLengthS;
 };
 
-std::string ScenarioToScn(const Scenario& scenario, const ScnExportOptions& options = {});
+absl::StatusOr<std::string> ScenarioToScn(const Scenario& scenario,
+                                          const ScnExportOptions& options = {});
 
 struct ScnImport {
   Scenario scenario;

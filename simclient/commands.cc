@@ -504,6 +504,11 @@ absl::StatusOr<FlyRun> FlyUnmitigated(const FlySet& set, const EpisodeLoopOption
       local);
 }
 
+// A figure that has no value (NaN: no advised UAV, none back) as "n/a", as the JSON's null.
+std::string OrNa(const absl::FormatSpec<double>& format, double value) {
+  return std::isnan(value) ? std::string("n/a") : absl::StrFormat(format, value);
+}
+
 void PrintFly(const FlyRun& run, const FlyRun* baseline, const RemoteDecider& remote,
               const FlySet& set, bool city, std::ostream& out) {
   std::vector<const FlyRun*> rows{&run};
@@ -512,9 +517,10 @@ void PrintFly(const FlyRun& run, const FlyRun* baseline, const RemoteDecider& re
   for (const FlyRun* r : rows) {
     const Summary& s = r->summary;
     out << absl::StrFormat(
-        "%-30s advised UAVs %d  back on route %.4f  time to route %.2f s  extra path %.4f  "
+        "%-30s advised UAVs %d  back on route %s  time to route %s  extra path %s  "
         "final |dev| %.2f deg  resumes %d\n",
-        r->label, s.advised_uavs, s.back_on_route_rate, s.time_to_route_s, s.extra_path_fraction,
+        r->label, s.advised_uavs, OrNa("%.4f", s.back_on_route_rate),
+        OrNa("%.2f s", s.time_to_route_s), OrNa("%.4f", s.extra_path_fraction),
         s.final_abs_deviation_deg, s.resumes);
   }
   if (city) {
@@ -805,8 +811,12 @@ int RunScnExport(const ScnExportCommandOptions& o, std::ostream& out, std::ostre
   if (!scenarios.ok()) return Fail(err, scenarios.status());
   std::vector<std::pair<std::string, std::string>> files;
   for (size_t i = 0; i < scenarios->size(); ++i) {
-    files.emplace_back(absl::StrFormat("scenario_%04d.scn", i),
-                       ScenarioToScn((*scenarios)[i], o.scn));
+    auto scn = ScenarioToScn((*scenarios)[i], o.scn);
+    if (!scn.ok()) {
+      return Fail(err, absl::Status(scn.status().code(),
+                                    absl::StrCat(o.scenarios_path, ": ", scn.status().message())));
+    }
+    files.emplace_back(absl::StrFormat("scenario_%04d.scn", i), *std::move(scn));
   }
   if (auto s = io::WriteTextFiles(o.out_dir, files); !s.ok()) return Fail(err, s);
   out << "wrote " << scenarios->size() << " .scn files to " << o.out_dir << "\n";
@@ -897,10 +907,12 @@ constexpr char kSimUsage[] =
     "  uavcr-sim load --target HOST:PORT --method advisories|stream|detect|health --uavs N\n"
     "                 [--concurrency C] [--connections K] [--rps R] [--duration 10s]\n"
     "                 [--warmup 1s] [--deadline 5s] [--json FILE] [--compare-health]\n"
+    "                 [--city] [--shield on|off] [--compare-shield]\n"
     "                 [--swap-every 2s --admin HOST:PORT [--admin-token-file F]] [--tls-ca F ...]\n"
     "  uavcr-sim fly --target HOST:PORT --agents K --episodes E --seed S [--json FILE]\n"
     "                [--policy P] [--non-cooperative K] [--svg DIR] [--scenarios FILE]\n"
-    "                [--city --uavs N --duration 120s]\n"
+    "                [--resume on|off] [--episode-length 60s]\n"
+    "                [--city [--city-routes] --uavs N --duration 120s]\n"
     "  uavcr-sim scenarios --agents K --count E --seed S --out FILE\n"
     "  uavcr-sim scn export --scenarios FILE --out DIR | scn import FILE.scn [--out FILE]\n"
     "  uavcr-sim health --target HOST:PORT [--wait 30s]   exit 0 once the service is SERVING\n"

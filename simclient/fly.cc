@@ -70,6 +70,10 @@ Decision RemoteDecider::Decide(const ConflictGraph& graph, const Traffic& traffi
       response->conflicts_size() != static_cast<int>(graph.edges().size())) {
     ++graph_mismatches_;
   }
+  const auto& set_names = response->source().action_names();
+  if (set_names.size() > static_cast<int>(action_names_.size()) && set_names.size() <= kMaxActions) {
+    action_names_.assign(set_names.begin(), set_names.end());
+  }
   for (const v1::Advisory& a : response->advisories()) {
     const int index = a.action_index();
     if (a.action_name().empty() || index < 0 || index >= kMaxActions) continue;

@@ -73,7 +73,11 @@ int RunInfo(const ModelToolOptions& o, std::ostream& out, std::ostream& err) {
     err << model.status().ToString() << "\n";
     return cli::kExitFailed;
   }
-  const auto json = ModelInfoToJson(model->info);
+  // The action set it is read as: a model.json without action_specs (versions 1-4) shows
+  // the paper's three it stands for, not an empty list.
+  uavcr::v1::ModelInfo info = model->info;
+  if (info.action_specs().empty()) SetActionSet(model->actions, &info);
+  const auto json = ModelInfoToJson(info);
   if (!json.ok()) {
     err << json.status().ToString() << "\n";
     return cli::kExitFailed;
@@ -93,7 +97,9 @@ int ModelMain(int argc, const char* const* argv, std::ostream& out, std::ostream
       "refused.",
       "VERSION_DIR...", true));
   static const auto* info = new cli::FlagTable<ModelToolOptions>(
-      PathsTable("info", "uavcr-model info: model.json of a version (after validation) as JSON.",
+      PathsTable("info",
+                 "uavcr-model info: model.json of a version (after validation) as JSON, its "
+                 "action_specs as read (the paper's three where model.json has none).",
                  "VERSION_DIR", false));
   auto command = [](const cli::FlagTable<ModelToolOptions>* table, auto run) -> cli::CommandFn {
     return [table, run](int c, const char* const* v, std::ostream& out, std::ostream& err) {

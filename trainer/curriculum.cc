@@ -5,6 +5,7 @@
 #include <fstream>
 #include <set>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
@@ -131,7 +132,15 @@ absl::StatusOr<Stage> ParseFields(const std::vector<std::string>& fields,
 absl::StatusOr<std::vector<Stage>> ParseCurriculum(const std::string& text) {
   std::vector<Stage> stages;
   int index = 0;
-  for (absl::string_view part : absl::StrSplit(text, ',', absl::SkipWhitespace())) {
+  if (absl::StripAsciiWhitespace(text).empty()) {
+    return absl::InvalidArgumentError(absl::StrCat("curriculum \"", text, "\" has no stage"));
+  }
+  for (absl::string_view part : absl::StrSplit(text, ',')) {
+    if (absl::StripAsciiWhitespace(part).empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("curriculum stage ", index, " of \"", text,
+                       "\" is empty (a comma at an end, or two in a row)"));
+    }
     std::vector<std::string> fields = absl::StrSplit(absl::StripAsciiWhitespace(part), ':');
     auto stage = ParseFields(fields, absl::StrCat("curriculum stage ", index, " \"", part, "\""));
     if (!stage.ok()) return stage.status();
@@ -166,9 +175,41 @@ absl::StatusOr<std::vector<Stage>> ReadCurriculumFile(const std::string& path) {
   return stages;
 }
 
+namespace {
+
+// Whether `arg` names a file rather than a stage list: a '/', a file extension at its end
+// (".txt"; not a number's ".5"), or no ':' at all (every stage has one).
+bool LooksLikePath(absl::string_view arg) {
+  arg = absl::StripAsciiWhitespace(arg);
+  if (arg.empty()) return false;
+  if (arg.find('/') != absl::string_view::npos || arg.find(':') == absl::string_view::npos) {
+    return true;
+  }
+  const size_t dot = arg.rfind('.');
+  if (dot == absl::string_view::npos || dot + 1 >= arg.size() ||
+      !absl::ascii_isalpha(static_cast<unsigned char>(arg[dot + 1]))) {
+    return false;
+  }
+  for (char c : arg.substr(dot + 1)) {
+    if (!absl::ascii_isalnum(static_cast<unsigned char>(c))) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 absl::StatusOr<std::vector<Stage>> CurriculumFromArg(const std::string& arg) {
   std::error_code ec;
   if (std::filesystem::is_regular_file(arg, ec)) return ReadCurriculumFile(arg);
+  if (LooksLikePath(arg)) {
+    if (std::filesystem::exists(arg, ec)) {
+      return absl::InvalidArgumentError(absl::StrCat(arg, ": not a regular file"));
+    }
+    // A bare word may have been meant as a stage: say what one looks like.
+    const bool bare = arg.find('/') == std::string::npos && arg.find('.') == std::string::npos;
+    return absl::NotFoundError(absl::StrCat(
+        arg, ": no such file", bare ? " (nor a stage list: AGENTS:EPISODES[:FIELD]...)" : ""));
+  }
   return ParseCurriculum(arg);
 }
 

@@ -20,6 +20,7 @@
 //     density=D  UAVs per square kilometre of those patches; 0 < D <= 8 (default 4); only
 //                with city=P > 0
 //   e.g. "3:10000,4:10000" (the paper's), "4:8000:1", "2-10:5000:nc-share=0.3:city=0.5".
+//   An empty stage (a comma at an end, or two in a row) is refused, naming its position.
 // File form: one stage a line, its fields separated by ':' or blanks
 // ("2-10 5000 nc-share=0.3 city=0.5"); '#' starts a comment.
 // CurriculumToString gives the text form back, so that parsing it gives the same stages;
@@ -56,7 +57,9 @@ inline constexpr char kPaperCurriculum[] = "3:10000,4:10000";
 
 absl::StatusOr<std::vector<Stage>> ParseCurriculum(const std::string& text);
 absl::StatusOr<std::vector<Stage>> ReadCurriculumFile(const std::string& path);
-// A file path when such a file exists, else the text form.
+// A file path when such a file exists, else the text form. A value that looks like a path (a
+// '/', a file extension such as ".txt" at its end, or no ':') and names no file is refused as
+// "<arg>: no such file", not read as a stage list.
 absl::StatusOr<std::vector<Stage>> CurriculumFromArg(const std::string& arg);
 std::string StageToString(const Stage& stage);
 std::string CurriculumToString(const std::vector<Stage>& stages);

@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -27,16 +28,46 @@ namespace {
 
 using E = EvalCommandOptions;
 
+// Flags given (on the command line or by their variable) that the set of --stage or
+// --scenarios does not use are usage errors rather than dropped: the first one's refusal
+// with the reason, or "" when there is none.
+std::string Inapplicable(const cli::ParseContext& context, const E& o) {
+  if (!o.stage.empty()) {
+    const std::pair<const char*, const char*> unused[] = {
+        {"episodes", "the stage's EPISODES is the set's size"},
+        {"agents", "the stage's AGENTS (N or LO-HI) gives each episode's UAVs"},
+        {"non-cooperative",
+         "the stage's fields (K, nc=K or nc-share=P) give its non-cooperative UAVs"}};
+    for (const auto& [flag, why] : unused) {
+      if (context.given.count(flag) > 0) {
+        return absl::StrCat("--", flag, " does not apply with --stage ", o.stage, ": ", why);
+      }
+    }
+  }
+  if (!o.scenarios_path.empty()) {
+    const std::pair<const char*, const char*> unused[] = {
+        {"agents", "each scenario of the file has its own UAVs"},
+        {"non-cooperative", "each scenario of the file has its own UAVs"},
+        {"seed", "the file's scenarios are not drawn from a seed domain"},
+        {"domain", "the file's scenarios are not drawn from a seed domain"}};
+    for (const auto& [flag, why] : unused) {
+      if (context.given.count(flag) > 0) {
+        return absl::StrCat("--", flag, " does not apply with --scenarios: ", why);
+      }
+    }
+  }
+  return "";
+}
+
 // The rest of the checks are the evaluation set's (io/eval_set.h), made in RunEvalCommand.
 absl::Status CheckEval(const cli::ParseContext& context, E& o) {
   if (o.model_dir.empty()) return absl::InvalidArgumentError("--model DIR is required");
   if (!o.scenarios_path.empty() && !o.stage.empty()) {
     return absl::InvalidArgumentError("--scenarios and --stage: give one of them");
   }
-  if (!o.scenarios_path.empty()) {
-    o.ignored = context.GivenAmong({"agents", "non-cooperative", "seed", "domain"});
+  if (const std::string why = Inapplicable(context, o); !why.empty()) {
+    return absl::InvalidArgumentError(why);
   }
-  if (!o.stage.empty()) o.ignored = context.GivenAmong({"agents", "non-cooperative", "episodes"});
   return absl::OkStatus();
 }
 
@@ -46,15 +77,22 @@ cli::FlagTable<E> MakeEvalFlags() {
                       "mvp_continuous and none on the same held-out scenarios.");
   t.String("model", "DIR", "model version directory (<root>/<name>/<version>); required",
            &E::model_dir)
-      .Int("agents", "K", "UAVs per scenario", &E::agents)
-      .Int("episodes", "E", "held-out scenarios (with --scenarios: at most this many)",
+      .Int("agents", "K", "UAVs per scenario (not with --stage or --scenarios)", &E::agents)
+      .Int("episodes", "E",
+           "held-out scenarios (with --scenarios: at most this many; not with --stage, whose "
+           "EPISODES is the set's size)",
            &E::episodes, {.lo = 1})
-      .Int("seed", "S", "evaluation seed (evaluation seed domain: never a training seed)", &E::seed)
+      .Int("seed", "S",
+           "evaluation seed (evaluation seed domain: never a training seed; not with "
+           "--scenarios)",
+           &E::seed)
       .Enum("domain",
             "seed domain of the generated scenarios: evaluate (the figures to report) or "
-            "validate (for choosing hyper-parameters and versions)",
+            "validate (for choosing hyper-parameters and versions); not with --scenarios",
             &E::domain, {SeedDomain::kEval, SeedDomain::kValidate}, SeedDomainName)
-      .Int("non-cooperative", "K", "UAVs of each scenario that take no advice", &E::non_cooperative)
+      .Int("non-cooperative", "K",
+           "UAVs of each scenario that take no advice (not with --stage or --scenarios)",
+           &E::non_cooperative)
       .Double("lookahead", "SECONDS", "look-ahead of the conflict graph, seconds", &E::lookahead_s)
       .DefaultMeans("(the model's)")
       .Double("baseline-lookahead", "SECONDS",
@@ -252,10 +290,6 @@ int RunEvalCommand(const EvalCommandOptions& options, std::ostream& out, std::os
   // A generated set the rule refuses is a matter of the flags alone.
   if (!set.ok() && options.scenarios_path.empty() && absl::IsInvalidArgument(set.status())) {
     return EvalFlags().UsageError(set.status().message(), err);
-  }
-  for (const std::string& flag : options.ignored) {
-    err << "uavcr-train eval: --" << flag << " is ignored with "
-        << (options.stage.empty() ? "--scenarios" : "--stage") << "\n";
   }
   absl::Status status = set.ok() ? Evaluate(options, *set, out) : set.status();
   if (!status.ok()) {

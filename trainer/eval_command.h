@@ -8,7 +8,9 @@
 // report/summary.h; --json writes its JSON (keys agents, episodes, seed, non_cooperative,
 // scenarios, domain (generated sets),
 // policies.{dgn,mvp,mvp_continuous,none}.{solved_rate, los_per_episode,
-// los_steps_per_episode, nmac_episodes, mean_abs_deviation_deg, ...}).
+// los_steps_per_episode, nmac_episodes, mean_abs_deviation_deg, ...}). A flag given that the
+// set does not use (--episodes, --agents, --non-cooperative with --stage; --agents,
+// --non-cooperative, --seed, --domain with --scenarios) is a usage error saying why.
 #ifndef UAVCR_TRAINER_EVAL_COMMAND_H_
 #define UAVCR_TRAINER_EVAL_COMMAND_H_
 
@@ -42,7 +44,6 @@ struct EvalCommandOptions {
   bool resume = true;
   // Simulated time per episode: the paper's 60 s, or longer to see advised UAVs come back.
   double episode_length_s = kEpisodeLengthS;
-  std::vector<std::string> ignored;  // flags given that --scenarios or --stage leaves unused
 };
 
 const cli::FlagTable<EvalCommandOptions>& EvalFlags();

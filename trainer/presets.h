@@ -1,5 +1,7 @@
-// `uavcr-train train --preset NAME`: a named recipe, as the flags it stands for. Flags given
-// on the command line win over the preset's; the models record the flags' values as usual.
+// `uavcr-train train --preset NAME`: a named recipe, as the flags it stands for. A preset is
+// a set of defaults: flags given on the command line or by their environment variable win
+// over the preset's (flag > variable > preset > default); the models record the flags'
+// values as usual.
 //
 // paper: the paper as it was (SPEC §4-§9, paper §3.3 and §4): the 8 s look-ahead, the
 // [lat, lon, hdg, spd] features, its three actions, the 3 -> 4 UAV curriculum of 10,000

@@ -76,20 +76,25 @@ absl::Status FinishRanks(const cli::ParseContext& context, O& o) {
 const cli::FlagTable<O>& Table();
 
 // --preset: the command parsed again with the preset's flags first, so that the user's own
-// flags (later on the line) win and the provenance records the values used.
+// flags (later on the line) win and the provenance records the values used. A preset is a
+// set of defaults: its flags that the user set by their variable are left out, so that the
+// order is flag > variable > preset > default.
 absl::Status ApplyPreset(const cli::ParseContext& context, O& o) {
   auto flags = PresetFlags(o.preset);
   if (!flags.ok())
     return absl::InvalidArgumentError(absl::StrCat("--preset: ", flags.status().message()));
   const std::string preset = o.preset;
   std::vector<std::string> args{context.argv.empty() ? "train" : context.argv[0]};
-  args.insert(args.end(), flags->begin(), flags->end());
+  for (const std::string& flag : *flags) {  // "--name=value"
+    const std::string name = flag.substr(2, flag.find('=') - 2);
+    if (context.given.count(name) == 0) args.push_back(flag);
+  }
   args.insert(args.end(), context.argv.begin() + (context.argv.empty() ? 0 : 1),
               context.argv.end());
   args.push_back("--preset=");  // the last one wins: no second expansion
   std::vector<const char*> argv;
   for (const std::string& a : args) argv.push_back(a.c_str());
-  auto parsed = Table().Parse(static_cast<int>(argv.size()), argv.data(), 1);
+  auto parsed = Table().Parse(static_cast<int>(argv.size()), argv.data(), 1, context.env);
   if (!parsed.ok()) return parsed.status();
   o = std::move(parsed->options);
   o.preset = preset;
@@ -291,7 +296,10 @@ cli::FlagTable<O> MakeTable() {
           },
           [](const O& o) { return RankCollectivesName(o.ranks.collectives); })
       .String("preset", "NAME",
-              "a recipe's flags (paper: the paper as it was); flags given win over it", &O::preset)
+              "a recipe, as defaults of its flags (paper: the paper as it was); a flag given "
+              "on the command line or by its variable wins over the preset, the preset over "
+              "the default",
+              &O::preset)
       .DefaultMeans("(none)")
       .Provenance()
       .Custom(

@@ -141,6 +141,31 @@ TEST(FlagTable, AValueMayStartWithADashAndTheLastOneWins) {
   EXPECT_EQ(o->count, 3);
 }
 
+// Regression (acceptance): `--resume --agents 3` said `unexpected argument "3"`: the flag
+// after a flag that lacks its value was taken for the value.
+TEST(FlagTable, AFlagInPlaceOfAValueIsAMissingValue) {
+  EXPECT_EQ(ErrorOf({"--target", "--count", "3"}), "--target needs a value");
+  EXPECT_EQ(ErrorOf({"--count", "--city"}), "--count needs a value");
+  EXPECT_EQ(ErrorOf({"--wait", "--"}), "--wait needs a value");
+  EXPECT_EQ(ErrorOf({"--target", "--help=x"}), "--target needs a value");
+  // A single dash is still a value: negative numbers, in both forms.
+  auto o = Parse({"--seed", "5", "--target", "-5", "--ratio", "-0", "--count", "3"});
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->target, "-5");
+  EXPECT_EQ(o->count, 3);
+  EXPECT_EQ(ErrorOf({"--count", "-5"}), "--count: \"-5\" is outside [1, 100]");
+  EXPECT_EQ(ErrorOf({"--count=-5"}), "--count: \"-5\" is outside [1, 100]");
+  // A value that starts with "--" takes the = form.
+  o = Parse({"--target=--count", "--count", "3"});
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->target, "--count");
+  EXPECT_EQ(o->count, 3);
+  // With positionals too (the flag is not taken for a positional either).
+  auto p = Parse({"--target", "--count", "3", "a"}, {}, /*positionals=*/true);
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.status().message(), "--target needs a value");
+}
+
 TEST(FlagTable, BadValuesNameTheFlagAndTheValue) {
   EXPECT_EQ(ErrorOf({"--count=many"}), "--count: \"many\" is not an integer");
   EXPECT_EQ(ErrorOf({"--count", "0"}), "--count: \"0\" is outside [1, 100]");

@@ -11,6 +11,7 @@
 #include "core/conflict_graph.h"
 #include "core/episode.h"
 #include "core/mvp.h"
+#include "core/policy_registry.h"
 #include "core/scenario.h"
 
 namespace uavcr {
@@ -105,6 +106,31 @@ TEST(ResumeTest, UavOnItsRouteAndNonCooperativeUavsAreNotResumed) {
   t = PastEncounter();
   t.uavs[0].cooperative = false;
   EXPECT_EQ(CountResumes(Resumed(t)), 0);
+}
+
+// A UAV alone on a route of three legs is never advised, yet at each waypoint the decision
+// after the capture sees it still on the last leg's track, off its next one: the rule sends it
+// a resume toward the next waypoint, where it is turning anyway. The episode counts none of
+// these: none handed back a UAV holding an advised track.
+TEST(ResumeTest, AResumeSentAtAWaypointTurnIsNotCountedAsAHandBack) {
+  Traffic t;
+  UavState u = Uav("L", 0.0, 0.0, 90.0, 10.0, 90.0);
+  u.route = {Waypoint{200.0, 0.0, 100.0}, Waypoint{200.0, 200.0, 100.0},
+             Waypoint{100.0, 200.0, 100.0}};
+  t.uavs.push_back(u);
+  const std::shared_ptr<const Policy> none =
+      PolicyRegistry::Baselines().Make("none", SeparationParams{});
+  const ResumePolicy resumed(none);
+  int sent = 0;
+  const EpisodeResult with = RunEpisode(t, [&](const ConflictGraph& g, const Traffic& now) {
+    const Decision d = resumed.Decide(g, now);
+    sent += CountResumes(d);
+    return d;
+  });
+  EXPECT_GT(sent, 0);  // the turns were seen as off route: not vacuous
+  EXPECT_EQ(with.stats.resumes, 0);
+  EXPECT_EQ(with.stats.advised_uavs, 0);
+  EXPECT_TRUE(with.final_traffic.uavs[0].route.empty());  // the route was flown to its end
 }
 
 TEST(ResumeTest, AdvisedUavsGoBackToTheirRouteAndSolvedRateDoesNotDrop) {

@@ -240,6 +240,26 @@ TEST(ServerCommandLine, AMissingModelDirIsAWarningAtStart) {
   EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << *status;
 }
 
+// Without --model-dir no model can ever serve: said at warn level too, with the fallback.
+TEST(ServerCommandLine, NoModelDirIsAWarningAtStart) {
+  auto child = ChildProcess::Spawn(
+      {Binary(), "--listen=127.0.0.1:0", "--admin-listen=", "--metrics-listen="});
+  ASSERT_TRUE(child.ok()) << child.status();
+  std::string line;
+  ASSERT_TRUE((*child)->WaitForLine(
+      [](const std::string& l) {
+        return absl::StrContains(l, "event=model_root_not_configured");
+      },
+      kWait, &line))
+      << (*child)->Stderr();
+  EXPECT_EQ(Field(line, "level"), "warn") << line;
+  EXPECT_EQ(Field(line, "fallback"), "mvp") << line;
+  (*child)->Signal(SIGTERM);
+  const std::optional<int> status = (*child)->Wait(kWait);
+  ASSERT_TRUE(status.has_value());
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << *status;
+}
+
 TEST(ServerCommandLine, ABadFlagIsAUsageErrorNamingIt) {
   auto child = ChildProcess::Spawn({Binary(), "--max-uavs=lots"});
   ASSERT_TRUE(child.ok());

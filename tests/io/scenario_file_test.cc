@@ -3,8 +3,13 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
-#include "io/message_json.h"
+#include <cmath>
+#include <functional>
+
+#include "absl/strings/str_cat.h"
 #include "core/scenario.h"
+#include "io/message_json.h"
+#include "io/uav_mapping.h"
 #include "tests/support/temp_dir.h"
 
 namespace uavcr::io {
@@ -118,6 +123,84 @@ TEST(ScenarioFileTest, ErrorsNameTheScenarioUavAndField) {
   EXPECT_NE(typo.status().message().find("uavcr.v1.Scenario:"), std::string::npos) << typo.status();
   EXPECT_NE(typo.status().message().find("uavz"), std::string::npos) << typo.status();
   EXPECT_FALSE(ReadScenarioFile("/nonexistent/file.json").ok());
+}
+
+// Audit 12: routes of a scenario file were never validated (latitude 91, NaN, 1e7 m, a waypoint
+// 400 km away, 1,001 waypoints and an empty waypoint {} taken as 0,0 all loaded).
+struct BadRoute {
+  const char* name;
+  std::function<void(v1::UavState*)> spoil;
+  const char* message;
+};
+void PrintTo(const BadRoute& b, std::ostream* os) { *os << b.name; }
+
+class ScenarioFileRouteTest : public testing::TestWithParam<BadRoute> {};
+
+TEST_P(ScenarioFileRouteTest, IsRefusedNamingScenarioUavWaypointAndField) {
+  // Two scenarios, the bad route in the second one's uav[2], as the audit's file had it; and
+  // the same in the first one, whose errors carry the same prefix.
+  for (int bad : {1, 0}) {
+    v1::ScenarioSet set;
+    for (const Scenario& s : SomeScenarios()) *set.add_scenarios() = ScenarioToProto(s);
+    v1::Scenario* p = set.mutable_scenarios(bad);
+    p->set_name("bad");
+    v1::UavState* u = p->mutable_uavs(2);
+    ASSERT_EQ(u->route_size(), 1);
+    GetParam().spoil(u);
+    auto r = ScenariosFromJson(MessageToJson(set));
+    ASSERT_FALSE(r.ok()) << GetParam().name;
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(r.status().message().find(
+                  absl::StrCat("scenario \"bad\" uav[2] \"U2\": ", GetParam().message)),
+              std::string::npos)
+        << r.status();
+  }
+}
+
+v1::GeoPoint* AddWaypoint(v1::UavState* u, double lat, double lon, double alt) {
+  v1::GeoPoint* w = u->add_route();
+  w->set_latitude_deg(lat);
+  w->set_longitude_deg(lon);
+  w->set_altitude_m(alt);
+  return w;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Audit12, ScenarioFileRouteTest,
+    testing::Values(
+        BadRoute{"Lat91", [](v1::UavState* u) { AddWaypoint(u, 91.0, 2.2, 100.0); },
+                 "route[1].latitude_deg=91 is outside [-90, 90] degrees"},
+        BadRoute{"NanLon",
+                 [](v1::UavState* u) { u->mutable_route(0)->set_longitude_deg(std::nan("")); },
+                 "route[0].longitude_deg=nan is not finite"},
+        BadRoute{"Alt1e7", [](v1::UavState* u) { u->mutable_route(0)->set_altitude_m(1e7); },
+                 "route[0].altitude_m=1e+07 is outside [-500, 20000] m"},
+        // 3.6 deg of latitude north of the origin (41.4, 2.15): about 400 km.
+        BadRoute{"Far", [](v1::UavState* u) { AddWaypoint(u, 45.0, 2.15, 100.0); },
+                 "route[1] is 399.9 km from the frame origin (lat 41.4, lon 2.15), more "
+                 "than the limit of 100 km"},
+        BadRoute{"Empty", [](v1::UavState* u) { u->add_route(); },
+                 "route[1] is 4"},  // 0,0 is ~4,600 km from the origin
+        BadRoute{"Many",
+                 [](v1::UavState* u) {
+                   for (int k = 0; k < 1000; ++k) *u->add_route() = u->route(0);
+                 },
+                 "route has 1001 waypoints, more than the limit of 1000"}),
+    [](const testing::TestParamInfo<BadRoute>& info) { return std::string(info.param.name); });
+
+TEST(ScenarioFileTest, RoutesAtTheLimitsLoad) {
+  v1::Scenario p = ScenarioToProto(SomeScenarios()[0]);
+  v1::UavState* u = p.mutable_uavs(2);
+  while (u->route_size() < 1000) *u->add_route() = u->route(0);
+  u->mutable_route(1)->set_altitude_m(20000.0);
+  u->mutable_route(2)->set_altitude_m(-500.0);
+  // 99 km north of the origin.
+  const GeoPoint north = VincentyDirect(GeoFromProto(p.origin()), 0.0, 99e3);
+  u->mutable_route(3)->set_latitude_deg(north.lat_deg);
+  u->mutable_route(3)->set_longitude_deg(north.lon_deg);
+  auto r = ScenarioFromProto(p);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->traffic.uavs[2].route.size(), 1000u);
 }
 
 TEST(MessageJsonTest, UnknownFieldsAreRejectedUnlessAskedToIgnore) {

@@ -440,6 +440,32 @@ TEST_F(ModelStoreTest, ModelJsonWithoutActionSpecsReadsAsThePapersThreeActions) 
   EXPECT_EQ(*ActionSetFromInfo(*info), ActionSet::Paper());
 }
 
+// Regression (acceptance): a model.json of seven outputs with its action_specs removed was
+// refused as `actions=[...], expected [LEFT, NONE, RIGHT]` without saying why three.
+TEST_F(ModelStoreTest, WithoutActionSpecsTheRefusalSaysTheyReadAsThePapersThree) {
+  const ActionSet& seven = *ActionSet::Builtin("turns15_45_speed");
+  ASSERT_EQ(seven.size(), 7);
+  DgnConfig config = TinyConfig();
+  config.num_actions = seven.size();
+  uavcr::v1::ModelInfo info = TinyInfo();
+  *info.mutable_architecture() = ArchitectureFromDgnConfig(config);
+  SetActionSet(seven, &info);
+  auto dir = WriteModelVersion(root_, info, RandomDgnTensors(config, 5));
+  ASSERT_TRUE(dir.ok()) << dir.status();
+  const std::string why =
+      "(no action_specs: a model.json without them reads as the paper's three actions)";
+  EditInfo(*dir, [](uavcr::v1::ModelInfo* i) { i->clear_action_specs(); });
+  ExpectRefused(*dir, absl::StatusCode::kInvalidArgument, "model.json",
+                "], expected [LEFT, NONE, RIGHT] " + why);
+  // The names put right, the network's outputs are refused with the same reason.
+  EditInfo(*dir, [](uavcr::v1::ModelInfo* i) {
+    i->clear_actions();
+    for (const char* name : {"LEFT", "NONE", "RIGHT"}) i->add_actions(name);
+  });
+  ExpectRefused(*dir, absl::StatusCode::kInvalidArgument, "model.json",
+                "num_actions=7 but the action set has 3 actions " + why);
+}
+
 TEST_F(ModelStoreTest, ActionSpecsThatDoNotFitTheNetworkOrTheRulesAreRefused) {
   const fs::path dir = WriteGood();
   const std::string json = ReadAll(dir / "model.json");

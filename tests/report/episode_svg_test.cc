@@ -5,8 +5,10 @@
 #include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/angles.h"
+#include "core/episode.h"
 #include "core/mvp.h"
 #include "core/resume.h"
 #include "core/scenario.h"
@@ -101,11 +103,43 @@ TEST(EpisodeSvgTest, RenderEpisodeSvgsNamesAndTitlesOneFilePerEpisode) {
   EXPECT_EQ(report::RenderEpisodeSvgs(episodes, {"only"}, common).size(), 1u);
 }
 
-}  // namespace
-}  // namespace uavcr
+// Past its last waypoint the dashed route goes on along the last leg, as the UAV flies it:
+// a route east, then north, drawn further north at its end (not back along the first leg).
+TEST(EpisodeSvgTest, TheRouteGoesOnAlongItsLastLeg) {
+  Traffic t;
+  UavState u;
+  u.id = "L";
+  u.alt_m = 100.0;
+  u.track_deg = 90.0;
+  u.intended_track_deg = 90.0;
+  u.speed_mps = 10.0;
+  u.route = {Waypoint{200.0, 0.0, 100.0}, Waypoint{200.0, 200.0, 100.0}};
+  t.uavs.push_back(u);
+  const EpisodeResult r = RunEpisode(t, MvpPolicy(), SimOptions{}, /*keep_trace=*/true);
+  const std::string svg = report::RenderEpisodeSvg(r);
+  const size_t dashed = svg.find("stroke-dasharray");
+  ASSERT_NE(dashed, std::string::npos);
+  const size_t at = svg.find("points=\"", dashed);
+  ASSERT_NE(at, std::string::npos);
+  const std::string points = svg.substr(at + 8, svg.find('"', at + 8) - at - 8);
+  std::vector<std::array<double, 2>> xy;
+  for (size_t p = 0; p < points.size();) {
+    const size_t end = points.find(' ', p);
+    const std::string pair = points.substr(p, end - p);
+    if (!pair.empty()) {
+      const size_t comma = pair.find(',');
+      xy.push_back({std::stod(pair.substr(0, comma)), std::stod(pair.substr(comma + 1))});
+    }
+    if (end == std::string::npos) break;
+    p = end + 1;
+  }
+  ASSERT_EQ(xy.size(), 4u);  // start, two waypoints, the end 200 m past the last
+  // North is up (smaller y); the last piece keeps the x of the second leg and goes up.
+  EXPECT_NEAR(xy[3][0], xy[2][0], 0.15);
+  EXPECT_LT(xy[3][1], xy[2][1] - 1.0);
+  EXPECT_NEAR(xy[3][1] - xy[2][1], xy[2][1] - xy[1][1], 0.15);  // 200 m, as the second leg
+}
 
-namespace uavcr {
-namespace {
 
 TEST(EpisodeSvgTest, DrawsWaypointsAndMarksEachResumeWhereItWasGiven) {
   const ResumePolicy resumed(std::make_shared<MvpPolicy>());
@@ -118,7 +152,12 @@ TEST(EpisodeSvgTest, DrawsWaypointsAndMarksEachResumeWhereItWasGiven) {
     const EpisodeResult r = RunEpisode(s.traffic, resumed, SimOptions{}, /*keep_trace=*/true);
     if (r.stats.resumes == 0) continue;
     const std::string svg = report::RenderEpisodeSvg(r);
-    EXPECT_EQ(Count(svg, "class=\"resume\""), r.stats.resumes);
+    // Every resume given is drawn, also one sent while U0 turned at w1 (which the episode's
+    // count leaves out: it handed back no held UAV).
+    int given = 0;
+    for (const DecisionRecord& d : r.trace) given += CountResumes(d.decision);
+    EXPECT_GE(given, r.stats.resumes);
+    EXPECT_EQ(Count(svg, "class=\"resume\""), given);
     EXPECT_EQ(Count(svg, "class=\"waypoint\""), 1);  // w2 lies beyond the episode's reach
     EXPECT_NE(svg.find("resume: back to the route"), std::string::npos);
     return;

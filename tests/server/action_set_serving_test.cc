@@ -47,6 +47,11 @@ TEST(ActionSetServingTest, SpeedModelAnswersWithItsActionsAndRefusesAMismatchedV
   const grpc::Status st = ask(&r);
   ASSERT_TRUE(st.ok()) << st.error_message();
   EXPECT_EQ(r.source().model_version(), 1);
+  // The response names the whole set, in index order.
+  ASSERT_EQ(r.source().action_names_size(), speed.size());
+  for (int a = 0; a < speed.size(); ++a) {
+    EXPECT_EQ(r.source().action_names(a), speed.Name(a));
+  }
   ASSERT_EQ(r.advisories_size(), 4);
   const uavcr::v1::GetAdvisoriesRequest four = FourUavRequest();
   const auto& request = four.snapshot();

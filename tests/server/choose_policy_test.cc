@@ -4,6 +4,7 @@
 
 #include <memory>
 
+#include "core/action_set.h"
 #include "core/policy_registry.h"
 #include "server/pipeline.h"
 
@@ -51,6 +52,33 @@ TEST(ChoosePolicyTest, ABaselineComesWithItsServerWideShield) {
       ChoosePolicy("mvp", nullptr, FallbackPolicy::kMvp, baselines);
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(c->shielded, again->shielded);
+}
+
+// While a model serves, a baseline asked for by name acts with the model's action set (the
+// policies `uavcr-train eval` puts beside it); the fallback and a server without a model act
+// with the paper's.
+TEST(ChoosePolicyTest, ABaselineActsWithTheServedModelsActionSet) {
+  const ActionSet& seven = *ActionSet::Builtin("turns15_45_speed");
+  const BaselinePolicies server_baselines;
+  auto model = Servable(true);
+  model->baselines = std::make_shared<const BaselinePolicies>(seven);
+  const std::shared_ptr<const ServableModel> served = model;
+  for (const char* name : {"mvp", "mvp_continuous", "none"}) {
+    absl::StatusOr<PolicyChoice> c =
+        ChoosePolicy(name, served, FallbackPolicy::kMvp, server_baselines);
+    ASSERT_TRUE(c.ok()) << c.status();
+    EXPECT_EQ(c->policy->actions(), seven) << name;
+    EXPECT_EQ(c->shielded->actions(), seven) << name;
+    EXPECT_EQ(c->policy, model->baselines->Get(name)) << name;
+    absl::StatusOr<PolicyChoice> alone =
+        ChoosePolicy(name, nullptr, FallbackPolicy::kMvp, server_baselines);
+    ASSERT_TRUE(alone.ok()) << alone.status();
+    EXPECT_EQ(alone->policy->actions(), ActionSet::Paper()) << name;
+  }
+  absl::StatusOr<PolicyChoice> fallback =
+      ChoosePolicy("", nullptr, FallbackPolicy::kMvp, server_baselines);
+  ASSERT_TRUE(fallback.ok());
+  EXPECT_EQ(fallback->policy->actions(), ActionSet::Paper());
 }
 
 }  // namespace

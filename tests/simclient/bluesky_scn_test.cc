@@ -4,7 +4,10 @@
 
 #include <cmath>
 
+#include "absl/strings/escaping.h"
+#include "absl/strings/str_cat.h"
 #include "core/angles.h"
+#include "core/route.h"
 #include "simclient/atmosphere.h"
 #include "simclient/fly.h"
 
@@ -46,7 +49,7 @@ TEST(BlueSkyScnTest, ExportWritesCreLinesInBlueSkyUnits) {
   u.intended_track_deg = 90.0;
   u.speed_mps = 10.0 * kKnotMps;
   s.traffic.uavs.push_back(u);
-  const std::string scn = ScenarioToScn(s);
+  const std::string scn = *ScenarioToScn(s);
   // At sea level CAS == TAS: 10 kt.
   EXPECT_NE(scn.find("00:00:00.00>CRE U0,M600,41.40000000,2.15000000,90.000000,0.0000,10.000000"),
             std::string::npos)
@@ -57,7 +60,7 @@ TEST(BlueSkyScnTest, ExportWritesCreLinesInBlueSkyUnits) {
   ScnExportOptions quiet;
   quiet.asas = false;
   quiet.reso = "MVP";
-  const std::string scn2 = ScenarioToScn(s, quiet);
+  const std::string scn2 = *ScenarioToScn(s, quiet);
   EXPECT_EQ(scn2.find("ASAS"), std::string::npos);
   EXPECT_NE(scn2.find(">RESO MVP"), std::string::npos);
 }
@@ -69,8 +72,15 @@ TEST(BlueSkyScnTest, RoundTripWithinThePrintedPrecision) {
   scenarios[1].traffic.uavs[2].intended_track_deg = 12.5;
   scenarios[2].traffic.uavs[1].route.push_back(Waypoint{300.0, -4000.0, 150.0});
   scenarios[3].traffic.uavs[0].route.clear();
+  // A route whose first leg is not along the intended track (= the heading): the comment
+  // keeps it, as import would otherwise take the leg's track.
+  UavState& off = scenarios[3].traffic.uavs[1];
+  off.route = {Waypoint{off.east_m + 800.0, off.north_m, off.alt_m}};
+  off.intended_track_deg = off.track_deg;
   for (const Scenario& s : scenarios) {
-    const std::string text = ScenarioToScn(s);
+    auto exported = ScenarioToScn(s);
+    ASSERT_TRUE(exported.ok()) << exported.status();
+    const std::string& text = *exported;
     auto back = ScenarioFromScn(text, "test.scn");
     ASSERT_TRUE(back.ok()) << back.status() << "\n" << text;
     EXPECT_EQ(back->scenario.name, s.name);
@@ -175,6 +185,142 @@ TEST(BlueSkyScnTest, ErrorsNameTheLine) {
   EXPECT_FALSE(r.ok());
   r = ScenarioFromScn("# nothing\n", "x.scn");
   EXPECT_FALSE(r.ok());
+}
+
+// Audit 12, defect 2: a waypoint 101 deg of latitude from the origin was folded by the
+// projection onto lat -37.185 and imported without a word.
+TEST(BlueSkyScnTest, WaypointsBeyondTheServicesReachAreRefusedNamingAircraftAndLine) {
+  auto r = ScenarioFromScn(
+      "00:00:00.00>CRE A1,M600,41.400,2.150,90,328,20\n00:00:00.00>ADDWPT A1,-60,2.15\n", "m.scn");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("m.scn:2: ADDWPT A1: route[0] (-60, 2.15) is "),
+            std::string::npos)
+      << r.status();
+  EXPECT_NE(r.status().message().find("more than the limit of 100 km"), std::string::npos)
+      << r.status();
+  // DEST too, and the same 100 km: 0.91 deg of latitude north (101.1 km) is refused, 0.89
+  // (98.9 km) is not.
+  r = ScenarioFromScn(
+      "# uavcr origin 41.4,2.15,0\n00:00:00.00>CRE A1,M600,41.4,2.15,0,328,20\n"
+      "00:00:00.00>DEST A1,42.31,2.15\n",
+      "d.scn");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("d.scn:3: DEST A1: route[0] (42.31, 2.15) is 101"),
+            std::string::npos)
+      << r.status();
+  EXPECT_TRUE(ScenarioFromScn("00:00:00.00>CRE A1,M600,41.4,2.15,0,328,20\n"
+                              "00:00:00.00>DEST A1,42.29,2.15\n")
+                  .ok());
+}
+
+// Audit 12, defect 3: empty fields were skipped, so the speed 25 of "lat,lon,,25" was read as
+// an altitude of 25 ft; and an altitude of 1e9 ft was taken as it was.
+TEST(BlueSkyScnTest, EmptyFieldsKeepTheirPlaceAndWaypointAltitudesAreBounded) {
+  auto r = ScenarioFromScn(
+      "00:00:00.00>CRE A1,M600,41.4,2.15,90,328,20\n00:00:00.00>ADDWPT A1,41.4,2.16,,25\n"
+      "00:00:00.00>ADDWPT A1 , 41.4 , 2.17 , , 25\n00:00:00.00>ADDWPT A1,41.4,2.18,500,\n",
+      "e.scn");
+  ASSERT_TRUE(r.ok()) << r.status();
+  const UavState& u = r->scenario.traffic.uavs[0];
+  ASSERT_EQ(u.route.size(), 3u);
+  EXPECT_NEAR(u.alt_m, 328 * kFootM, 1e-9);
+  EXPECT_NEAR(u.route[0].alt_m, 328 * kFootM, 1e-9);  // the UAV's, not 25 ft
+  EXPECT_NEAR(u.route[1].alt_m, 328 * kFootM, 1e-9);
+  EXPECT_NEAR(u.route[2].alt_m, 500 * kFootM, 1e-9);
+  // An empty field in CRE is an error naming it, not a shift of the next one into its place.
+  r = ScenarioFromScn("00:00:00.00>CRE A1,M600,41.4,2.15,,328,20,\n", "e.scn");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("e.scn:1: CRE A1: hdg \"\" is not degrees"),
+            std::string::npos)
+      << r.status();
+
+  r = ScenarioFromScn(
+      "00:00:00.00>CRE A1,M600,41.4,2.15,90,328,20\n00:00:00.00>ADDWPT A1,41.4,2.16,1e9\n",
+      "a.scn");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find(
+                "a.scn:2: ADDWPT A1: altitude_m=3.048e+08 is outside [-500, 20000] m"),
+            std::string::npos)
+      << r.status();
+  // 20 km (65616.8 ft) is the service's ceiling: FL656 passes, FL657 does not.
+  EXPECT_TRUE(ScenarioFromScn("00:00:00.00>CRE A1,M600,41.4,2.15,90,328,20\n"
+                              "00:00:00.00>ADDWPT A1,41.4,2.16,FL656\n")
+                  .ok());
+  EXPECT_FALSE(ScenarioFromScn("00:00:00.00>CRE A1,M600,41.4,2.15,90,328,20\n"
+                               "00:00:00.00>ADDWPT A1,41.4,2.16,FL657\n")
+                   .ok());
+}
+
+// Audit 12, defect 4: export wrote ids with a space or a comma, which its own import split.
+TEST(BlueSkyScnTest, ExportRefusesIdsBlueSkyCannotName) {
+  Scenario s = EvalScenarios(3, 1, 5, 0)[0];
+  s.name = "ids";
+  ASSERT_TRUE(ScenarioToScn(s).ok());
+  for (const char* id : {"U 1", "U,1", "U\t1", "U#1", "", "u0"}) {
+    Scenario bad = s;
+    bad.traffic.uavs[1].id = id;
+    auto r = ScenarioToScn(bad);
+    ASSERT_FALSE(r.ok()) << "\"" << id << "\"";
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(r.status().message().find(
+                  absl::StrCat("scenario \"ids\" uav[1] \"", absl::CHexEscape(id), "\": id ")),
+              std::string::npos)
+        << r.status();
+  }
+  // "u0" differs from uav[0]'s "U0" only in case, which BlueSky does not tell apart.
+  Scenario twins = s;
+  twins.traffic.uavs[1].id = "u0";
+  EXPECT_NE(ScenarioToScn(twins).status().message().find("differs only in case from uav[0]"),
+            std::string::npos);
+}
+
+// Audit 12, defect 5: the intended track stayed the CRE heading whatever the first leg.
+TEST(BlueSkyScnTest, IntendedTrackIsTheTrackOfTheFirstLeg) {
+  // Heading 0 (north), the first waypoint due east.
+  auto r = ScenarioFromScn(
+      "00:00:00.00>CRE A1,M600,41.4,2.15,0,328,20\n00:00:00.00>ADDWPT A1,41.4,2.2\n"
+      "00:00:00.00>CRE B1,M600,41.41,2.15,0,328,20\n",
+      "t.scn");
+  ASSERT_TRUE(r.ok()) << r.status();
+  const UavState& a = r->scenario.traffic.uavs[0];
+  EXPECT_NEAR(a.track_deg, 0.0, 0.05);
+  EXPECT_EQ(a.intended_track_deg, RouteTrack(a));
+  // East along the parallel: 90 deg but for the convergence of meridians over 4 km.
+  EXPECT_NEAR(a.intended_track_deg, 90.0, 0.05);
+  // Without a route the heading stands in for it.
+  const UavState& b = r->scenario.traffic.uavs[1];
+  EXPECT_EQ(b.intended_track_deg, b.track_deg);
+  // An intended_track comment (ours) wins over the derived track.
+  r = ScenarioFromScn(
+      "# uavcr intended_track A1,30\n00:00:00.00>CRE A1,M600,41.4,2.15,0,328,20\n"
+      "00:00:00.00>ADDWPT A1,41.4,2.2\n");
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_NEAR(r->scenario.traffic.uavs[0].intended_track_deg, 30.0, 1e-9);
+}
+
+// Audit 12, defect 6: `addwpt a2` after `CRE A2` failed with "no CRE before it".
+TEST(BlueSkyScnTest, AircraftIdsMatchWhateverTheirCase) {
+  auto r = ScenarioFromScn(
+      "# uavcr intended_track a2,45\n"
+      "00:00:00.00>CRE A2,M600,41.4,2.15,0,328,20\n00:00:00.00>addwpt a2,41.41,2.15\n"
+      "00:00:00.00>dest A2,41.42,2.15\n00:00:00.00>alt a2,428,500\n"
+      "00:00:00.00>resooff a2\n",
+      "c.scn");
+  ASSERT_TRUE(r.ok()) << r.status();
+  const UavState& u = r->scenario.traffic.uavs[0];
+  EXPECT_EQ(u.id, "A2");  // as written at CRE
+  EXPECT_EQ(u.route.size(), 2u);
+  EXPECT_GT(u.vertical_speed_mps, 0.0);
+  EXPECT_FALSE(u.cooperative);
+  EXPECT_NEAR(u.intended_track_deg, 45.0, 1e-3);
+  // One aircraft to BlueSky, so a second CRE is refused.
+  r = ScenarioFromScn(
+      "00:00:00.00>CRE A2,M600,41.4,2.15,0,328,20\n00:00:00.00>CRE a2,M600,41.5,2.15,0,328,20\n",
+      "c.scn");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("c.scn:2: CRE a2: id already created (A2, line 1)"),
+            std::string::npos)
+      << r.status();
 }
 
 }  // namespace

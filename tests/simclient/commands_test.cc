@@ -6,10 +6,16 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "core/scenario.h"
+#include "io/message_json.h"
+#include "io/scenario_file.h"
+#include "tests/support/temp_dir.h"
 
 namespace uavcr::sim {
 namespace {
@@ -105,6 +111,42 @@ TEST(SimCommandFlags, UsageErrorsExitTwoNamingTheFlag) {
   std::ostringstream out3, err3;
   EXPECT_EQ(ScnCommand(2, scn, out3, err3), 2);
   EXPECT_NE(err3.str().find("name one or more .scn files"), std::string::npos) << err3.str();
+}
+
+// Audit 12: `scn export` wrote a UAV id with a space, which its own import splits into two
+// arguments, and took a route with a waypoint at latitude 91.
+TEST(ScnExportCommand, RefusesIdsBlueSkyCannotNameAndBadRoutesNamingScenarioAndUav) {
+  test_support::ScopedTempDir dir("uavcr-scn-export");
+  std::vector<Scenario> set = EvalScenarios(3, 2, 7, 0);
+  set[1].name = "spaced";
+  set[1].traffic.uavs[2].id = "U 2";
+  const std::string ids = (dir.path() / "ids.json").string();
+  ASSERT_TRUE(io::WriteScenarioFile(ids, set).ok());
+  const std::string out_dir = (dir.path() / "scn").string();
+  const char* argv[] = {"scn", "export", "--scenarios", ids.c_str(), "--out", out_dir.c_str()};
+  std::ostringstream out, err;
+  EXPECT_EQ(ScnCommand(6, argv, out, err), 1);
+  EXPECT_NE(err.str().find(ids + ": scenario \"spaced\" uav[2] \"U 2\": id contains whitespace"),
+            std::string::npos)
+      << err.str();
+
+  set[1].traffic.uavs[2].id = "U2";
+  v1::ScenarioSet protos;
+  for (const Scenario& s : set) *protos.add_scenarios() = io::ScenarioToProto(s);
+  v1::GeoPoint* w = protos.mutable_scenarios(1)->mutable_uavs(2)->add_route();
+  w->set_latitude_deg(91.0);
+  w->set_longitude_deg(2.2);
+  const std::string lat91 = (dir.path() / "lat91.json").string();
+  {
+    std::ofstream f(lat91);
+    f << io::MessageToJson(protos);
+  }
+  std::ostringstream out2, err2;
+  const char* argv2[] = {"scn", "export", "--scenarios", lat91.c_str(), "--out", out_dir.c_str()};
+  EXPECT_EQ(ScnCommand(6, argv2, out2, err2), 1);
+  EXPECT_NE(err2.str().find("uav[2] \"U2\": route[1].latitude_deg=91 is outside [-90, 90]"),
+            std::string::npos)
+      << err2.str();
 }
 
 }  // namespace

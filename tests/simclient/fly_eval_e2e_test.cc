@@ -1,8 +1,9 @@
 // End to end with the real binaries: `uavcr-sim fly` through a spawned `uavcr-server` gives
 // the figures of the in-process evaluations, `uavcr-train eval` for the model and
 // `uavcr-baselines` for mvp, on the same seeds (one pipeline, three front doors), unshielded
-// and with the verifying shield ("dgn+shield", "mvp+shield"). A comparison whose binary is
-// not built is skipped.
+// and with the verifying shield ("dgn+shield", "mvp+shield"), with the paper's three actions
+// and with a model of seven, whose set the service's baselines then fly as eval's do. A
+// comparison whose binary is not built is skipped.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "core/action_set.h"
 #include "io/text_file.h"
 #include "tests/support/json_lite.h"
 #include "tests/support/subprocess.h"
@@ -62,11 +64,15 @@ void ExpectSameFigures(const Json& fly, const Json& eval, const std::string& wha
 
 class FlyEvalE2eTest : public ::testing::Test {
  protected:
+  // The served model's action set.
+  virtual const ActionSet& Actions() const { return ActionSet::Paper(); }
+
   void SetUp() override {
     if (!fs::exists(kBin / "uavcr-server") || !fs::exists(kBin / "uavcr-sim")) {
       GTEST_SKIP() << "uavcr-server / uavcr-sim not built in " << kBin;
     }
-    ASSERT_TRUE(test_support::WriteRandomModel(dir_.path() / "models", "dgn", 1, 21).ok());
+    ASSERT_TRUE(
+        test_support::WriteRandomModel(dir_.path() / "models", "dgn", 1, 21, Actions()).ok());
     const fs::path ports = dir_.path() / "ports";
     auto server = ChildProcess::Spawn({(kBin / "uavcr-server").string(), "--model-dir",
                                        (dir_.path() / "models").string(), "--listen", "127.0.0.1:0",
@@ -92,7 +98,7 @@ class FlyEvalE2eTest : public ::testing::Test {
                                      "--target",
                                      target_,
                                      "--agents",
-                                     "3",
+                                     agents_,
                                      "--episodes",
                                      "30",
                                      "--seed",
@@ -112,6 +118,7 @@ class FlyEvalE2eTest : public ::testing::Test {
   test_support::ScopedTempDir dir_{"uavcr-simclient-e2e"};
   std::unique_ptr<ChildProcess> server_;
   std::string target_;
+  std::string agents_ = "3";
 };
 
 TEST_F(FlyEvalE2eTest, FlyThroughTheServiceEqualsTrainEvalForTheModel) {
@@ -213,6 +220,44 @@ TEST_F(FlyEvalE2eTest, FlyThroughTheServiceEqualsTheBaselineEvaluationForMvp) {
   ASSERT_TRUE(RunToExit({(kBin / "uavcr-baselines").string(), "--agents", "3", "--episodes", "30",
                          "--seed", "5", "--policies", "mvp+shield", "--json", out2.string()}));
   ExpectSameFigures(shielded, ReadJson(out2)["policies"]["mvp+shield"], "mvp+shield");
+}
+
+class FlyEvalSevenActionsE2eTest : public FlyEvalE2eTest {
+ protected:
+  const ActionSet& Actions() const override { return *ActionSet::Builtin("turns15_45_speed"); }
+};
+
+// With a seven-action model served, "mvp", "mvp+shield" and "mvp_continuous+shield" through
+// the service are eval's policies of those names (which fly the model's set), on 4 UAVs of
+// which one is non-cooperative, where the shield has the most to do.
+TEST_F(FlyEvalSevenActionsE2eTest, BaselinesThroughTheServiceFlyTheModelsActionSet) {
+  if (!fs::exists(kBin / "uavcr-train")) GTEST_SKIP() << "uavcr-train not built";
+  agents_ = "4";
+  const fs::path out = dir_.path() / "eval_seven.json";
+  ASSERT_TRUE(RunToExit({(kBin / "uavcr-train").string(), "eval", "--model",
+                         (dir_.path() / "models" / "dgn" / "1").string(), "--agents", "4",
+                         "--non-cooperative", "1", "--episodes", "30", "--seed", "5", "--json",
+                         out.string()}));
+  const Json eval = ReadJson(out);
+  double overrides = 0, speed_actions = 0;
+  for (const char* policy : {"mvp", "mvp+shield", "mvp_continuous+shield"}) {
+    const Json fly =
+        Fly(policy, std::string("fly_seven_") + policy, {"--non-cooperative", "1"});
+    EXPECT_EQ(fly["decided_by"][policy].AsNumber(), fly["requests"].AsNumber()) << policy;
+    ExpectSameFigures(fly, eval["policies"][policy], policy);
+    // Every action of the set is counted, also those no advisory used.
+    const auto& frequencies = eval["policies"][policy]["action_frequency"].AsObject();
+    EXPECT_EQ(frequencies.size(), 7u) << policy;
+    EXPECT_EQ(fly["action_frequency"].AsObject().size(), frequencies.size()) << policy;
+    for (const auto& [name, share] : frequencies) {
+      EXPECT_EQ(fly["action_frequency"][name].AsNumber(), share.AsNumber()) << policy << name;
+    }
+    overrides += fly["shield_overrides"].AsNumber();
+    speed_actions += fly["action_frequency"]["FASTER"].AsNumber() +
+                     fly["action_frequency"]["SLOWER"].AsNumber();
+  }
+  EXPECT_GT(overrides, 0);      // the shield acted
+  EXPECT_GT(speed_actions, 0);  // and the set's speed steps were flown: not the paper's three
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "tests/support/json_lite.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/temp_dir.h"
 
@@ -58,6 +59,23 @@ TEST(ModelToolTest, ChecksTheBundledVersionsGoldenCases) {
     EXPECT_EQ(run.exit_code, 0) << entry.path() << ": " << run.output;
     EXPECT_NE(run.output.find("golden cases reproduced"), std::string::npos) << run.output;
   }
+}
+
+// A model.json without action_specs (version 4) is shown with the paper's three it is read
+// as; one with them (version 12) with its own seven.
+TEST(ModelToolTest, InfoShowsTheActionSetAsRead) {
+  const auto names_of = [](const std::string& version) {
+    const ToolRun run = RunTool({"info", (kBundled / "dgn" / version).string()});
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    std::vector<std::string> names;
+    const test_support::Json info = test_support::Json::Parse(run.output);
+    for (const test_support::Json& spec : info["action_specs"].AsArray()) {
+      names.push_back(spec["name"].AsString());
+    }
+    return names;
+  };
+  EXPECT_EQ(names_of("4"), (std::vector<std::string>{"LEFT", "NONE", "RIGHT"}));
+  EXPECT_EQ(names_of("12").size(), 7u);
 }
 
 TEST(ModelToolTest, RefusesCorruptedWeightsNamingTheFile) {

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
 
 namespace uavcr::trainer {
@@ -82,6 +83,57 @@ TEST(CurriculumGrammar, AFileHoldsMixedStages) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find(path.string() + ":2"), std::string::npos) << bad.status();
   std::filesystem::remove(path);
+}
+
+// Regression (acceptance): `--curriculum ./nonexist.txt` said `curriculum stage 0
+// "./nonexist.txt": expected agents:episodes[:field]...`.
+TEST(CurriculumGrammar, AMissingFileIsNamedAsOne) {
+  for (const char* path : {"./nonexist.txt", "runs/stages", "nonexist.txt", "stages.cfg",
+                           "3:10.txt", "/no/such/dir/c"}) {
+    auto stages = CurriculumFromArg(path);
+    ASSERT_FALSE(stages.ok()) << path;
+    EXPECT_TRUE(absl::IsNotFound(stages.status())) << stages.status();
+    EXPECT_EQ(stages.status().message(), std::string(path) + ": no such file") << path;
+  }
+  // No ':' at all is no stage list either; the message says what one looks like.
+  auto bare = CurriculumFromArg("3");
+  ASSERT_FALSE(bare.ok());
+  EXPECT_EQ(bare.status().message(),
+            "3: no such file (nor a stage list: AGENTS:EPISODES[:FIELD]...)");
+  // A directory is no curriculum file.
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  EXPECT_EQ(CurriculumFromArg(dir).status().message(), dir + ": not a regular file");
+  // Stage lists keep their own messages, fields with a decimal point included.
+  EXPECT_TRUE(CurriculumFromArg("3:10:city=0.5").ok());
+  EXPECT_TRUE(CurriculumFromArg("2-10:50:nc-share=0.3:city=0.5:density=7.5").ok());
+  auto list = CurriculumFromArg("3:10,4");
+  ASSERT_FALSE(list.ok());
+  EXPECT_NE(list.status().message().find("curriculum stage 1 \"4\": expected agents:episodes"),
+            std::string::npos)
+      << list.status();
+}
+
+// Regression (acceptance): "3:100,", ",3:100" and "3:20,,4:20" ran without their empty stage.
+TEST(CurriculumGrammar, AnEmptyStageIsRefusedWithItsPosition) {
+  struct Case {
+    const char* text;
+    int position;
+  };
+  for (const Case& c : {Case{"3:100,", 1}, Case{",3:100", 0}, Case{"3:20,,4:20", 1},
+                        Case{"3:20, ,4:20", 1}, Case{"3:20,4:20,,", 2}}) {
+    auto stages = ParseCurriculum(c.text);
+    ASSERT_FALSE(stages.ok()) << c.text;
+    EXPECT_EQ(stages.status().message(),
+              absl::StrCat("curriculum stage ", c.position, " of \"", c.text,
+                           "\" is empty (a comma at an end, or two in a row)"));
+    EXPECT_FALSE(CurriculumFromArg(c.text).ok()) << c.text;
+  }
+  EXPECT_EQ(ParseCurriculum("").status().message(), "curriculum \"\" has no stage");
+  EXPECT_EQ(ParseCurriculum(" ").status().message(), "curriculum \" \" has no stage");
+  // Blanks around a stage are no empty stage.
+  auto spaced = ParseCurriculum(" 3:20 , 4:20 ");
+  ASSERT_TRUE(spaced.ok()) << spaced.status();
+  EXPECT_EQ(CurriculumToString(*spaced), "3:20,4:20");
 }
 
 struct BadStage {

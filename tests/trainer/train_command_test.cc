@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -14,12 +15,16 @@
 namespace uavcr::trainer {
 namespace {
 
-absl::StatusOr<TrainCommandOptions> Parse(std::vector<std::string> args) {
+absl::StatusOr<TrainCommandOptions> Parse(std::vector<std::string> args,
+                                          std::map<std::string, std::string> env = {}) {
   args.insert(args.begin(), "train");
   std::vector<const char*> argv;
   for (const std::string& a : args) argv.push_back(a.c_str());
   auto parsed = TrainFlags().Parse(static_cast<int>(argv.size()), argv.data(), 1,
-                                   [](const char*) -> const char* { return nullptr; });
+                                   [env](const char* name) -> const char* {
+                                     auto it = env.find(name);
+                                     return it == env.end() ? nullptr : it->second.c_str();
+                                   });
   if (!parsed.ok()) return parsed.status();
   return parsed->options;
 }
@@ -187,6 +192,18 @@ TEST(TrainCommand, MixedStagesAndTheValidationSeedParse) {
   EXPECT_FALSE(Parse({"--eval-seed", "1"}).ok());
 }
 
+// Regression (acceptance): a mistyped file name was read as a stage list, and empty stages
+// were dropped.
+TEST(TrainCommand, AMissingCurriculumFileAndAnEmptyStageAreNamed) {
+  EXPECT_EQ(Parse({"--curriculum", "./nonexist.txt", "--out", "/tmp/x"}).status().message(),
+            "--curriculum: ./nonexist.txt: no such file");
+  EXPECT_EQ(Parse({}, {{"UAVCR_TRAIN_TRAIN_CURRICULUM", "runs/c.txt"}}).status().message(),
+            "UAVCR_TRAIN_TRAIN_CURRICULUM: runs/c.txt: no such file");
+  EXPECT_EQ(Parse({"--curriculum", "3:20,,4:20"}).status().message(),
+            "--curriculum: curriculum stage 1 of \"3:20,,4:20\" is empty (a comma at an end, or "
+            "two in a row)");
+}
+
 std::string Recorded(const TrainCommandOptions& o, const std::string& name) {
   for (const std::string& h : o.train.hyperparameters) {
     if (h.rfind(name + "=", 0) == 0) return h.substr(name.size() + 1);
@@ -248,6 +265,39 @@ TEST(TrainCommand, FlagsGivenWinOverThePresetWhereverTheyStand) {
   }
   EXPECT_EQ(Parse({"--preset=bluesky"}).status().message(),
             "--preset: \"bluesky\" is not a preset (known: paper)");
+}
+
+// Regression (acceptance): UAVCR_TRAIN_TRAIN_LOOKAHEAD=20 with --preset paper trained at the
+// preset's 8 s. A preset is a set of defaults: flag > variable > preset > default.
+TEST(TrainCommand, AVariableWinsOverThePresetAndAFlagOverBoth) {
+  const std::map<std::string, std::string> env = {{"UAVCR_TRAIN_TRAIN_LOOKAHEAD", "20"},
+                                                  {"UAVCR_TRAIN_TRAIN_HIDDEN", "64"}};
+  const auto o = Parse({"--preset", "paper"}, env);
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->train.env.separation.lookahead_s, 20.0);
+  EXPECT_EQ(Recorded(*o, "lookahead"), "20");
+  EXPECT_EQ(o->train.learner.config.hidden_dim, 64);
+  EXPECT_EQ(Recorded(*o, "hidden"), "64");
+  // The preset's other flags still over the defaults.
+  EXPECT_EQ(o->train.env.features, FeatureSet::kPaper);
+  EXPECT_EQ(o->train.learner.config.heads, 8);
+  EXPECT_EQ(Recorded(*o, "preset"), "paper");
+  // The flag over its variable, wherever the preset stands.
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--preset=paper", "--lookahead=30"}, {"--lookahead=30", "--preset=paper"}}) {
+    const auto flagged = Parse(args, env);
+    ASSERT_TRUE(flagged.ok()) << flagged.status();
+    EXPECT_EQ(flagged->train.env.separation.lookahead_s, 30.0) << args[0];
+    EXPECT_EQ(Recorded(*flagged, "lookahead"), "30") << args[0];
+    EXPECT_EQ(flagged->train.learner.config.hidden_dim, 64) << args[0];
+  }
+  // The preset named by its own variable, the same.
+  const auto by_variable =
+      Parse({}, {{"UAVCR_TRAIN_TRAIN_PRESET", "paper"}, {"UAVCR_TRAIN_TRAIN_LOOKAHEAD", "20"}});
+  ASSERT_TRUE(by_variable.ok()) << by_variable.status();
+  EXPECT_EQ(by_variable->train.env.separation.lookahead_s, 20.0);
+  EXPECT_EQ(by_variable->train.env.features, FeatureSet::kPaper);
+  EXPECT_EQ(Recorded(*by_variable, "preset"), "paper");
 }
 
 TEST(TrainCommand, BadRankCombinationsAreUsageErrors) {

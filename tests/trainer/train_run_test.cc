@@ -685,12 +685,58 @@ TEST(TrainRun, EvalFliesTheScenariosOfAFile) {
   const EvalRun missing = Eval({"--model", model, "--scenarios", (dir / "missing.json").string()});
   EXPECT_EQ(missing.code, 1);
   EXPECT_NE(missing.err.find("NOT_FOUND"), std::string::npos) << missing.err;
-  // Flags a scenario file makes meaningless are named, not silently dropped.
+  // Flags a scenario file makes meaningless are refused, not dropped.
   const EvalRun ignored = Eval({"--model", model, "--scenarios", file, "--seed", "3"});
-  EXPECT_EQ(ignored.code, 0) << ignored.err;
-  EXPECT_NE(ignored.err.find("--seed is ignored with --scenarios"), std::string::npos)
+  EXPECT_EQ(ignored.code, 2) << ignored.err;
+  EXPECT_NE(ignored.err.find("--seed does not apply with --scenarios"), std::string::npos)
       << ignored.err;
   std::filesystem::remove_all(dir);
+}
+
+// Regression (acceptance): `--stage 2-6:30:... --episodes 10` flew 30 episodes, `--stage ...
+// --agents 4` and `--scenarios set.json --domain validate` flew as if the flag were absent.
+// A flag the set does not use is a usage error saying why; its default is no error.
+TEST(TrainRun, EvalRefusesFlagsTheSetDoesNotUse) {
+  const std::string model = "/nonexistent/models/dgn/1";  // refused before it is read
+  struct Case {
+    std::vector<std::string> args;
+    const char* message;
+  };
+  const Case cases[] = {
+      {{"--stage", "2-6:30:nc-share=0.3", "--episodes", "10"},
+       "--episodes does not apply with --stage 2-6:30:nc-share=0.3: the stage's EPISODES is "
+       "the set's size"},
+      {{"--stage", "2-6:30", "--agents", "4"},
+       "--agents does not apply with --stage 2-6:30: the stage's AGENTS (N or LO-HI) gives "
+       "each episode's UAVs"},
+      {{"--non-cooperative=1", "--stage", "4:30"},
+       "--non-cooperative does not apply with --stage 4:30: the stage's fields"},
+      {{"--scenarios", "set.json", "--domain", "validate"},
+       "--domain does not apply with --scenarios: the file's scenarios are not drawn from a "
+       "seed domain"},
+      {{"--scenarios", "set.json", "--seed", "3"}, "--seed does not apply with --scenarios"},
+      {{"--scenarios", "set.json", "--agents", "4"},
+       "--agents does not apply with --scenarios: each scenario of the file has its own UAVs"},
+      {{"--scenarios", "set.json", "--non-cooperative", "1"},
+       "--non-cooperative does not apply with --scenarios"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"--model", model};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const EvalRun run = Eval(args);
+    EXPECT_EQ(run.code, 2) << c.args[0] << " " << c.args[1] << ": " << run.err;
+    EXPECT_EQ(run.err.rfind(std::string("uavcr-train eval: ") + c.message, 0), 0u) << run.err;
+  }
+  // What applies still runs into the model (which is missing here): no usage error.
+  for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+           {"--stage", "2-6:3", "--seed", "2", "--domain", "validate"},
+           {"--scenarios", "set.json", "--episodes", "2"}}) {
+    std::vector<std::string> full = {"--model", model};
+    full.insert(full.end(), args.begin(), args.end());
+    const EvalRun run = Eval(full);
+    EXPECT_EQ(run.code, 1) << args[0] << ": " << run.err;
+    EXPECT_EQ(run.err.find("does not apply"), std::string::npos) << run.err;
+  }
 }
 
 }  // namespace
