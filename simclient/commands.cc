@@ -443,31 +443,49 @@ struct FlySet {
   CityParams city;
 };
 
+// The city mix of `fly --city` and `scenarios --city`: `uavs` UAVs over a square of
+// `side_m` (0: the default density), on routes of 2 to 5 legs with `routes`, no pair
+// starting inside `separation`'s puck (a closed-loop run scores what the advisories do).
+CityParams CityMix(int uavs, double side_m, bool routes, const SeparationParams& separation) {
+  CityParams city;
+  city.uavs = uavs;
+  city.start_apart = true;
+  city.radius_m = separation.radius_m;
+  city.half_height_m = separation.half_height_m;
+  if (routes) {
+    city.min_legs = 2;
+    city.max_legs = 5;
+  }
+  city.side_m = side_m > 0 ? side_m : 20000.0 * std::sqrt(uavs / 1000.0);
+  return city;
+}
+
+// Run i of the mix: GenerateCityTraffic(city, ScenarioSeed(kEval, seed, i)), a refusal of
+// the mix named by its flags.
+absl::StatusOr<Traffic> CityRun(const CityParams& city, uint64_t seed, int i, double side_flag_m) {
+  try {
+    return GenerateCityTraffic(city,
+                               ScenarioSeed(SeedDomain::kEval, seed, static_cast<uint64_t>(i)));
+  } catch (const std::invalid_argument& e) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--uavs ", city.uavs,
+                     side_flag_m > 0 ? absl::StrCat(" with --city-side ", side_flag_m)
+                                     : std::string(" at the default density"),
+                     ": ", e.what()));
+  }
+}
+
+std::string CityRunName(uint64_t seed, int i) { return absl::StrCat("city seed ", seed, " run ", i); }
+
 // `separation`: the standard the run counts losses with, which no pair starts inside.
 absl::StatusOr<FlySet> CityTraffic(const FlyO& o, const SeparationParams& separation) {
   FlySet set;
-  set.city.uavs = o.city_uavs;
-  // A closed-loop run scores what the advisories do: no pair starts in loss of separation.
-  set.city.start_apart = true;
-  set.city.radius_m = separation.radius_m;
-  set.city.half_height_m = separation.half_height_m;
-  if (o.city_routes) {
-    set.city.min_legs = 2;
-    set.city.max_legs = 5;
-  }
-  set.city.side_m = o.city_side_m > 0 ? o.city_side_m : 20000.0 * std::sqrt(o.city_uavs / 1000.0);
+  set.city = CityMix(o.city_uavs, o.city_side_m, o.city_routes, separation);
   for (int i = 0; i < o.episodes; ++i) {
-    try {
-      set.initial.push_back(GenerateCityTraffic(
-          set.city, ScenarioSeed(SeedDomain::kEval, o.seed, static_cast<uint64_t>(i))));
-    } catch (const std::invalid_argument& e) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("--uavs ", o.city_uavs,
-                       o.city_side_m > 0 ? absl::StrCat(" with --city-side ", o.city_side_m)
-                                         : std::string(" at the default density"),
-                       ": ", e.what()));
-    }
-    set.names.push_back(absl::StrCat("city seed ", o.seed, " run ", i));
+    absl::StatusOr<Traffic> run = CityRun(set.city, o.seed, i, o.city_side_m);
+    if (!run.ok()) return run.status();
+    set.initial.push_back(*std::move(run));
+    set.names.push_back(CityRunName(o.seed, i));
   }
   set.agents = o.city_uavs;
   return set;
@@ -648,7 +666,13 @@ int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& e
   remote_options.deadline_s = absl::ToDoubleSeconds(o.deadline);
   RemoteDecider remote(*channel, remote_options);
   auto separation = remote.ProbeSeparation(set->initial.front());
-  if (!separation.ok()) return Fail(err, separation.status());
+  if (!separation.ok()) {
+    // The probe is the first episode's first snapshot: its refusal names it as later ones do.
+    const absl::Status& s = separation.status();
+    return Fail(err, absl::IsInvalidArgument(s)
+                         ? absl::Status(s.code(), absl::StrCat("episode 0: ", s.message()))
+                         : s);
+  }
   if (o.city && (separation->radius_m != set->city.radius_m ||
                  separation->half_height_m != set->city.half_height_m)) {
     // The service's model keeps another standard: start apart by that one.
@@ -713,6 +737,10 @@ struct ScenariosOptions {
   uint64_t seed = 1;
   int non_cooperative = 0;
   std::string out_path;
+  bool city = false;
+  bool city_routes = false;
+  int city_uavs = 500;
+  double city_side_m = 0.0;
 };
 
 const cli::FlagTable<ScenariosOptions>& ScenariosFlags() {
@@ -729,8 +757,26 @@ const cli::FlagTable<ScenariosOptions>& ScenariosFlags() {
              &S::non_cooperative)
         .String("out", "FILE", "scenario file to write (JSON of uavcr.v1.ScenarioSet); required",
                 &S::out_path)
-        .Finally([](const cli::ParseContext&, S& o) -> absl::Status {
+        .Switch("city", "the dense city mix of `fly --city` instead of Algorithm 1 (run i is fly's)",
+              &S::city)
+        .Switch("city-routes", "with --city: routes of 2 to 5 legs (fly's --city-routes)",
+              &S::city_routes)
+        .Int("uavs", "N", "with --city: UAVs per scenario", &S::city_uavs, {.lo = 2})
+        .Double("city-side", "METRES", "with --city: side of the square (0 = default density)",
+                &S::city_side_m)
+        .Finally([](const cli::ParseContext& context, S& o) -> absl::Status {
           if (o.out_path.empty()) return absl::InvalidArgumentError("--out is required");
+          for (const char* flag : {"city-routes", "uavs", "city-side"}) {
+            if (!o.city && context.given.count(flag) > 0) {
+              return absl::InvalidArgumentError(absl::StrCat("--", flag, " needs --city"));
+            }
+          }
+          for (const char* flag : {"agents", "non-cooperative"}) {
+            if (o.city && context.given.count(flag) > 0) {
+              return absl::InvalidArgumentError(
+                  absl::StrCat("--", flag, " does not apply with --city (use --uavs)"));
+            }
+          }
           return absl::OkStatus();
         });
     return t;
@@ -738,7 +784,29 @@ const cli::FlagTable<ScenariosOptions>& ScenariosFlags() {
   return *table;
 }
 
+int RunCityScenarios(const ScenariosOptions& o, std::ostream& out, std::ostream& err) {
+  const CityParams city = CityMix(o.city_uavs, o.city_side_m, o.city_routes, SeparationParams{});
+  std::vector<Scenario> scenarios;
+  for (int i = 0; i < o.count; ++i) {
+    absl::StatusOr<Traffic> run = CityRun(city, o.seed, i, o.city_side_m);
+    if (!run.ok()) return ScenariosFlags().UsageError(run.status().message(), err);
+    Scenario s;
+    s.name = CityRunName(o.seed, i);
+    s.seed = ScenarioSeed(SeedDomain::kEval, o.seed, static_cast<uint64_t>(i));
+    s.traffic = *std::move(run);
+    scenarios.push_back(std::move(s));
+  }
+  if (auto s = io::WriteScenarioFile(o.out_path, scenarios); !s.ok()) return Fail(err, s);
+  const double km2 = city.side_m * city.side_m * 1e-6;
+  out << absl::StrFormat("wrote %d city scenarios of %d UAVs over %.1f km2 (%.2f per km2)%s, "
+                         "seed %d, to %s\n",
+                         scenarios.size(), o.city_uavs, km2, o.city_uavs / km2,
+                         o.city_routes ? ", routes of 2-5 legs" : "", o.seed, o.out_path);
+  return kExitOk;
+}
+
 int RunScenarios(const ScenariosOptions& o, std::ostream& out, std::ostream& err) {
+  if (o.city) return RunCityScenarios(o, out, err);
   io::EvalSetSpec spec;
   spec.agents = o.agents;
   spec.episodes = o.count;

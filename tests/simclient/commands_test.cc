@@ -6,12 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "core/city.h"
 #include "core/scenario.h"
 #include "io/message_json.h"
 #include "io/scenario_file.h"
@@ -147,6 +149,58 @@ TEST(ScnExportCommand, RefusesIdsBlueSkyCannotNameAndBadRoutesNamingScenarioAndU
   EXPECT_NE(err2.str().find("uav[2] \"U2\": route[1].latitude_deg=91 is outside [-90, 90]"),
             std::string::npos)
       << err2.str();
+}
+
+}  // namespace
+}  // namespace uavcr::sim
+
+namespace uavcr::sim {
+namespace {
+
+// `scenarios --city --city-routes` writes fly's city runs as a scenario file: run i is
+// GenerateCityTraffic of fly's mix with ScenarioSeed(kEval, seed, i), every UAV on a route of
+// 2 to 5 legs; the city flags need --city, and --agents does not apply with it.
+TEST(ScenariosCommand, CityRunsWithRoutesGoToAFile) {
+  test_support::ScopedTempDir dir;
+  const std::string file = (dir.path() / "city.json").string();
+  const std::vector<std::string> args = {"scenarios",   "--city", "--city-routes", "--uavs",
+                                         "200",         "--count", "2",            "--seed",
+                                         "3",           "--out",   file};
+  std::vector<const char*> argv;
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  std::ostringstream out, err;
+  ASSERT_EQ(ScenariosCommand(static_cast<int>(argv.size()), argv.data(), out, err), 0)
+      << err.str();
+  EXPECT_NE(out.str().find("2.50 per km2"), std::string::npos) << out.str();
+  absl::StatusOr<std::vector<Scenario>> read = io::ReadScenarioFile(file);
+  ASSERT_TRUE(read.ok()) << read.status();
+  ASSERT_EQ(read->size(), 2u);
+  CityParams city;
+  city.uavs = 200;
+  city.start_apart = true;
+  city.min_legs = 2;
+  city.max_legs = 5;
+  city.side_m = 20000.0 * std::sqrt(200 / 1000.0);
+  for (int i = 0; i < 2; ++i) {
+    const Traffic want = GenerateCityTraffic(city, ScenarioSeed(SeedDomain::kEval, 3, i));
+    const Traffic& got = (*read)[static_cast<size_t>(i)].traffic;
+    ASSERT_EQ(got.uavs.size(), want.uavs.size());
+    for (size_t k = 0; k < want.uavs.size(); ++k) {
+      EXPECT_EQ(got.uavs[k].id, want.uavs[k].id);
+      EXPECT_NEAR(got.uavs[k].east_m, want.uavs[k].east_m, 1e-6);
+      EXPECT_NEAR(got.uavs[k].north_m, want.uavs[k].north_m, 1e-6);
+      EXPECT_EQ(got.uavs[k].route.size(), want.uavs[k].route.size());
+      EXPECT_GE(got.uavs[k].route.size(), 2u);
+    }
+  }
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"scenarios", "--uavs", "200", "--out", file},
+        std::vector<std::string>{"scenarios", "--city", "--agents", "5", "--out", file}}) {
+    std::vector<const char*> v;
+    for (const std::string& a : bad) v.push_back(a.c_str());
+    std::ostringstream o2, e2;
+    EXPECT_EQ(ScenariosCommand(static_cast<int>(v.size()), v.data(), o2, e2), 2) << bad[1];
+  }
 }
 
 }  // namespace
