@@ -192,7 +192,8 @@ UavState Bare(const UavState& u) {
 // horizon's end; the service's traffic, the client's projected to WGS84 and back, is some
 // 1e-8 m off, and rounding alone would say whether such a pass loses separation, so that the
 // service and an in-process evaluation would fly different episodes. 1 mm moves that boundary
-// clear of the noise, on the safe side.
+// clear of the noise, on the safe side for passes (a pair that starts within 1 mm outside
+// the radius and closes counts as already in LoS: nothing could have stopped its entry).
 constexpr double kLossMarginM = 1e-3;
 
 SeparationParams WithLossMargin(SeparationParams sep) {
@@ -212,7 +213,8 @@ class Run {
         decision_(decision),
         s_(s) {
     slots_ = o.max_turns;
-    cap_m_ = sep.radius_m + o.comfort_margin_m;
+    // Beyond the cap no pair loses separation: it must lie beyond the widened radius too.
+    cap_m_ = std::max(sep.radius_m + o.comfort_margin_m, sep_.radius_m);
     limits_.yaw_rate_deg_per_s = o.yaw_rate_deg_per_s;
     discrete_ = 1 + (actions.size() - 1) * o.max_turns;
   }
@@ -293,7 +295,7 @@ class Run {
   const ShieldOptions& o_;
   const ActionSet& actions_;
   FlightLimits limits_;
-  int discrete_ = 1;  // discrete plans per UAV: hold, then K of each other action
+  int discrete_ = 1;            // discrete plans per UAV: hold, then K of each other action
   const SeparationParams sep_;  // the graph's, radii widened by kLossMarginM
   const Traffic& traffic_;
   Decision& decision_;
@@ -802,14 +804,19 @@ const Outcome& Run::FixedExact(int u, int pu) {
 // cannot decide:
 //   - lower bound >= max(k's separation, R): no violation, and *k does not change;
 //   - with the certain violations added, k has more than best, or as many and the upper
-//     bound is below best's separation: the candidate loses to best whatever else happens.
+//     bound lies in a lower cell of the separation grid than best's separation (Better's
+//     ranking: a separation below best's but in its cell may still win on the criteria
+//     after it): the candidate loses to best whatever else happens.
 bool Run::Add(Entry& e, int kind, const InternalPair* p, int u, int pu, int pv, Key* k) {
   if (e.state != Entry::kExact) {
     const Bounds& b = e.bounds;
     if (b.lower_m >= std::max(k->sep_m, sep_.radius_m)) return true;
     const int at_least = k->violations + b.certain_violations;
     if (at_least > best_key_.violations) return false;
-    if (at_least == best_key_.violations && b.upper_m < best_key_.sep_m) return false;
+    if (at_least == best_key_.violations &&
+        OnGrid(b.upper_m, kSepGridM) < OnGrid(best_key_.sep_m, kSepGridM)) {
+      return false;
+    }
   }
   Extend(kind == 0 ? Exact(*p, pu, pv) : FixedExact(u, pu), cap_m_, k);
   return Better(*k, best_key_);

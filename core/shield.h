@@ -19,8 +19,9 @@
 //
 // A pair "loses separation" when it is predicted to enter the LoS volume after t = 0 or to
 // come inside the NMAC volume, both radii widened by 1 mm (so that a pass that reaches the
-// radius exactly, as Algorithm 1 builds its encounters, is not decided by rounding). A pair already in LoS counts only if it leaves and re-enters:
-// that loss has happened and no plan can undo it (the simulator counts it once, at entry).
+// radius exactly, as Algorithm 1 builds its encounters, is not decided by rounding). A pair already
+// in LoS counts only if it leaves and re-enters: that loss has happened and no plan can undo it
+// (the simulator counts it once, at entry).
 //
 // Verdict. The proposal is kept, bit for bit, when no pair with an advised UAV of the
 // component loses separation. Otherwise the shield searches joint plans of the component's

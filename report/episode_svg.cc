@@ -170,10 +170,12 @@ void BuildScene(const EpisodeResult& result, const EpisodeSvgOptions& options, S
     Eigen::Vector2d at = u.position();
     std::vector<Eigen::Vector2d>& pts = scene->route_points[i];
     pts.push_back(at);
-    // The track flown past the last waypoint: the last leg's (the simulator's rule), the
-    // intended track without a route.
+    // The track flown past the last waypoint: the last leg's, as the simulator sequences
+    // them (core/route.h SequenceWaypoints: from one waypoint to the next; the first leg's is
+    // the intended track), the intended track without a route.
     double last_track_deg = u.intended_track_deg;
-    for (const Waypoint& w : u.route) {
+    for (size_t k = 0; k < u.route.size(); ++k) {
+      const Waypoint& w = u.route[k];
       const Eigen::Vector2d next(w.east_m, w.north_m);
       const double leg = (next - at).norm();
       if (leg >= left_m) {
@@ -181,7 +183,7 @@ void BuildScene(const EpisodeResult& result, const EpisodeSvgOptions& options, S
         left_m = 0.0;
         break;
       }
-      if (leg > 0.0) last_track_deg = TrackFromVelocity(next - at);
+      if (k > 0 && leg > 0.0) last_track_deg = TrackFromVelocity(next - at);
       left_m -= leg;
       at = next;
       scene->waypoints[i].push_back(at);

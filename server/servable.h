@@ -73,7 +73,8 @@ struct ServableModel {
   // no request builds a shield of its own.
   std::shared_ptr<const Policy> policy;
   std::shared_ptr<const ShieldPolicy> shielded_policy;
-  // The baselines with the model's action set (the loader sets them); null: the server's.
+  // The baselines with the model's action set. The loader sets them (its warm-up refuses a
+  // servable without); ChoosePolicy takes the server's for one built elsewhere without them.
   std::shared_ptr<const BaselinePolicies> baselines;
 };
 

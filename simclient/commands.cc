@@ -475,7 +475,9 @@ absl::StatusOr<Traffic> CityRun(const CityParams& city, uint64_t seed, int i, do
   }
 }
 
-std::string CityRunName(uint64_t seed, int i) { return absl::StrCat("city seed ", seed, " run ", i); }
+std::string CityRunName(uint64_t seed, int i) {
+  return absl::StrCat("city seed ", seed, " run ", i);
+}
 
 // `separation`: the standard the run counts losses with, which no pair starts inside.
 absl::StatusOr<FlySet> CityTraffic(const FlyO& o, const SeparationParams& separation) {
@@ -739,7 +741,7 @@ struct ScenariosOptions {
   std::string out_path;
   bool city = false;
   bool city_routes = false;
-  int city_uavs = 500;
+  int city_uavs = 1000;  // fly's
   double city_side_m = 0.0;
 };
 
@@ -757,10 +759,11 @@ const cli::FlagTable<ScenariosOptions>& ScenariosFlags() {
              &S::non_cooperative)
         .String("out", "FILE", "scenario file to write (JSON of uavcr.v1.ScenarioSet); required",
                 &S::out_path)
-        .Switch("city", "the dense city mix of `fly --city` instead of Algorithm 1 (run i is fly's)",
-              &S::city)
+        .Switch("city",
+                "the dense city mix of `fly --city` instead of Algorithm 1 (run i is fly's)",
+                &S::city)
         .Switch("city-routes", "with --city: routes of 2 to 5 legs (fly's --city-routes)",
-              &S::city_routes)
+                &S::city_routes)
         .Int("uavs", "N", "with --city: UAVs per scenario", &S::city_uavs, {.lo = 2})
         .Double("city-side", "METRES", "with --city: side of the square (0 = default density)",
                 &S::city_side_m)
@@ -798,10 +801,11 @@ int RunCityScenarios(const ScenariosOptions& o, std::ostream& out, std::ostream&
   }
   if (auto s = io::WriteScenarioFile(o.out_path, scenarios); !s.ok()) return Fail(err, s);
   const double km2 = city.side_m * city.side_m * 1e-6;
-  out << absl::StrFormat("wrote %d city scenarios of %d UAVs over %.1f km2 (%.2f per km2)%s, "
-                         "seed %d, to %s\n",
-                         scenarios.size(), o.city_uavs, km2, o.city_uavs / km2,
-                         o.city_routes ? ", routes of 2-5 legs" : "", o.seed, o.out_path);
+  out << absl::StrFormat(
+      "wrote %d city scenarios of %d UAVs over %.1f km2 (%.2f per km2)%s, "
+      "seed %d, to %s\n",
+      scenarios.size(), o.city_uavs, km2, o.city_uavs / km2,
+      o.city_routes ? ", routes of 2-5 legs" : "", o.seed, o.out_path);
   return kExitOk;
 }
 
@@ -982,6 +986,7 @@ constexpr char kSimUsage[] =
     "                [--resume on|off] [--episode-length 60s]\n"
     "                [--city [--city-routes] --uavs N --duration 120s]\n"
     "  uavcr-sim scenarios --agents K --count E --seed S --out FILE\n"
+    "                      | --city [--city-routes] --uavs N --count E --seed S --out FILE\n"
     "  uavcr-sim scn export --scenarios FILE --out DIR | scn import FILE.scn [--out FILE]\n"
     "  uavcr-sim health --target HOST:PORT [--wait 30s]   exit 0 once the service is SERVING\n"
     "  uavcr-sim admin status|list|load|activate|rollback --admin HOST:PORT\n"

@@ -70,8 +70,9 @@ Decision RemoteDecider::Decide(const ConflictGraph& graph, const Traffic& traffi
       response->conflicts_size() != static_cast<int>(graph.edges().size())) {
     ++graph_mismatches_;
   }
+  // The whole set, when the service names it (the advisories name only the actions used).
   const auto& set_names = response->source().action_names();
-  if (set_names.size() > static_cast<int>(action_names_.size()) && set_names.size() <= kMaxActions) {
+  if (!set_names.empty() && set_names.size() <= kMaxActions) {
     action_names_.assign(set_names.begin(), set_names.end());
   }
   for (const v1::Advisory& a : response->advisories()) {

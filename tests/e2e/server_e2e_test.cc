@@ -247,9 +247,7 @@ TEST(ServerCommandLine, NoModelDirIsAWarningAtStart) {
   ASSERT_TRUE(child.ok()) << child.status();
   std::string line;
   ASSERT_TRUE((*child)->WaitForLine(
-      [](const std::string& l) {
-        return absl::StrContains(l, "event=model_root_not_configured");
-      },
+      [](const std::string& l) { return absl::StrContains(l, "event=model_root_not_configured"); },
       kWait, &line))
       << (*child)->Stderr();
   EXPECT_EQ(Field(line, "level"), "warn") << line;

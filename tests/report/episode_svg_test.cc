@@ -140,7 +140,6 @@ TEST(EpisodeSvgTest, TheRouteGoesOnAlongItsLastLeg) {
   EXPECT_NEAR(xy[3][1] - xy[2][1], xy[2][1] - xy[1][1], 0.15);  // 200 m, as the second leg
 }
 
-
 TEST(EpisodeSvgTest, DrawsWaypointsAndMarksEachResumeWhereItWasGiven) {
   const ResumePolicy resumed(std::make_shared<MvpPolicy>());
   for (Scenario s : EvalScenarios(4, 40, 9, 0)) {

@@ -163,14 +163,13 @@ namespace {
 TEST(ScenariosCommand, CityRunsWithRoutesGoToAFile) {
   test_support::ScopedTempDir dir;
   const std::string file = (dir.path() / "city.json").string();
-  const std::vector<std::string> args = {"scenarios",   "--city", "--city-routes", "--uavs",
-                                         "200",         "--count", "2",            "--seed",
-                                         "3",           "--out",   file};
+  const std::vector<std::string> args = {"scenarios", "--city", "--city-routes", "--uavs", "200",
+                                         "--count",   "2",      "--seed",        "3",      "--out",
+                                         file};
   std::vector<const char*> argv;
   for (const std::string& a : args) argv.push_back(a.c_str());
   std::ostringstream out, err;
-  ASSERT_EQ(ScenariosCommand(static_cast<int>(argv.size()), argv.data(), out, err), 0)
-      << err.str();
+  ASSERT_EQ(ScenariosCommand(static_cast<int>(argv.size()), argv.data(), out, err), 0) << err.str();
   EXPECT_NE(out.str().find("2.50 per km2"), std::string::npos) << out.str();
   absl::StatusOr<std::vector<Scenario>> read = io::ReadScenarioFile(file);
   ASSERT_TRUE(read.ok()) << read.status();

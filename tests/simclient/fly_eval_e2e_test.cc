@@ -241,8 +241,7 @@ TEST_F(FlyEvalSevenActionsE2eTest, BaselinesThroughTheServiceFlyTheModelsActionS
   const Json eval = ReadJson(out);
   double overrides = 0, speed_actions = 0;
   for (const char* policy : {"mvp", "mvp+shield", "mvp_continuous+shield"}) {
-    const Json fly =
-        Fly(policy, std::string("fly_seven_") + policy, {"--non-cooperative", "1"});
+    const Json fly = Fly(policy, std::string("fly_seven_") + policy, {"--non-cooperative", "1"});
     EXPECT_EQ(fly["decided_by"][policy].AsNumber(), fly["requests"].AsNumber()) << policy;
     ExpectSameFigures(fly, eval["policies"][policy], policy);
     // Every action of the set is counted, also those no advisory used.
@@ -253,8 +252,8 @@ TEST_F(FlyEvalSevenActionsE2eTest, BaselinesThroughTheServiceFlyTheModelsActionS
       EXPECT_EQ(fly["action_frequency"][name].AsNumber(), share.AsNumber()) << policy << name;
     }
     overrides += fly["shield_overrides"].AsNumber();
-    speed_actions += fly["action_frequency"]["FASTER"].AsNumber() +
-                     fly["action_frequency"]["SLOWER"].AsNumber();
+    speed_actions +=
+        fly["action_frequency"]["FASTER"].AsNumber() + fly["action_frequency"]["SLOWER"].AsNumber();
   }
   EXPECT_GT(overrides, 0);      // the shield acted
   EXPECT_GT(speed_actions, 0);  // and the set's speed steps were flown: not the paper's three
