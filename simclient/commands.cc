@@ -375,13 +375,28 @@ namespace {
 
 using FlyO = FlyCommandOptions;
 
-// The set's own rule (io/eval_set.h) is checked when it is made, in RunFlyCommand.
+// The set's own rule (io/eval_set.h) is checked when it is made, in RunFlyCommand. Flags
+// given (on the command line or by their variable) that the set does not use are usage
+// errors, as with `uavcr-train eval`, rather than dropped.
 absl::Status CheckFly(const cli::ParseContext& context, FlyO& o) {
+  const auto given = [&](const char* flag) { return context.given.count(flag) > 0; };
   if (!o.city && !o.scenarios_path.empty()) {
-    o.ignored = context.GivenAmong({"agents", "non-cooperative", "seed"});
+    for (const char* flag : {"agents", "non-cooperative", "seed"}) {
+      if (given(flag)) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "--", flag, " does not apply with --scenarios: each scenario of the file has its own"));
+      }
+    }
   }
-  // A city run lasts --duration.
-  if (o.city) o.ignored = context.GivenAmong({"episode-length"});
+  if (o.city && given("episode-length")) {
+    return absl::InvalidArgumentError("--episode-length does not apply with --city: a city run "
+                                      "lasts --duration");
+  }
+  if (!o.city) {
+    for (const char* flag : {"city-routes", "uavs", "duration", "city-side"}) {
+      if (given(flag)) return absl::InvalidArgumentError(absl::StrCat("--", flag, " needs --city"));
+    }
+  }
   return absl::OkStatus();
 }
 
@@ -640,10 +655,6 @@ const cli::FlagTable<FlyCommandOptions>& FlyFlags() {
 }
 
 int RunFlyCommand(const FlyCommandOptions& o, std::ostream& out, std::ostream& err) {
-  for (const std::string& flag : o.ignored) {
-    err << "uavcr-sim fly: --" << flag << " is ignored with " << (o.city ? "--city" : "--scenarios")
-        << "\n";
-  }
   std::ostream* progress = o.quiet ? nullptr : &err;
   absl::StatusOr<FlySet> set = o.city ? CityTraffic(o, SeparationParams{}) : EvalTraffic(o);
   if (!set.ok()) {

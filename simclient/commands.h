@@ -77,7 +77,6 @@ struct FlyCommandOptions {
   bool quiet = false;
   absl::Duration connect_timeout = absl::Seconds(10);
   ChannelOptions tls;
-  std::vector<std::string> ignored;  // flags given that --scenarios or --city leaves unused
 };
 const cli::FlagTable<FlyCommandOptions>& FlyFlags();
 int RunFlyCommand(const FlyCommandOptions& options, std::ostream& out, std::ostream& err);

@@ -86,9 +86,15 @@ TEST(SimCommandFlags, CrossFlagChecksAndIgnoredFlags) {
             "--swap-every needs --admin HOST:PORT");
   EXPECT_EQ(Parse(LoadFlags(), {"--method=ping"}).status().message(),
             "--method: \"ping\" is not one of advisories, stream, detect, health");
-  const auto fly = Parse(FlyFlags(), {"--scenarios", "set.json", "--seed", "3", "--agents", "1"});
-  ASSERT_TRUE(fly.ok()) << fly.status();
-  EXPECT_EQ(fly->ignored, (std::vector<std::string>{"agents", "seed"}));
+  // Flags the set does not use are refused, saying why (as uavcr-train eval does).
+  EXPECT_EQ(Parse(FlyFlags(), {"--scenarios", "set.json", "--seed", "3"}).status().message(),
+            "--seed does not apply with --scenarios: each scenario of the file has its own");
+  EXPECT_EQ(Parse(FlyFlags(), {"--city", "--episode-length", "2m"}).status().message(),
+            "--episode-length does not apply with --city: a city run lasts --duration");
+  EXPECT_EQ(Parse(FlyFlags(), {"--city-routes"}).status().message(), "--city-routes needs --city");
+  EXPECT_EQ(Parse(FlyFlags(), {"--uavs", "300"}).status().message(), "--uavs needs --city");
+  EXPECT_TRUE(Parse(FlyFlags(), {"--city", "--city-routes", "--uavs", "300"}).ok());
+  EXPECT_TRUE(Parse(FlyFlags(), {"--scenarios", "set.json", "--episodes", "5"}).ok());
 }
 
 TEST(SimCommandFlags, UsageErrorsExitTwoNamingTheFlag) {

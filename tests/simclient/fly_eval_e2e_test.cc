@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -97,15 +98,15 @@ class FlyEvalE2eTest : public ::testing::Test {
                                      "fly",
                                      "--target",
                                      target_,
-                                     "--agents",
-                                     agents_,
                                      "--episodes",
                                      "30",
-                                     "--seed",
-                                     "5",
                                      "--json",
                                      out.string(),
                                      "--quiet"};
+    // A scenario file brings its own UAVs: fly refuses --agents and --seed beside it.
+    if (std::find(extra.begin(), extra.end(), "--scenarios") == extra.end()) {
+      argv.insert(argv.end(), {"--agents", agents_, "--seed", "5"});
+    }
     if (!policy.empty()) {
       argv.push_back("--policy");
       argv.push_back(policy);
