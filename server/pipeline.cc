@@ -220,7 +220,8 @@ absl::Status AdvisoryPipeline::AdviseImpl(const uavcr::v1::GetAdvisoriesRequest&
   source->set_policy(choice->name);
   source->set_fallback(choice->fallback);
   source->set_shield(shield != nullptr);
-  for (const std::string& action : policy->actions().Names()) source->add_action_names(action);
+  const ActionSet& actions = policy->actions();
+  for (int a = 0; a < actions.size(); ++a) source->add_action_names(std::string(actions.Name(a)));
   response->set_unresolvable_components(decision.unresolvable_components);
   response->set_resumes(resumes);
   if (choice->model) {

@@ -125,8 +125,8 @@ TEST(ScenarioFileTest, ErrorsNameTheScenarioUavAndField) {
   EXPECT_FALSE(ReadScenarioFile("/nonexistent/file.json").ok());
 }
 
-// Audit 12: routes of a scenario file were never validated (latitude 91, NaN, 1e7 m, a waypoint
-// 400 km away, 1,001 waypoints and an empty waypoint {} taken as 0,0 all loaded).
+// Routes of a scenario file are validated as the server's are: latitude 91, NaN, 1e7 m, a
+// waypoint 400 km away, 1,001 waypoints and an empty waypoint {} (0,0) are refused.
 struct BadRoute {
   const char* name;
   std::function<void(v1::UavState*)> spoil;
@@ -137,7 +137,7 @@ void PrintTo(const BadRoute& b, std::ostream* os) { *os << b.name; }
 class ScenarioFileRouteTest : public testing::TestWithParam<BadRoute> {};
 
 TEST_P(ScenarioFileRouteTest, IsRefusedNamingScenarioUavWaypointAndField) {
-  // Two scenarios, the bad route in the second one's uav[2], as the audit's file had it; and
+  // Two scenarios, the bad route in the second one's uav[2], as a file may have it; and
   // the same in the first one, whose errors carry the same prefix.
   for (int bad : {1, 0}) {
     v1::ScenarioSet set;
@@ -166,7 +166,7 @@ v1::GeoPoint* AddWaypoint(v1::UavState* u, double lat, double lon, double alt) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    Audit12, ScenarioFileRouteTest,
+    BadRoutes, ScenarioFileRouteTest,
     testing::Values(
         BadRoute{"Lat91", [](v1::UavState* u) { AddWaypoint(u, 91.0, 2.2, 100.0); },
                  "route[1].latitude_deg=91 is outside [-90, 90] degrees"},

@@ -187,8 +187,8 @@ TEST(BlueSkyScnTest, ErrorsNameTheLine) {
   EXPECT_FALSE(r.ok());
 }
 
-// Audit 12, defect 2: a waypoint 101 deg of latitude from the origin was folded by the
-// projection onto lat -37.185 and imported without a word.
+// A waypoint 101 deg of latitude from the origin, which the local projection would fold
+// onto lat -37.185, is refused, naming the aircraft and the line.
 TEST(BlueSkyScnTest, WaypointsBeyondTheServicesReachAreRefusedNamingAircraftAndLine) {
   auto r = ScenarioFromScn(
       "00:00:00.00>CRE A1,M600,41.400,2.150,90,328,20\n00:00:00.00>ADDWPT A1,-60,2.15\n", "m.scn");
@@ -213,8 +213,8 @@ TEST(BlueSkyScnTest, WaypointsBeyondTheServicesReachAreRefusedNamingAircraftAndL
                   .ok());
 }
 
-// Audit 12, defect 3: empty fields were skipped, so the speed 25 of "lat,lon,,25" was read as
-// an altitude of 25 ft; and an altitude of 1e9 ft was taken as it was.
+// An empty field keeps its place (the speed 25 of "lat,lon,,25" is not an altitude of
+// 25 ft), and an altitude of 1e9 ft is refused.
 TEST(BlueSkyScnTest, EmptyFieldsKeepTheirPlaceAndWaypointAltitudesAreBounded) {
   auto r = ScenarioFromScn(
       "00:00:00.00>CRE A1,M600,41.4,2.15,90,328,20\n00:00:00.00>ADDWPT A1,41.4,2.16,,25\n"
@@ -251,7 +251,7 @@ TEST(BlueSkyScnTest, EmptyFieldsKeepTheirPlaceAndWaypointAltitudesAreBounded) {
                    .ok());
 }
 
-// Audit 12, defect 4: export wrote ids with a space or a comma, which its own import split.
+// Ids with a space or a comma, which import would split, are refused by export.
 TEST(BlueSkyScnTest, ExportRefusesIdsBlueSkyCannotName) {
   Scenario s = EvalScenarios(3, 1, 5, 0)[0];
   s.name = "ids";
@@ -274,7 +274,7 @@ TEST(BlueSkyScnTest, ExportRefusesIdsBlueSkyCannotName) {
             std::string::npos);
 }
 
-// Audit 12, defect 5: the intended track stayed the CRE heading whatever the first leg.
+// With a route the intended track is the first leg's, whatever the CRE heading.
 TEST(BlueSkyScnTest, IntendedTrackIsTheTrackOfTheFirstLeg) {
   // Heading 0 (north), the first waypoint due east.
   auto r = ScenarioFromScn(
@@ -298,7 +298,7 @@ TEST(BlueSkyScnTest, IntendedTrackIsTheTrackOfTheFirstLeg) {
   EXPECT_NEAR(r->scenario.traffic.uavs[0].intended_track_deg, 30.0, 1e-9);
 }
 
-// Audit 12, defect 6: `addwpt a2` after `CRE A2` failed with "no CRE before it".
+// `addwpt a2` after `CRE A2` finds the aircraft: ids match in any case, as in BlueSky.
 TEST(BlueSkyScnTest, AircraftIdsMatchWhateverTheirCase) {
   auto r = ScenarioFromScn(
       "# uavcr intended_track a2,45\n"

@@ -121,8 +121,8 @@ TEST(SimCommandFlags, UsageErrorsExitTwoNamingTheFlag) {
   EXPECT_NE(err3.str().find("name one or more .scn files"), std::string::npos) << err3.str();
 }
 
-// Audit 12: `scn export` wrote a UAV id with a space, which its own import splits into two
-// arguments, and took a route with a waypoint at latitude 91.
+// `scn export` refuses a UAV id with a space, which its own import would split into two
+// arguments, and a route with a waypoint at latitude 91.
 TEST(ScnExportCommand, RefusesIdsBlueSkyCannotNameAndBadRoutesNamingScenarioAndUav) {
   test_support::ScopedTempDir dir("uavcr-scn-export");
   std::vector<Scenario> set = EvalScenarios(3, 2, 7, 0);
