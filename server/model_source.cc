@@ -134,27 +134,32 @@ ModelSource::RootStatus ModelSource::Record(const Scan& scan) {
 void ModelSource::Log(const Scan& scan, const RootStatus& before) {
   const absl::Time now = NowFrom(options_.clock);
   const std::string reason = scan.state == RootState::kOk ? "" : scan.reason;
-  const bool changed = before.state != scan.state || before.reason != reason;
   switch (scan.state) {
     case RootState::kNotPolled:
     case RootState::kNotConfigured:  // the operator's choice; "serving" names the fallback
       return;
     case RootState::kOk:
-      if (before.state != RootState::kNotPolled && before.state != RootState::kOk) {
+      if (before.state != RootState::kOk && warned_unusable_) {
         LogInfo("model_root_usable")
             .Kv("root", options_.model_root.string())
             .Kv("versions", static_cast<int64_t>(scan.versions.size()))
             .Kv("was", RootStateName(before.state));
+        warned_unusable_ = false;
       }
-      last_warned_ = absl::InfinitePast();
       return;
     case RootState::kMissing:
     case RootState::kUnreadable:
     case RootState::kNoCompleteVersion:
       break;
   }
-  if (!changed && now - last_warned_ < options_.warn_every) return;
+  // Against the last warning, not the last poll: the same problem back after a usable poll
+  // (a flapping root) is not news within warn_every.
+  const bool news = scan.state != warned_state_ || reason != warned_reason_;
+  if (!news && now - last_warned_ < options_.warn_every) return;
   last_warned_ = now;
+  warned_state_ = scan.state;
+  warned_reason_ = reason;
+  warned_unusable_ = true;
   const std::shared_ptr<const ServableModel> active = registry_->Active();
   LogWarn("model_root_unusable")
       .Kv("root", options_.model_root.string())

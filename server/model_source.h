@@ -9,7 +9,11 @@
 // unreadable, or holding none) it logs `level=warn event=model_root_unusable` at the first
 // poll, again when the state or its reason changes, and at most once every
 // Options::warn_every while it stays the same; when versions appear after that, one
-// `level=info event=model_root_usable`. ModelAdmin.GetStatus reports root_status().
+// `level=info event=model_root_usable`. A root that flaps (usable, then the same problem
+// again within warn_every of its warning: a mount that comes and goes) is not a change: it
+// warns at most once every warn_every too, and its recovery is announced only after a
+// warning, so a flapping root costs two lines a minute, not two a poll. ModelAdmin.GetStatus
+// reports root_status().
 //
 // Thread safety: Start/Stop from one thread; PollNow and root_status() from any thread.
 // Polls are serialized (poll_mu_, held across the registry's Sync and so across loads);
@@ -110,7 +114,12 @@ class ModelSource {
   const ScanFn scan_;
   // Lock order: poll_mu_, then mu_.
   Mutex poll_mu_ ABSL_ACQUIRED_BEFORE(mu_);
+  // The last warning: when, and of what (a state and reason).
   absl::Time last_warned_ ABSL_GUARDED_BY(poll_mu_) = absl::InfinitePast();
+  RootState warned_state_ ABSL_GUARDED_BY(poll_mu_) = RootState::kNotPolled;
+  std::string warned_reason_ ABSL_GUARDED_BY(poll_mu_);
+  // A warning was logged and no model_root_usable line since.
+  bool warned_unusable_ ABSL_GUARDED_BY(poll_mu_) = false;
   mutable Mutex mu_;
   bool stop_ ABSL_GUARDED_BY(mu_) = false;  // the poll thread waits on it
   RootStatus root_status_ ABSL_GUARDED_BY(mu_);

@@ -194,6 +194,44 @@ TEST_F(ModelSourceTest, ARootThatGoesAwayWarnsAndNamesTheVersionStillServing) {
   EXPECT_TRUE(absl::StrContains(warnings[0], " active=dgn/1 ")) << warnings[0];
 }
 
+TEST_F(ModelSourceTest, AFlappingRootWarnsAtMostOnceAMinute) {
+  SetScan(Unusable(RootState::kMissing, "/models does not exist"));
+  auto source = MakeSource();
+  source->PollNow();
+  // Back, away, back, away every 5 s for 55 s: the same problem each time.
+  for (int i = 0; i < 11; ++i) {
+    clock_.Advance(absl::Seconds(5));
+    if (i % 2 == 0) {
+      SetScan(WithVersion(1));
+    } else {
+      SetScan(Unusable(RootState::kMissing, "/models does not exist"));
+    }
+    source->PollNow();
+  }
+  EXPECT_EQ(Lines("model_root_unusable").size(), 1u);
+  EXPECT_EQ(Lines("model_root_usable").size(), 1u) << "only the recovery after the warning";
+  EXPECT_EQ(source->root_status().state, RootState::kOk);
+
+  // A minute after the warning the same problem is worth a line again, and so is the
+  // recovery after it.
+  clock_.Advance(absl::Seconds(5));
+  SetScan(Unusable(RootState::kMissing, "/models does not exist"));
+  source->PollNow();
+  EXPECT_EQ(Lines("model_root_unusable").size(), 2u);
+  clock_.Advance(absl::Seconds(5));
+  SetScan(WithVersion(1));
+  source->PollNow();
+  EXPECT_EQ(Lines("model_root_usable").size(), 2u);
+
+  // Another problem is news at once.
+  clock_.Advance(absl::Seconds(5));
+  SetScan(Unusable(RootState::kUnreadable, "/models: permission denied"));
+  source->PollNow();
+  const std::vector<std::string> warnings = Lines("model_root_unusable");
+  ASSERT_EQ(warnings.size(), 3u);
+  EXPECT_TRUE(absl::StrContains(warnings[2], " state=UNREADABLE ")) << warnings[2];
+}
+
 TEST_F(ModelSourceTest, WithoutAModelRootNothingIsWarned) {
   auto source = MakeSource("");
   EXPECT_EQ(source->root_status().state, RootState::kNotPolled);
