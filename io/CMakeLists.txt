@@ -1,8 +1,10 @@
-# uavcr::io: core types <-> uavcr.v1 messages, the bounds of routes, scenario files and the
-# evaluation set, the one JSON form of messages, whole-file helpers. Messages only: no RPC.
+# uavcr::io: core types <-> uavcr.v1 messages, the checks of fields and the bounds of routes,
+# scenario files and the evaluation set, the one JSON form of messages, whole-file helpers.
+# Messages only: no RPC.
 find_package(absl CONFIG REQUIRED)
 add_library(uavcr_io STATIC
   eval_set.cc
+  field_check.cc
   message_json.cc
   route_check.cc
   scenario_file.cc

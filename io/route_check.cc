@@ -3,33 +3,20 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "io/field_check.h"
 #include "io/uav_mapping.h"
 
 namespace uavcr::io {
-namespace {
-
-absl::Status CheckRange(absl::string_view field, double value, double lo, double hi,
-                        absl::string_view unit) {
-  if (!std::isfinite(value)) {
-    return absl::InvalidArgumentError(absl::StrCat(field, "=", value, " is not finite"));
-  }
-  if (value >= lo && value <= hi) return absl::OkStatus();
-  return absl::InvalidArgumentError(
-      absl::StrCat(field, "=", value, " is outside [", lo, ", ", hi, "]", unit));
-}
-
-}  // namespace
 
 absl::Status CheckWaypoint(const v1::GeoPoint& waypoint, absl::string_view field,
                            const RouteLimits& limits) {
-  absl::Status st = CheckRange(absl::StrCat(field, "latitude_deg"), waypoint.latitude_deg(), -90.0,
-                               90.0, " degrees");
+  absl::Status st =
+      CheckRange(field, "latitude_deg", waypoint.latitude_deg(), -90.0, 90.0, " degrees");
   if (st.ok()) {
-    st = CheckRange(absl::StrCat(field, "longitude_deg"), waypoint.longitude_deg(), -180.0, 180.0,
-                    " degrees");
+    st = CheckRange(field, "longitude_deg", waypoint.longitude_deg(), -180.0, 180.0, " degrees");
   }
   if (st.ok()) {
-    st = CheckRange(absl::StrCat(field, "altitude_m"), waypoint.altitude_m(), limits.min_altitude_m,
+    st = CheckRange(field, "altitude_m", waypoint.altitude_m(), limits.min_altitude_m,
                     limits.max_altitude_m, " m");
   }
   return st;

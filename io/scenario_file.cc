@@ -4,6 +4,7 @@
 #include <unordered_map>
 
 #include "absl/strings/str_cat.h"
+#include "io/field_check.h"
 #include "io/message_json.h"
 #include "io/route_check.h"
 #include "io/text_file.h"
@@ -67,13 +68,17 @@ absl::StatusOr<Scenario> ScenarioFromProto(const v1::Scenario& scenario) {
         {"vertical_speed_mps", u.vertical_speed_mps()},
         {"intended_track_deg", u.intended_track_deg()}};
     for (const auto& [name, value] : fields) {
-      if (!std::isfinite(value)) {
-        return absl::InvalidArgumentError(absl::StrCat(where, name, "=", value, " is not finite"));
-      }
+      if (absl::Status st = CheckFinite(where, name, value); !st.ok()) return st;
     }
-    if (std::abs(u.latitude_deg()) > 90.0) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(where, "latitude_deg=", u.latitude_deg(), " is outside [-90, 90]"));
+    if (absl::Status st =
+            CheckRange(where, "latitude_deg", u.latitude_deg(), -90.0, 90.0, " degrees");
+        !st.ok()) {
+      return st;
+    }
+    if (absl::Status st =
+            CheckRange(where, "longitude_deg", u.longitude_deg(), -180.0, 180.0, " degrees");
+        !st.ok()) {
+      return st;
     }
     if (u.ground_speed_mps() < 0.0) {
       return absl::InvalidArgumentError(

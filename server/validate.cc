@@ -11,25 +11,15 @@
 #include "absl/strings/str_cat.h"
 #include "core/dgn_eigen.h"
 #include "core/policy_registry.h"
+#include "io/field_check.h"
 #include "io/route_check.h"
 #include "server/proto_time.h"
 
 namespace uavcr::server {
 namespace {
 
-// "x=5 is outside [10, 10000]" style checks; `field` is the full field path.
-absl::Status CheckFinite(absl::string_view where, absl::string_view field, double value) {
-  if (std::isfinite(value)) return absl::OkStatus();
-  return absl::InvalidArgumentError(absl::StrCat(where, field, "=", value, " is not finite"));
-}
-
-absl::Status CheckRange(absl::string_view where, absl::string_view field, double value, double lo,
-                        double hi, absl::string_view unit) {
-  if (absl::Status s = CheckFinite(where, field, value); !s.ok()) return s;
-  if (value >= lo && value <= hi) return absl::OkStatus();
-  return absl::InvalidArgumentError(
-      absl::StrCat(where, field, "=", value, " is outside [", lo, ", ", hi, "]", unit));
-}
+using io::CheckFinite;
+using io::CheckRange;
 
 // Tracks: [0, 360).
 absl::Status CheckTrack(absl::string_view where, absl::string_view field, double value) {

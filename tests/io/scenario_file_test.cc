@@ -126,7 +126,8 @@ TEST(ScenarioFileTest, ErrorsNameTheScenarioUavAndField) {
 }
 
 // Routes of a scenario file are validated as the server's are: latitude 91, NaN, 1e7 m, a
-// waypoint 400 km away, 1,001 waypoints and an empty waypoint {} (0,0) are refused.
+// waypoint 400 km away, 1,001 waypoints and an empty waypoint {} (0,0) are refused; so are a
+// latitude or longitude of the UAV itself out of range.
 struct BadRoute {
   const char* name;
   std::function<void(v1::UavState*)> spoil;
@@ -185,7 +186,12 @@ INSTANTIATE_TEST_SUITE_P(
                  [](v1::UavState* u) {
                    for (int k = 0; k < 1000; ++k) *u->add_route() = u->route(0);
                  },
-                 "route has 1001 waypoints, more than the limit of 1000"}),
+                 "route has 1001 waypoints, more than the limit of 1000"},
+        // The state's own position, in the same words.
+        BadRoute{"StateLat91", [](v1::UavState* u) { u->set_latitude_deg(91.0); },
+                 "latitude_deg=91 is outside [-90, 90] degrees"},
+        BadRoute{"StateLon200", [](v1::UavState* u) { u->set_longitude_deg(200.0); },
+                 "longitude_deg=200 is outside [-180, 180] degrees"}),
     [](const testing::TestParamInfo<BadRoute>& info) { return std::string(info.param.name); });
 
 TEST(ScenarioFileTest, RoutesAtTheLimitsLoad) {
