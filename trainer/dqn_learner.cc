@@ -104,9 +104,11 @@ float DqnLearner::LossAndGradients(const Batch& batch, NamedTensors* gradients) 
   }
   if (options_.margin_weight > 0.0) {
     auto taught = Blob(batch.taught, {b, n});
-    torch::Tensor gap = torch::full_like(q_all, options_.margin_gap).scatter_(2, actions, 0.0);
+    auto labels =
+        torch::from_blob(const_cast<int64_t*>(batch.labels.data()), {b, n, 1}, torch::kInt64);
+    torch::Tensor gap = torch::full_like(q_all, options_.margin_gap).scatter_(2, labels, 0.0);
     torch::Tensor top = std::get<0>((q_all + gap).max(2));
-    per = per + options_.margin_weight * taught * (top - q);
+    per = per + options_.margin_weight * taught * (top - q_all.gather(2, labels).squeeze(2));
   }
   torch::Tensor loss = (per * mask).sum() / mask.sum().clamp_min(1.0);
   impl_->optimizer->zero_grad();

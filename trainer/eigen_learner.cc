@@ -306,21 +306,23 @@ float EigenLearner::LossAndGradients(const Batch& batch, NamedTensors* gradients
       im.dout(r, a) = batch.mask[r] * 2.0f * e / count;
     }
     if (options_.margin_weight > 0.0 && batch.taught[r] != 0.0f) {
+      // Toward the teacher's action: the flown one, or its label when the network flew.
+      const int label = static_cast<int>(batch.labels[r]);
       // The first maximum, where torch's max(dim) passes its gradient.
       const auto gap = static_cast<float>(options_.margin_gap);
       int top = 0;
-      float top_q = im.cache.out(r, 0) + (a == 0 ? 0.0f : gap);
+      float top_q = im.cache.out(r, 0) + (label == 0 ? 0.0f : gap);
       for (int c = 1; c < na; ++c) {
-        const float v = im.cache.out(r, c) + (a == c ? 0.0f : gap);
+        const float v = im.cache.out(r, c) + (label == c ? 0.0f : gap);
         if (v > top_q) {
           top = c;
           top_q = v;
         }
       }
       const auto w = static_cast<float>(options_.margin_weight);
-      loss += static_cast<double>(w) * (top_q - im.cache.out(r, a));
+      loss += static_cast<double>(w) * (top_q - im.cache.out(r, label));
       im.dout(r, top) += w / count;
-      im.dout(r, a) -= w / count;
+      im.dout(r, label) -= w / count;
     }
   }
   for (Lin* l : im.All()) {

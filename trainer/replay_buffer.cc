@@ -52,6 +52,7 @@ void ReplayBuffer::Sample(int batch_size, std::mt19937_64& rng, Batch* batch) co
   batch->next_mask.assign(batch->rewards.size(), 0.0f);
   batch->not_done.assign(batch_size, 0.0f);
   batch->taught.assign(batch->rewards.size(), 0.0f);
+  batch->labels.assign(batch->rewards.size(), 1);
   for (int b = 0; b < batch_size; ++b) {
     const Transition& t = items_[picks[b]];
     const int m = t.num_agents;
@@ -70,6 +71,7 @@ void ReplayBuffer::Sample(int batch_size, std::mt19937_64& rng, Batch* batch) co
       batch->mask[row + i] = t.mask[i];
       batch->next_mask[row + i] = t.next_mask[i];
       if (!t.taught.empty()) batch->taught[row + i] = t.taught[i];
+      batch->labels[row + i] = t.labels.empty() ? t.actions[i] : t.labels[i];
     }
     batch->not_done[b] = t.done ? 0.0f : 1.0f;
   }

@@ -24,6 +24,10 @@ struct Transition {
   // N, or empty (none): the action is a teacher's, chosen over what the network proposed
   // (TrainOptions::teacher); the large-margin loss pulls the network toward it.
   std::vector<uint8_t> taught;
+  // N, or empty: the teacher's actions where they are not the flown ones (the network flew
+  // its own and the teacher only labelled them: TrainOptions::student_flies). The margin
+  // loss pulls toward labels[i] on taught rows; empty, toward actions[i].
+  std::vector<uint8_t> labels;
 };
 
 // A sampled minibatch padded to the largest N of the batch. Padding agents have only their
@@ -41,6 +45,7 @@ struct Batch {
   std::vector<float> next_mask;  // B x N
   std::vector<float> not_done;   // B
   std::vector<float> taught;     // B x N
+  std::vector<int64_t> labels;   // B x N: the margin loss's action (actions unless labelled)
 };
 
 class ReplayBuffer {

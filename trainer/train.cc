@@ -425,8 +425,9 @@ absl::Status Trainer::Run() {
   std::fputs(speed.c_str(), stderr);
   if (teacher_ != nullptr) {
     // Rank 0's own episodes: the ranks do not gather this count.
-    std::fprintf(stderr, "the %s teacher replaced %lld advisories in this session's episodes%s\n",
-                 o_.teacher.c_str(), taught_, ranks_ != nullptr ? " of rank 0" : "");
+    std::fprintf(stderr, "the %s teacher %s %lld advisories in this session's episodes%s\n",
+                 o_.teacher.c_str(), o_.student_flies ? "labelled" : "replaced", taught_,
+                 ranks_ != nullptr ? " of rank 0" : "");
   }
   std::ofstream(out_dir_ / "speed.txt") << speed;
   if (auto st = WritePlots(rows_, ActionColumns(o_.env.actions), out_dir_); !st.ok()) {
@@ -616,9 +617,15 @@ void Trainer::Teach(const Observation& obs, std::vector<int>* actions, Transitio
   }
   const Decision verdict = teacher_->Verify(obs.graph, traffic, std::move(proposal));
   t->taught.assign(n, 0);
+  if (o_.student_flies) t->labels.assign(actions->begin(), actions->end());
   for (int i = 0; i < n; ++i) {
     if (!obs.advised[i] || !verdict.uavs[i].shield_changed) continue;
-    (*actions)[i] = ActionIndex(verdict.uavs[i].action);
+    const int chosen = ActionIndex(verdict.uavs[i].action);
+    if (o_.student_flies) {
+      t->labels[i] = static_cast<uint8_t>(chosen);
+    } else {
+      (*actions)[i] = chosen;
+    }
     t->taught[i] = 1;
     ++taught_;
   }

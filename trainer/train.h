@@ -61,6 +61,11 @@ struct TrainOptions {
   // overrides them; those rows are marked taught (LearnerOptions::margin_weight). "": none.
   std::string teacher;
   double teacher_share = 1.0;
+  // With a teacher: the network flies its own epsilon-greedy actions in the watched episodes
+  // too, and the teacher's choices only label the rows it would have changed (Transition::
+  // labels), as DAgger does (Ross et al., 2011): the states learnt from are the network's
+  // own, not those of a shield it will not have when served.
+  bool student_flies = false;
   bool progress = true;
   std::string command_line;
   std::vector<std::string> hyperparameters;  // key=value, recorded in the model

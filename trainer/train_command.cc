@@ -116,9 +116,10 @@ absl::Status Finish(const cli::ParseContext& context, O& o) {
   }
   if (o.train.teacher.empty()) {
     std::vector<std::string> orphans =
-        context.GivenAmong({"teacher-share", "margin-weight", "margin-gap"});
+        context.GivenAmong({"teacher-share", "margin-weight", "margin-gap", "student-flies"});
     // A margin weight of 0 is the default's "off", which needs no teacher.
     if (o.train.learner.margin_weight == 0) std::erase(orphans, "margin-weight");
+    if (!o.train.student_flies) std::erase(orphans, "student-flies");
     if (!orphans.empty()) {
       return absl::InvalidArgumentError(
           absl::StrCat("--", orphans[0], " tunes the teacher's episodes: give --teacher shield"));
@@ -334,7 +335,8 @@ cli::FlagTable<O> MakeTable() {
       .Custom(
           "teacher", "NAME",
           "none | shield: the verifying shield checks every epsilon-greedy action and flies its "
-          "own where it predicts a loss of separation (episodes and replay see its choice)",
+          "own where it predicts a loss of separation (episodes and replay see its choice; "
+          "with --student-flies it only labels them)",
           [](absl::string_view v, O& o) -> absl::Status {
             if (v != "none" && v != "shield") {
               return absl::InvalidArgumentError(
@@ -360,6 +362,11 @@ cli::FlagTable<O> MakeTable() {
            "rewards of N decisions in each stored transition, bootstrapped with gamma^N "
            "(1: the one-step target)",
            Learner(&LearnerOptions::n_step), {.lo = 1, .hi = 20})
+      .Provenance()
+      .Switch("student-flies",
+              "with --teacher: the network flies its own actions in the watched episodes too, "
+              "and the teacher's choices only label them for the margin loss (DAgger)",
+              Train(&TrainOptions::student_flies))
       .Provenance()
       .Retired("eval-seed",
                "the stage-end figures come from the validation domain now: --validation-seed S")

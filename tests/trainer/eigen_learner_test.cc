@@ -31,6 +31,7 @@ LearnerOptions SmallOptions() {
 Batch RandomBatch(uint64_t seed, int obs_dim) {
   std::mt19937_64 rng(seed);
   std::mt19937_64 taught_rng(seed + 1000);  // apart, so that the other draws stay as they were
+  std::mt19937_64 label_rng(seed + 2000);
   ReplayBuffer replay(16, obs_dim);
   for (int s = 0; s < 6; ++s) {
     const int n = 1 + s % 4;
@@ -51,6 +52,12 @@ Batch RandomBatch(uint64_t seed, int obs_dim) {
       t.mask.push_back(UniformReal(rng, 0, 1) < 0.8);
       t.next_mask.push_back(UniformReal(rng, 0, 1) < 0.5);
       t.taught.push_back(UniformReal(taught_rng, 0, 1) < 0.5);
+    }
+    // Half the transitions labelled by a teacher that did not fly (TrainOptions::
+    // student_flies): the margin loss then pulls toward the label, not the flown action.
+    if (s % 2 == 1) {
+      for (int i = 0; i < n; ++i)
+        t.labels.push_back(static_cast<uint8_t>(UniformIndex(label_rng, 3)));
     }
     t.done = s == 2;
     replay.Add(std::move(t));
@@ -124,7 +131,7 @@ TEST(EigenLearner, LossDecreasesOnAFixedBatch) {
 }
 
 // Rows of `batch` that are advised and taught, and how many of them have the taught action
-// as the network's argmax.
+// (the flown one, or the teacher's label where the network flew) as the network's argmax.
 std::pair<int, int> TaughtArgmax(EigenLearner& learner, const Batch& batch) {
   const FeatureMatrix q = learner.Forward(batch);
   int rows = 0, argmax = 0;
@@ -135,7 +142,7 @@ std::pair<int, int> TaughtArgmax(EigenLearner& learner, const Batch& batch) {
     for (int a = 1; a < q.cols(); ++a) {
       if (q(r, a) > q(r, best)) best = a;
     }
-    argmax += best == batch.actions[r];
+    argmax += best == batch.labels[r];
   }
   return {rows, argmax};
 }
@@ -152,7 +159,7 @@ TEST(EigenLearner, MarginPutsTheTaughtActionOnTop) {
     Batch batch = RandomBatch(4, o.config.obs_dim);
     for (float& r : batch.rewards) r -= 3.0f;
     for (float& t : batch.taught) t = 1.0f;
-    for (int i = 0; i < 1500; ++i) (*learner)->Update(batch);
+    for (int i = 0; i < 4000; ++i) (*learner)->Update(batch);
     const auto [rows, argmax] = TaughtArgmax(**learner, batch);
     ASSERT_GT(rows, 5);
     if (weight == 0.0) {

@@ -80,7 +80,8 @@ TEST(TrainCommand, ProvenanceNamesTheHyperParametersModelsHaveAlwaysRecorded) {
                                                                        "teacher-share",
                                                                        "margin-weight",
                                                                        "margin-gap",
-                                                                       "n-step"}));
+                                                                       "n-step",
+                                                                       "student-flies"}));
   EXPECT_EQ(o->train.hyperparameters[0], "gamma=0.96");
   EXPECT_EQ(o->train.hyperparameters[12], "double-dqn=false");
   EXPECT_EQ(o->train.hyperparameters[30], "features=relative");
@@ -103,7 +104,7 @@ TEST(TrainCommand, NStepReachesTheLearnerAndIsBounded) {
   const auto o = Parse({"--n-step", "3"});
   ASSERT_TRUE(o.ok()) << o.status();
   EXPECT_EQ(o->train.learner.n_step, 3);
-  EXPECT_EQ(o->train.hyperparameters.back(), "n-step=3");
+  EXPECT_EQ(o->train.hyperparameters.end()[-2], "n-step=3");  // student-flies comes after it
   EXPECT_EQ(Parse({})->train.learner.n_step, 1);
   for (const char* bad : {"0", "21", "x"}) {
     const auto r = Parse({"--n-step", bad});
@@ -159,6 +160,10 @@ TEST(TrainCommand, BadValuesAreNamed) {
             "--teacher-share tunes the teacher's episodes: give --teacher shield");
   EXPECT_EQ(Parse({"--margin-gap=0.5", "--teacher=none"}).status().message(),
             "--margin-gap tunes the teacher's episodes: give --teacher shield");
+  EXPECT_EQ(Parse({"--student-flies"}).status().message(),
+            "--student-flies tunes the teacher's episodes: give --teacher shield");
+  EXPECT_TRUE(Parse({"--student-flies=false"}).ok());  // off, as by default
+  EXPECT_TRUE(Parse({"--teacher=shield", "--student-flies"})->train.student_flies);
   EXPECT_TRUE(Parse({"--margin-weight=0"}).ok());  // off, as by default
   EXPECT_EQ(Parse({"--margin-weight=0", "--margin-gap=1"}).status().message(),
             "--margin-gap tunes the teacher's episodes: give --teacher shield");

@@ -199,6 +199,52 @@ TEST(TrainRun, TheShieldTeacherFliesTheExploringEpisodesSafely) {
   for (const auto& d : {alone, taught, unpulled}) std::filesystem::remove_all(d);
 }
 
+// With --student-flies the network flies its own (here random) actions and the shield only
+// labels them: the episodes lose separation as often as without the margin loss, which the
+// labels still reach.
+TEST(TrainRun, WithTheStudentFlyingTheTeacherOnlyLabels) {
+  const auto labelled = TempDir("labelled");
+  const auto unpulled = TempDir("labelled_no_margin");
+  TrainOptions d = Tiny(labelled, "4:40");
+  d.eps_decay_episodes = 1000;
+  d.teacher = "shield";
+  d.student_flies = true;
+  d.learner.margin_weight = 1.0;
+  TrainOptions e = d;
+  e.out_dir = unpulled;
+  e.model_root = unpulled / "models";
+  e.learner.margin_weight = 0.0;
+  ASSERT_TRUE(RunTraining(d).ok());
+  ASSERT_TRUE(RunTraining(e).ok());
+  const auto rd = ReadEpisodeCsv(labelled / "episodes.csv");
+  const auto re = ReadEpisodeCsv(unpulled / "episodes.csv");
+  ASSERT_TRUE(rd.ok() && re.ok());
+  ASSERT_EQ(rd->size(), 40u);
+  ASSERT_EQ(re->size(), 40u);
+  int los_d = 0, los_e = 0, losses = 0, differing = 0, before_updates = 0;
+  for (size_t k = 0; k < rd->size(); ++k) {
+    const EpisodeRow& x = (*rd)[k];
+    const EpisodeRow& y = (*re)[k];
+    los_d += x.los_events;
+    los_e += y.los_events;
+    if (std::isnan(x.loss) && std::isnan(y.loss)) {
+      // No update yet: the same weights, so the same flight, the teacher's labels aside.
+      ++before_updates;
+      EXPECT_EQ(x.los_events, y.los_events) << "episode " << k;
+      EXPECT_EQ(x.actions, y.actions) << "episode " << k;
+    }
+    if (std::isnan(x.loss) || std::isnan(y.loss)) continue;
+    ++losses;
+    differing += x.loss != y.loss;
+  }
+  EXPECT_GT(before_updates, 0);
+  EXPECT_GT(losses, 10);
+  EXPECT_GT(differing, losses / 2) << "the margin loss changes no loss: no row was labelled";
+  EXPECT_GT(los_d, 0);
+  EXPECT_GT(los_d, 0.7 * los_e) << "the teacher flew: " << los_d << " LoS against " << los_e;
+  for (const auto& dir : {labelled, unpulled}) std::filesystem::remove_all(dir);
+}
+
 TEST(TrainRun, ResumeContinuesWhereTheCheckpointStopped) {
   const auto dir = TempDir("resume");
   TrainOptions first = Tiny(dir, "3:30,4:20");
