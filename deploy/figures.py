@@ -16,8 +16,8 @@ import subprocess
 import sys
 import tempfile
 
-MODELS = [4, 8, 12]  # the versions the README compares: the last of each bundled run
-SERVED = 12
+MODELS = [4, 8, 12, 14]  # the last of each bundled run, and 12: that run before its teacher
+SERVED = 14
 
 
 def action_set(models, version):
