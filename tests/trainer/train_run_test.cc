@@ -214,8 +214,15 @@ TEST(TrainRun, WithTheStudentFlyingTheTeacherOnlyLabels) {
   e.out_dir = unpulled;
   e.model_root = unpulled / "models";
   e.learner.margin_weight = 0.0;
+  // The same teacher flying its choices, as without --student-flies.
+  const auto flown = TempDir("labelled_teacher_flies");
+  TrainOptions f = d;
+  f.out_dir = flown;
+  f.model_root = flown / "models";
+  f.student_flies = false;
   ASSERT_TRUE(RunTraining(d).ok());
   ASSERT_TRUE(RunTraining(e).ok());
+  ASSERT_TRUE(RunTraining(f).ok());
   const auto rd = ReadEpisodeCsv(labelled / "episodes.csv");
   const auto re = ReadEpisodeCsv(unpulled / "episodes.csv");
   ASSERT_TRUE(rd.ok() && re.ok());
@@ -242,7 +249,13 @@ TEST(TrainRun, WithTheStudentFlyingTheTeacherOnlyLabels) {
   EXPECT_GT(differing, losses / 2) << "the margin loss changes no loss: no row was labelled";
   EXPECT_GT(los_d, 0);
   EXPECT_GT(los_d, 0.7 * los_e) << "the teacher flew: " << los_d << " LoS against " << los_e;
-  for (const auto& dir : {labelled, unpulled}) std::filesystem::remove_all(dir);
+  const auto rf = ReadEpisodeCsv(flown / "episodes.csv");
+  ASSERT_TRUE(rf.ok());
+  int los_f = 0;
+  for (const EpisodeRow& x : *rf) los_f += x.los_events;
+  EXPECT_LT(los_f, 0.5 * los_d) << "the network flew with the teacher flying too: " << los_f
+                                << " LoS against " << los_d;
+  for (const auto& dir : {labelled, unpulled, flown}) std::filesystem::remove_all(dir);
 }
 
 TEST(TrainRun, ResumeContinuesWhereTheCheckpointStopped) {
